@@ -1,0 +1,66 @@
+"""The Zenoh session factory every service uses: the contract's common options.
+
+    --robot NAME        NAV_ROBOT   (default tb3)
+    --connect ENDPOINT  NAV_CONNECT (comma-separated; repeatable)
+    --listen ENDPOINT   NAV_LISTEN  (comma-separated; repeatable)
+    --scout             NAV_SCOUT=1 (multicast scouting; off so test runs never cross-talk)
+
+Sessions open in peer mode. With no --listen a service still listens on an ephemeral
+loopback TCP port: peers that meet through a router learn each other's locators by gossip
+and connect directly, because a zenoh 1.10 router does not forward between two peers.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+
+import zenoh
+
+DEFAULT_ROBOT = "tb3"
+LOOPBACK_LISTEN = "tcp/127.0.0.1:0"
+
+
+def _env_list(name: str) -> list[str]:
+    return [e.strip() for e in os.environ.get(name, "").split(",") if e.strip()]
+
+
+def add_bus_args(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("bus (the contract's common options)")
+    g.add_argument("--robot", default=os.environ.get("NAV_ROBOT", DEFAULT_ROBOT),
+                   help="robot this instance serves; keys start nav/<robot>/ (env NAV_ROBOT, default tb3)")
+    g.add_argument("--connect", action="append", default=None, metavar="ENDPOINT",
+                   help="Zenoh endpoint to connect to, e.g. tcp/127.0.0.1:7447 or "
+                        "unixsock-stream/<dir>/zenoh.sock; repeatable (env NAV_CONNECT, comma-separated)")
+    g.add_argument("--listen", action="append", default=None, metavar="ENDPOINT",
+                   help="Zenoh endpoint to listen on; repeatable (env NAV_LISTEN, comma-separated; "
+                        f"default {LOOPBACK_LISTEN}, an ephemeral loopback port)")
+    g.add_argument("--scout", action="store_true", default=os.environ.get("NAV_SCOUT") == "1",
+                   help="enable multicast scouting (env NAV_SCOUT=1; off by default)")
+
+
+def endpoints(values: list[str] | None, env: str) -> list[str]:
+    """Command-line endpoints (each may be comma-separated) or else the environment's."""
+    if values is None:
+        return _env_list(env)
+    return [e.strip() for v in values for e in v.split(",") if e.strip()]
+
+
+def zenoh_config(connect: list[str], listen: list[str], scout: bool = False) -> zenoh.Config:
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"peer"')
+    conf.insert_json5("connect/endpoints", json.dumps(connect))
+    conf.insert_json5("listen/endpoints", json.dumps(listen or [LOOPBACK_LISTEN]))
+    conf.insert_json5("scouting/multicast/enabled", "true" if scout else "false")
+    return conf
+
+
+def open_session(args: argparse.Namespace) -> zenoh.Session:
+    """A peer session from parsed bus options; raises SystemExit naming a bad endpoint."""
+    connect = endpoints(args.connect, "NAV_CONNECT")
+    listen = endpoints(args.listen, "NAV_LISTEN")
+    try:
+        return zenoh.open(zenoh_config(connect, listen, args.scout))
+    except Exception as exc:
+        raise SystemExit(f"error: cannot open a Zenoh session (connect {connect or 'none'}, "
+                         f"listen {listen or [LOOPBACK_LISTEN]}): {exc}") from None

@@ -1,0 +1,253 @@
+"""The service runtime shared by every service.
+
+It owns what the contract asks of every service besides its own job: the liveliness token
+`nav/<robot>/alive/<service>`, the status queryable `nav/<robot>/<service>/status` with the
+contract's counters, SIGTERM/SIGINT handling (stop the worker, close the session, exit 0
+within 2 s), and the hand-off of samples from Zenoh's threads to the service's one worker.
+
+Zenoh runs subscriber callbacks on its own threads. A callback here only appends the raw
+payload to a bounded per-input queue (the Inbox) and returns; all decoding, maths and
+publishing happen on the worker (the main thread). Each input chooses what happens when
+its queue is full:
+
+- `drop_oldest` (a ring): for control inputs. A command computed from an old scan is
+  worse than none, so when the worker falls behind the oldest samples go (and are counted
+  in `dropped`); the arbiter then stops the robot as `stale`.
+- `block` (a FIFO): for inputs where every sample matters (the recorder). The callback
+  waits for room, which pushes back on Zenoh and, with a BLOCK publisher, on the sender.
+
+Typical service:
+
+    with open_session(args) as session, ServiceRuntime("safety", args.robot, session) as rt:
+        rt.subscribe(keys.topic(args.robot, "scan"), capacity=8)
+        risk = rt.publisher(keys.topic(args.robot, "risk"))
+        rt.set_ready()
+        for sample in rt.samples():
+            ...
+"""
+from __future__ import annotations
+
+import collections
+import itertools
+import logging
+import os
+import signal
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from typing import Callable, Iterator
+
+import zenoh
+
+from common import keys
+from common.messages import MessageError, pack_map
+
+# A worker waiting for input wakes at least this often to notice a stop request.
+_WAKE_S = 0.1
+
+
+def setup_logging(service: str) -> logging.Logger:
+    logging.basicConfig(stream=sys.stderr, level=os.environ.get("NAV_LOG", "INFO").upper(),
+                        format=f"%(asctime)s {service} %(levelname)s %(message)s", datefmt="%H:%M:%S")
+    return logging.getLogger(service)
+
+
+@dataclass
+class Sample:
+    input: str          # the input's name (its key unless given one)
+    key: str            # the key the sample arrived on
+    payload: bytes
+    t_recv: float       # time.monotonic() when Zenoh handed it over
+
+
+class Inbox:
+    """Bounded per-input queues filled by Zenoh callbacks, drained in arrival order by one worker."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self._queues: dict[str, collections.deque] = {}
+        self._capacity: dict[str, int] = {}
+        self._overflow: dict[str, str] = {}
+        self._order = itertools.count()
+        self.dropped = 0
+        self.closed = False
+
+    def add_input(self, name: str, capacity: int, overflow: str) -> None:
+        if overflow not in ("drop_oldest", "block"):
+            raise ValueError(f"overflow must be drop_oldest or block, not {overflow!r}")
+        self._queues[name] = collections.deque()
+        self._capacity[name] = capacity
+        self._overflow[name] = overflow
+
+    def put(self, name: str, key: str, payload: bytes) -> None:
+        item = (next(self._order), Sample(name, key, payload, time.monotonic()))
+        q, cap = self._queues[name], self._capacity[name]
+        with self._cond:
+            if len(q) >= cap:
+                if self._overflow[name] == "drop_oldest":
+                    q.popleft()
+                    self.dropped += 1
+                else:
+                    while len(q) >= cap and not self.closed:
+                        self._cond.wait(_WAKE_S)
+                    if self.closed:
+                        return
+            q.append(item)
+            self._cond.notify_all()
+
+    def get(self, timeout: float | None) -> Sample | None:
+        """The oldest sample over all inputs, or None after `timeout` s (or on close)."""
+        end = None if timeout is None else time.monotonic() + timeout
+        with self._cond:
+            while not self.closed:
+                heads = [q for q in self._queues.values() if q]
+                if heads:
+                    q = min(heads, key=lambda d: d[0][0])
+                    sample = q.popleft()[1]
+                    self._cond.notify_all()
+                    return sample
+                left = _WAKE_S if end is None else min(_WAKE_S, end - time.monotonic())
+                if left <= 0:
+                    return None
+                self._cond.wait(left)
+            return None
+
+    def pending(self) -> int:
+        with self._cond:
+            return sum(len(q) for q in self._queues.values())
+
+    def close(self) -> None:
+        with self._cond:
+            self.closed = True
+            self._cond.notify_all()
+
+
+class Publisher:
+    """A Zenoh publisher that counts what it sends in the service's `published`."""
+
+    def __init__(self, runtime: "ServiceRuntime", key: str):
+        self.key = key
+        self._rt = runtime
+        self._pub = runtime.session.declare_publisher(
+            key, congestion_control=zenoh.CongestionControl.BLOCK, express=True)
+
+    def put(self, payload: bytes) -> None:
+        self._pub.put(payload)
+        self._rt.published += 1
+
+
+class ServiceRuntime:
+    def __init__(self, service: str, robot: str, session: zenoh.Session,
+                 status_extra: Callable[[], dict] | None = None):
+        self.service, self.robot, self.session = service, robot, session
+        self.log = setup_logging(service)
+        self.status_extra = status_extra
+        self.inbox = Inbox()
+        self.ready = False
+        self.received = self.published = self.rejected = 0
+        self.last_seq: int | None = None
+        self.stop_requested = threading.Event()
+        self._subscribers: list = []
+        self._token = None
+        self._last_reject_log = 0.0
+        self._rejects_unlogged = 0
+        self._queryable = session.declare_queryable(keys.status(robot, service),
+                                                    zenoh.handlers.FifoChannel(16))
+        self._status_thread = threading.Thread(target=self._serve_status, name="status", daemon=True)
+        self._status_thread.start()
+
+    # -- lifecycle ---------------------------------------------------------------------
+    def __enter__(self) -> "ServiceRuntime":
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            signal.signal(sig, self._on_signal)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.inbox.close()
+        if self._token is not None:
+            self._token.undeclare()
+        for sub in self._subscribers:
+            sub.undeclare()
+        # Closing the session (the caller's `with`) ends the status thread's iteration.
+
+    def _on_signal(self, signum, frame) -> None:
+        self.stop_requested.set()
+        self.inbox.close()
+
+    @property
+    def running(self) -> bool:
+        return not self.stop_requested.is_set()
+
+    def stop(self) -> None:
+        self._on_signal(None, None)
+
+    def set_ready(self) -> None:
+        """Declare the liveliness token: the service now processes input."""
+        self.ready = True
+        self._token = self.session.liveliness().declare_token(keys.alive(self.robot, self.service))
+        self.log.info("ready (robot %s)", self.robot)
+
+    # -- inputs and outputs ------------------------------------------------------------
+    def subscribe(self, key: str, capacity: int = 16, overflow: str = "drop_oldest",
+                  name: str | None = None) -> str:
+        """Route samples on `key` (a key expression) into the inbox; returns the input's name."""
+        name = name or key
+        self.inbox.add_input(name, capacity, overflow)
+        inbox = self.inbox
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            inbox.put(name, str(sample.key_expr), sample.payload.to_bytes())
+
+        self._subscribers.append(self.session.declare_subscriber(key, on_sample))
+        return name
+
+    def publisher(self, key: str) -> Publisher:
+        return Publisher(self, key)
+
+    def samples(self, timeout: float | None = None) -> Iterator[Sample | None]:
+        """Samples in arrival order until a stop; with a timeout, None when none came in time."""
+        while self.running:
+            sample = self.inbox.get(timeout)
+            if sample is not None:
+                self.received += 1
+                yield sample
+            elif timeout is not None and self.running:
+                yield None
+
+    def next_sample(self, timeout: float) -> Sample | None:
+        sample = self.inbox.get(timeout)
+        if sample is not None:
+            self.received += 1
+        return sample
+
+    def reject(self, error: MessageError | str) -> None:
+        """Count a payload that broke the contract; log it, at most once a second."""
+        self.rejected += 1
+        now = time.monotonic()
+        if now - self._last_reject_log >= 1.0:
+            more = f" (and {self._rejects_unlogged} more since the last report)" if self._rejects_unlogged else ""
+            self.log.warning("rejected %s%s", error, more)
+            self._last_reject_log, self._rejects_unlogged = now, 0
+        else:
+            self._rejects_unlogged += 1
+
+    # -- status ------------------------------------------------------------------------
+    def status(self) -> dict:
+        st = {"service": self.service, "ready": self.ready, "received": self.received,
+              "published": self.published, "rejected": self.rejected, "last_seq": self.last_seq,
+              "dropped": self.inbox.dropped, "pending": self.inbox.pending(), "pid": os.getpid()}
+        if self.status_extra is not None:
+            st.update(self.status_extra())
+        return st
+
+    def _serve_status(self) -> None:
+        key = keys.status(self.robot, self.service)
+        try:
+            for query in self._queryable.handler:
+                try:
+                    query.reply(key, pack_map(self.status()))
+                except Exception as exc:  # a status reply must never take the service down
+                    self.log.warning("status reply failed: %s", exc)
+        except Exception:
+            pass  # the session closed under us: the service is stopping

@@ -1,0 +1,1 @@
+"""The stack's services, each a package runnable as `python -m services.<name>`."""

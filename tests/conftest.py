@@ -1,0 +1,145 @@
+"""Fixtures for contract tests: a private Zenoh bus and real service processes.
+
+Each test gets its own unix-socket endpoint (never multicast), a robot name of its own, and
+services started as `python -m services.<name>` connected to that endpoint.
+"""
+from __future__ import annotations
+
+import json
+import os
+import queue
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import msgpack
+import pytest
+import zenoh
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class Bus:
+    """The test's own Zenoh session, listening on a private unix socket."""
+
+    def __init__(self, tmp: Path):
+        self.endpoint = f"unixsock-stream/{tmp}/zenoh.sock"
+        conf = zenoh.Config()
+        conf.insert_json5("mode", '"peer"')
+        conf.insert_json5("listen/endpoints", json.dumps([self.endpoint]))
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        self.session = zenoh.open(conf)
+        self._pubs: dict = {}
+        self._subs: list = []
+
+    def put(self, key: str, payload) -> None:
+        if key not in self._pubs:
+            self._pubs[key] = self.session.declare_publisher(
+                key, congestion_control=zenoh.CongestionControl.BLOCK)
+        self._pubs[key].put(payload if isinstance(payload, bytes) else msgpack.packb(payload))
+
+    def listen(self, key: str) -> "queue.Queue":
+        """A queue of (key, decoded-or-None, raw bytes) for every sample on `key`."""
+        q: queue.Queue = queue.Queue()
+
+        def got(sample):
+            raw = sample.payload.to_bytes()
+            try:
+                q.put((str(sample.key_expr), msgpack.unpackb(raw), raw))
+            except Exception:
+                q.put((str(sample.key_expr), None, raw))
+
+        self._subs.append(self.session.declare_subscriber(key, got))
+        return q
+
+    def alive(self, key: str, timeout: float = 30.0) -> bool:
+        end = time.time() + timeout
+        while time.time() < end:
+            for reply in self.session.liveliness().get(key, timeout=1.0):
+                if reply.ok is not None:
+                    return True
+            time.sleep(0.1)
+        return False
+
+    def query(self, key: str, payload: bytes | None = None, timeout: float = 3.0):
+        """The first ok reply to a get on `key`, decoded; None when nothing answered."""
+        for reply in self.session.get(key, payload=payload, timeout=timeout):
+            if reply.ok is not None:
+                return msgpack.unpackb(reply.ok.payload.to_bytes())
+        return None
+
+    def close(self) -> None:
+        for s in self._subs:
+            s.undeclare()
+        self.session.close()
+
+
+def take(q: "queue.Queue", pred=lambda m: True, timeout: float = 5.0):
+    """The first decoded message on q for which pred holds, or None after timeout."""
+    end = time.time() + timeout
+    while True:
+        left = end - time.time()
+        try:
+            _, msg, _ = q.get(timeout=left) if left > 0 else q.get_nowait()
+        except queue.Empty:
+            return None
+        if msg is not None and pred(msg):
+            return msg
+
+
+class ServiceProcess:
+    def __init__(self, name: str, args: list[str], bus: Bus, robot: str, log: Path):
+        self.name, self.log = name, log
+        self.cmd = [sys.executable, "-m", f"services.{name}", "--robot", robot,
+                    "--connect", bus.endpoint, *args]
+        self._log_file = open(log, "w")
+        self.proc = subprocess.Popen(self.cmd, cwd=ROOT, stdout=self._log_file, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL)
+
+    def stop(self, timeout: float = 5.0) -> int | None:
+        """SIGTERM and wait; the exit code, or None if it had to be killed."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+                self._log_file.close()
+                return None
+        self._log_file.close()
+        return self.proc.returncode
+
+    def output(self) -> str:
+        self._log_file.flush()
+        return self.log.read_text()
+
+
+@pytest.fixture
+def bus(tmp_path):
+    b = Bus(tmp_path)
+    yield b
+    b.close()
+
+
+@pytest.fixture
+def robot(request):
+    """A robot name unique to the test, so keys never collide."""
+    return f"t{os.getpid()}{abs(hash(request.node.nodeid)) % 100000}"
+
+
+@pytest.fixture
+def start_service(bus, robot, tmp_path):
+    """start_service(name, *args, robot=...) -> ServiceProcess; all are stopped at teardown."""
+    started: list[ServiceProcess] = []
+
+    def start(name: str, *args: str, robot: str = robot) -> ServiceProcess:
+        svc = ServiceProcess(name, list(args), bus, robot, tmp_path / f"{name}-{len(started)}.log")
+        started.append(svc)
+        return svc
+
+    yield start
+    for svc in started:
+        svc.stop()

@@ -1,0 +1,1 @@
+"""wary: the user-facing commands of the stack (`wary --help`)."""
