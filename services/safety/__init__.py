@@ -1,0 +1,1 @@
+"""Safety: LiDAR collision risk for every scan (see README.md)."""

@@ -1,0 +1,5 @@
+import sys
+
+from services.safety.service import main
+
+sys.exit(main())

@@ -1,0 +1,65 @@
+"""The safety service's Zenoh shell: scan in, risk out, one per scan with its seq and stamp.
+
+    python -m services.safety [--risk-profile NAME] [bus options]
+
+The maths is in risk.py; this file only decodes, calls it and publishes.
+"""
+from __future__ import annotations
+
+import argparse
+
+from common import keys
+from common.bus import add_bus_args, open_session
+from common.messages import RISK, SCAN, MessageError, scan_ranges
+from common.runtime import ServiceRuntime
+from services.safety.risk import DEFAULT_PROFILE, PROFILES, RiskProfile, risk_from_scan
+
+# A risk for an old scan is of no use (the arbiter has stopped the robot for that seq
+# already), so the scan input is a small ring: when the worker lags, the oldest scans go.
+SCAN_RING = 4
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="python -m services.safety",
+                                     description="LiDAR collision risk for every scan.")
+    known = ", ".join(f"{name} ({p.summary})" for name, p in PROFILES.items())
+    parser.add_argument("--risk-profile", default=DEFAULT_PROFILE, metavar="NAME",
+                        help=f"risk profile: {known}; default {DEFAULT_PROFILE}")
+    add_bus_args(parser)
+    return parser.parse_args(argv)
+
+
+def profile_named(name: str) -> RiskProfile:
+    if name not in PROFILES:
+        raise SystemExit(f"error: unknown risk profile {name!r} (known: {', '.join(PROFILES)})")
+    return PROFILES[name]
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    profile = profile_named(args.risk_profile)
+    faults = 0
+
+    def status_extra() -> dict:
+        return {"profile": profile.name, "sensor_faults": faults}
+
+    with open_session(args) as session, \
+            ServiceRuntime("safety", args.robot, session, status_extra) as rt:
+        scan_key = rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_RING)
+        publisher = rt.publisher(keys.topic(args.robot, "risk"))
+        rt.set_ready()
+        for sample in rt.samples():
+            try:
+                scan = SCAN.decode(sample.payload, scan_key)
+            except MessageError as exc:
+                rt.reject(exc)
+                continue
+            r = risk_from_scan(scan_ranges(scan), scan["angle_min"], scan["angle_increment"], profile)
+            if r.sensor_fault:
+                faults += 1
+            publisher.put(RISK.encode({
+                "seq": scan["seq"], "stamp": scan["stamp"], "risk": r.risk, "level": r.level,
+                "min_range": r.min_range, "bearing": r.bearing, "profile": profile.name,
+                "nan_beams": r.nan_beams, "sensor_fault": r.sensor_fault}))
+            rt.last_seq = scan["seq"]
+    return 0
