@@ -183,3 +183,12 @@ def unpack_map(payload: bytes, key: str) -> dict:
 
 def pack_map(msg: dict) -> bytes:
     return msgpack.packb({k: _plain(v) for k, v in msg.items()}, use_bin_type=True)
+
+# The message each per-robot topic carries (the key's last segment), and nav/model's.
+BY_TOPIC = {"scan": SCAN, "odom": ODOM, "policy": POLICY, "risk": RISK, "cmd_vel": CMD_VEL,
+            "expert": EXPERT, "collision": COLLISION, "episode": EPISODE, "model": MODEL}
+
+
+def message_for_key(key: str) -> Message | None:
+    """The contract's message for a key (`nav/<r>/scan`, `nav/model`, ...); None for others."""
+    return BY_TOPIC.get(key.rsplit("/", 1)[-1])
