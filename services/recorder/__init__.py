@@ -1,0 +1,1 @@
+"""The recorder service (the stack's black box): see __main__.py and README.md."""

@@ -1,0 +1,146 @@
+"""The recorder: every message on the bus that matches --keys, into an MCAP file.
+
+    python -m services.recorder --out DIR [--keys EXPR] [--rotate-per-episode] [bus options]
+
+Lossless by design: its subscription blocks Zenoh when its queue is full (backpressure on
+BLOCK publishers) instead of dropping. The chunk in progress is written every
+--flush-interval seconds, so a SIGKILL loses at most that much; SIGTERM or SIGINT finishes
+the file (summary and footer) and exits 0. See README.md beside this file.
+"""
+from __future__ import annotations
+
+import argparse
+import queue
+import signal
+import sys
+import threading
+import time
+
+import msgpack
+import zenoh
+
+from common import keys
+from common.bus import add_bus_args, open_session
+from common.runtime import ServiceRuntime, setup_logging
+from services.recorder.recorder import Recorder
+
+# Samples the recorder may hold before Zenoh is made to wait: about 25 MB of scans.
+CAPACITY = 16384
+# Of the contract's 2 s for SIGTERM, what may go to writing samples still queued.
+DRAIN_S = 0.7
+QUERY_TIMEOUT_S = 1.0
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="python -m services.recorder", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="folder for the recordings (created if missing); one file per run, "
+                        "named by its start time, e.g. 2026-12-12T20-45-00.mcap")
+    p.add_argument("--keys", default="nav/**", metavar="EXPR",
+                   help="Zenoh key expression to record (default nav/**)")
+    p.add_argument("--rotate-per-episode", action="store_true",
+                   help="start a new file at each episode start event")
+    p.add_argument("--flush-interval", type=float, default=0.5, metavar="S",
+                   help="seconds between writes of the chunk in progress: the most a SIGKILL "
+                        "loses (default 0.5)")
+    add_bus_args(p)
+    args = p.parse_args(argv)
+    if args.flush_interval <= 0:
+        p.error("--flush-interval must be > 0")
+    return args
+
+
+class StatusQuerier:
+    """Asks the stack's status queryables on a thread of its own, never on a Zenoh callback
+    or the writer: a get waits up to its timeout, and the writer must keep draining."""
+
+    def __init__(self, session: zenoh.Session, log):
+        self._session, self._log = session, log
+        self.answers: queue.SimpleQueue = queue.SimpleQueue()
+
+    def ask(self, robot: str, reason: str) -> None:
+        threading.Thread(target=self._ask, args=(robot, reason), daemon=True,
+                         name=f"status-{reason}").start()
+
+    def _ask(self, robot: str, reason: str) -> None:
+        statuses = {}
+        try:
+            for reply in self._session.get(keys.status(robot, "*"), timeout=QUERY_TIMEOUT_S):
+                if reply.ok is None:
+                    continue
+                try:
+                    st = msgpack.unpackb(reply.ok.payload.to_bytes(), raw=False)
+                except Exception:
+                    continue
+                if isinstance(st, dict):
+                    name = str(reply.ok.key_expr).split("/")[-2]
+                    statuses[name] = st
+        except Exception as exc:  # the session may close under us at shutdown
+            self._log.debug("status query failed: %s", exc)
+            return
+        self.answers.put((robot, reason, statuses))
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    log = setup_logging("recorder")
+    rec = Recorder(args.out, args.keys, args.robot, args.rotate_per_episode)
+    try:
+        rec.open()
+    except OSError as exc:
+        print(f"error: cannot write recordings to {args.out}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    log.info("recording %s into %s", args.keys, rec.file.path)
+    try:
+        with open_session(args) as session, \
+                ServiceRuntime("recorder", args.robot, session, status_extra=rec.status) as rt:
+            stop = rt.stop_requested.set
+            # The runtime's own handler closes the inbox at once, which would discard samples
+            # already received; here a signal only ends the loop, and the queue is drained.
+            for sig in (signal.SIGTERM, signal.SIGINT):
+                signal.signal(sig, lambda signum, frame: stop())
+            rt.subscribe(args.keys, capacity=CAPACITY, overflow="block", name="bus")
+            querier = StatusQuerier(session, log)
+            querier.ask(args.robot, "start")
+            rt.set_ready()
+            run(rt, rec, querier, args.flush_interval)
+            end = time.monotonic() + DRAIN_S
+            while time.monotonic() < end:
+                sample = rt.next_sample(0)
+                if sample is None:
+                    break
+                handle(rt, rec, querier, sample)
+            left = rt.inbox.pending()
+            if left:
+                log.warning("stopped with %d samples still queued: not recorded", left)
+            rec.close()
+    except OSError as exc:
+        log.error("cannot write %s: %s", rec.file.path if rec.file else args.out, exc)
+        return 1
+    log.info("wrote %d messages into %s", rec.written, ", ".join(rec.files))
+    return 0
+
+
+def handle(rt, rec: Recorder, querier: StatusQuerier, sample) -> None:
+    start = rec.record(sample.key, sample.payload, sample.t_recv)
+    rt.last_seq = rec.last_seq
+    if start is not None:
+        querier.ask(sample.key.split("/")[1], "episode")
+
+
+def run(rt, rec: Recorder, querier: StatusQuerier, flush_interval: float) -> None:
+    next_flush = time.monotonic() + flush_interval
+    while rt.running:
+        sample = rt.next_sample(max(0.0, min(0.1, next_flush - time.monotonic())))
+        if sample is not None:
+            handle(rt, rec, querier, sample)
+        while not querier.answers.empty():
+            rec.services(*querier.answers.get())
+        if time.monotonic() >= next_flush:
+            rec.flush_if_dirty()
+            next_flush = time.monotonic() + flush_interval
+
+
+if __name__ == "__main__":
+    sys.exit(main())
