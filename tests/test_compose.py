@@ -1,0 +1,95 @@
+"""compose.yaml's structure (no Docker engine runs here) and how `wary up` plans from it."""
+import argparse
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from wary.compose import COMPOSE_FILE, ROOT, ComposeError, stack_services
+from wary import up
+
+DOC = yaml.safe_load(COMPOSE_FILE.read_text())
+
+
+def test_one_compose_service_per_service_folder_plus_the_router():
+    folders = {p.parent.name for p in (ROOT / "services").glob("*/__main__.py")}
+    assert set(DOC["services"]) == folders | {"zenoh"}
+
+
+def test_router_is_eclipse_zenoh_without_multicast():
+    router = DOC["services"]["zenoh"]
+    assert router["image"].startswith("eclipse/zenoh")
+    assert "--no-multicast-scouting" in router["command"]
+
+
+@pytest.mark.parametrize("name", [n for n in DOC["services"] if n != "zenoh"])
+def test_each_service_runs_its_package_from_the_one_image_on_the_router(name):
+    svc = DOC["services"][name]
+    assert svc["build"] == "." and svc["image"] == "wary:latest"
+    assert svc["command"][:3] == ["python", "-m", f"services.{name}"]
+    assert svc["environment"]["NAV_CONNECT"] == "tcp/zenoh:7447"
+    assert svc["healthcheck"]["test"] == ["CMD", "python", "-m", "common.health", name]
+    assert svc["depends_on"]["zenoh"]["condition"] == "service_started"
+
+
+def test_depends_on_names_services_that_exist_and_have_healthchecks():
+    for name, svc in DOC["services"].items():
+        for dep, cond in (svc.get("depends_on") or {}).items():
+            assert dep in DOC["services"], f"{name} depends on unknown {dep}"
+            if cond["condition"] == "service_healthy":
+                assert "healthcheck" in DOC["services"][dep]
+
+
+def test_dockerfile_builds_the_image_compose_uses():
+    text = (ROOT / "Dockerfile").read_text()
+    assert text.startswith("#") and "FROM python:3.11" in text
+    assert "pip install" in text and "COPY . ." in text
+
+
+def test_stack_order_puts_dependencies_first():
+    order = [s.name for s in stack_services()]
+    for spec in stack_services():
+        for dep in spec.depends_on:
+            assert order.index(dep) < order.index(spec.name)
+
+
+def test_a_dependency_cycle_is_named(tmp_path):
+    bad = tmp_path / "compose.yaml"
+    bad.write_text(yaml.safe_dump({"services": {
+        "a": {"command": ["x"], "depends_on": {"b": {"condition": "service_started"}}},
+        "b": {"command": ["y"], "depends_on": {"a": {"condition": "service_started"}}}}}))
+    with pytest.raises(ComposeError, match="cycle: a -> b -> a"):
+        stack_services(bad)
+
+
+def _args(*argv):
+    p = argparse.ArgumentParser()
+    up.add_arguments(p)
+    return p.parse_args(list(argv))
+
+
+def test_plan_appends_sim_options_and_uses_this_python():
+    plan = {s.name: s for s in up.plan_services(_args("--world", "house", "--lockstep", "--spawn=-3,1,0",
+                                                      "--duration", "5"))}
+    sim = plan["sim"].command
+    assert sim[0] == sys.executable
+    assert sim[-4:] == ["--world=house", "--spawn=-3,1,0", "--duration=5.0", "--lockstep"]
+
+
+def test_plan_only_skip_and_replace():
+    plan = up.plan_services(_args("--skip", "sim", "--replace", "expert=python my_expert.py --fast"))
+    assert "sim" not in [s.name for s in plan]
+    expert = next(s for s in plan if s.name == "expert")
+    assert expert.command == [sys.executable, "my_expert.py", "--fast"]
+    assert [s.name for s in up.plan_services(_args("--only", "expert"))] == ["expert"]
+
+
+@pytest.mark.parametrize("argv, problem", [
+    (["--only", "nosuch"], "unknown service 'nosuch'"),
+    (["--replace", "expert"], "NAME=COMMAND"),
+    (["--compose", "/nonexistent/compose.yaml"], "no such file"),
+])
+def test_plan_errors_say_what_was_wrong(argv, problem):
+    with pytest.raises(ComposeError, match=problem):
+        up.plan_services(_args(*argv))

@@ -1,0 +1,20 @@
+"""The shared conformance checker (../shared/contract/check.py) against each real service."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CHECKER = ROOT.parent / "shared" / "contract" / "check.py"
+SERVICES = sorted(p.parent.name for p in (ROOT / "services").glob("*/__main__.py")
+                  if p.parent.name != "trainer")
+
+
+@pytest.mark.parametrize("service", SERVICES)
+def test_service_passes_the_contract_checker(service):
+    assert CHECKER.exists(), f"the contract checker is missing at {CHECKER}"
+    done = subprocess.run([sys.executable, str(CHECKER), service], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+    last = done.stdout.strip().splitlines()[-1] if done.stdout.strip() else ""
+    assert done.returncode == 0 and last.endswith(" 0 failed"), done.stdout[-3000:] + done.stderr[-2000:]

@@ -1,0 +1,116 @@
+"""What a run did, from the messages it put on the bus: the summary `wary up` prints.
+
+Pure: feed it decoded messages with the topic they came on (the key's last segment) and the
+wall-clock time they were received; ask for `figures()` or `table()`. The same code
+summarises a live run and a recording.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+U_HIGH = 0.15   # the seed's tau_h: "% of ticks with u > 0.15"
+
+
+@dataclass
+class RunSummary:
+    odom: list[tuple[float, float, float, float]] = field(default_factory=list)  # stamp, x, y, v
+    collisions: list[dict] = field(default_factory=list)
+    scans_received_at: dict[int, float] = field(default_factory=dict)
+    latencies_ms: list[float] = field(default_factory=list)
+    commands: list[dict] = field(default_factory=list)
+    policy: list[dict] = field(default_factory=list)
+    risk: list[float] = field(default_factory=list)
+    expert_v: list[float] = field(default_factory=list)
+    episodes: list[dict] = field(default_factory=list)
+
+    def add(self, topic: str, msg: dict, t_recv: float) -> None:
+        if topic == "odom":
+            self.odom.append((msg["stamp"], msg["x"], msg["y"], msg["v"]))
+        elif topic == "scan":
+            self.scans_received_at[msg["seq"]] = t_recv
+            if len(self.scans_received_at) > 10_000:   # keep the map bounded on long runs
+                self.scans_received_at.pop(next(iter(self.scans_received_at)))
+        elif topic == "cmd_vel":
+            self.commands.append(msg)
+            t_scan = self.scans_received_at.pop(msg["seq"], None)
+            if t_scan is not None:
+                self.latencies_ms.append((t_recv - t_scan) * 1e3)
+        elif topic == "policy":
+            self.policy.append(msg)
+        elif topic == "risk":
+            self.risk.append(msg["risk"])
+        elif topic == "expert":
+            self.expert_v.append(msg["v"])
+        elif topic == "collision":
+            self.collisions.append(msg)
+        elif topic == "episode":
+            self.episodes.append(msg)
+
+    def figures(self) -> dict:
+        """Every figure of the summary, as plain numbers (None where the run had no data)."""
+        f: dict = {"ticks": len(self.odom), "collisions": len(self.collisions)}
+        if self.odom:
+            arr = np.array(self.odom)
+            f["sim_time_s"] = float(arr[-1, 0] - arr[0, 0])
+            f["distance_m"] = float(np.sum(np.hypot(np.diff(arr[:, 1]), np.diff(arr[:, 2]))))
+            f["mean_speed"] = float(np.mean(np.abs(arr[:, 3])))
+        if self.policy:
+            f["mean_policy_speed"] = _mean([m["v"] for m in self.policy])
+            us = [m["u"] for m in self.policy if m.get("u") is not None]
+            if us:
+                u = np.array(us)
+                f.update(u_mean=float(u.mean()), u_std=float(u.std()), u_min=float(u.min()),
+                         u_max=float(u.max()), u_high_pct=float(100 * np.mean(u > U_HIGH)))
+        if self.commands:
+            f["mean_final_speed"] = _mean([m["v"] for m in self.commands])
+            f["on_time_pct"] = float(100 * np.mean([m["reason"] == "ok" for m in self.commands]))
+            f["stops"] = {r: sum(m["reason"] == r for m in self.commands) for r in ("stale", "invalid")}
+            if f.get("mean_policy_speed"):
+                f["speed_reduction_pct"] = 100 * (1 - f["mean_final_speed"] / f["mean_policy_speed"])
+        if self.risk:
+            f["mean_risk"] = _mean(self.risk)
+        if self.expert_v:
+            f["mean_expert_speed"] = _mean(self.expert_v)
+        if self.latencies_ms:
+            lat = np.array(self.latencies_ms)
+            f["latency_p50_ms"] = float(np.percentile(lat, 50))
+            f["latency_p99_ms"] = float(np.percentile(lat, 99))
+        return f
+
+    def table(self) -> str:
+        f = self.figures()
+        rows = [("sim time", _fmt(f.get("sim_time_s"), "{:.1f} s")),
+                ("ticks", str(f["ticks"])),
+                ("distance", _fmt(f.get("distance_m"), "{:.2f} m")),
+                ("mean speed (odometry)", _fmt(f.get("mean_speed"), "{:.3f} m/s")),
+                ("collisions", str(f["collisions"]))]
+        if "mean_expert_speed" in f:
+            rows.append(("mean expert command", _fmt(f["mean_expert_speed"], "{:.3f} m/s")))
+        if "mean_policy_speed" in f:
+            rows.append(("mean policy speed", _fmt(f["mean_policy_speed"], "{:.3f} m/s")))
+        if "mean_final_speed" in f:
+            rows += [("mean final speed", _fmt(f["mean_final_speed"], "{:.3f} m/s")),
+                     ("speed reduction", _fmt(f.get("speed_reduction_pct"), "{:.1f} %")),
+                     ("ticks answered on time", _fmt(f["on_time_pct"], "{:.1f} %")),
+                     ("stops (stale / invalid)", f"{f['stops']['stale']} / {f['stops']['invalid']}")]
+        if "u_mean" in f:
+            rows += [("u mean +- std", f"{f['u_mean']:.4f} +- {f['u_std']:.4f}"),
+                     ("u min / max", f"{f['u_min']:.4f} / {f['u_max']:.4f}"),
+                     (f"ticks with u > {U_HIGH}", f"{f['u_high_pct']:.1f} %")]
+        if "mean_risk" in f:
+            rows.append(("mean R", f"{f['mean_risk']:.3f}"))
+        if "latency_p50_ms" in f:
+            rows.append(("scan-to-command p50 / p99", f"{f['latency_p50_ms']:.2f} / {f['latency_p99_ms']:.2f} ms"))
+        width = max(len(k) for k, _ in rows)
+        return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+def _mean(values) -> float:
+    return float(np.mean(values)) if len(values) else math.nan
+
+
+def _fmt(value, pattern: str) -> str:
+    return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else pattern.format(value)
