@@ -1,0 +1,5 @@
+import sys
+
+from services.expert.service import main
+
+sys.exit(main())

@@ -1,0 +1,91 @@
+"""The expert service's Zenoh shell: scan in, expert (v, w) out, one per scan, same seq/stamp.
+
+    python -m services.expert [bus options]            the scripted expert (controller.py)
+    python -m services.expert --teleop [bus options]   a person at the keyboard instead
+
+Both answer every scan on nav/<robot>/expert, so the sim's `--lockstep --drive expert` and the
+recorder work the same with either; in teleop the answer is the current keyboard command.
+"""
+from __future__ import annotations
+
+import argparse
+
+from common import keys
+from common.bus import add_bus_args, open_session
+from common.messages import EXPERT, SCAN, MessageError, scan_ranges
+from common.runtime import ServiceRuntime
+from services.expert.controller import ExpertParams, command_from_scan
+from services.expert.teleop import BANNER, BANNER_EVERY, QUIT_KEYS, Keyboard, TeleopCommand, apply_key, say
+
+# A command for an old scan is of no use to a lockstep sim that has moved on, so the scan
+# input is a small ring: when the worker lags, the oldest scans go. Eight, not fewer, so a
+# burst of malformed payloads is still seen (and counted as rejected) rather than dropped.
+SCAN_RING = 8
+# How long the teleop loop waits for a scan before it looks at the keyboard again.
+TELEOP_POLL_S = 0.02
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="python -m services.expert",
+        description="The demonstrator: a scripted reactive expert (default) or keyboard teleop, "
+                    "answering every scan on nav/<robot>/expert.")
+    parser.add_argument("--teleop", action="store_true",
+                        help="drive from the keyboard with TurtleBot3 teleop_key bindings "
+                             "(w/x linear +-0.01, a/d angular +-0.1, space or s stop); needs a TTY")
+    add_bus_args(parser)
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    if args.teleop:
+        with Keyboard() as keyboard:
+            return serve(args, keyboard)
+    return serve(args, None)
+
+
+def serve(args: argparse.Namespace, keyboard: Keyboard | None) -> int:
+    params = ExpertParams()
+    teleop = TeleopCommand()
+    lines = 0
+
+    def status_extra() -> dict:
+        return {"mode": "teleop" if keyboard else "scripted"}
+
+    with open_session(args) as session, \
+            ServiceRuntime("expert", args.robot, session, status_extra) as rt:
+        scan_key = rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_RING)
+        publisher = rt.publisher(keys.topic(args.robot, "expert"))
+        rt.set_ready()
+        if keyboard:
+            say(BANNER)
+        while rt.running:
+            if keyboard:
+                key = keyboard.read(0.0)
+                if key in QUIT_KEYS:
+                    rt.stop()
+                    break
+                changed = apply_key(teleop, key) if key else None
+                if changed is not None:
+                    teleop = changed
+                    if lines % BANNER_EVERY == 0 and lines:
+                        say(BANNER)
+                    say(teleop.describe())
+                    lines += 1
+            sample = rt.next_sample(TELEOP_POLL_S if keyboard else 0.1)
+            if sample is None:
+                continue
+            try:
+                scan = SCAN.decode(sample.payload, scan_key)
+            except MessageError as exc:
+                rt.reject(exc)
+                continue
+            if keyboard:
+                v, w = teleop.v, teleop.w
+            else:
+                v, w = command_from_scan(scan_ranges(scan), scan["angle_min"], scan["angle_increment"],
+                                         scan["range_min"], scan["range_max"], params)
+            publisher.put(EXPERT.encode({"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w}))
+            rt.last_seq = scan["seq"]
+    return 0
