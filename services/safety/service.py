@@ -12,7 +12,7 @@ from common import keys
 from common.bus import add_bus_args, open_session
 from common.messages import RISK, SCAN, MessageError, scan_ranges
 from common.runtime import ServiceRuntime
-from services.safety.risk import DEFAULT_PROFILE, PROFILES, RiskProfile, risk_from_scan
+from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
 
 # A risk for an old scan is of no use (the arbiter has stopped the robot for that seq
 # already), so the scan input is a small ring: when the worker lags, the oldest scans go.
@@ -26,18 +26,15 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--risk-profile", default=DEFAULT_PROFILE, metavar="NAME",
                         help=f"risk profile: {known}; default {DEFAULT_PROFILE}")
     add_bus_args(parser)
-    return parser.parse_args(argv)
-
-
-def profile_named(name: str) -> RiskProfile:
-    if name not in PROFILES:
-        raise SystemExit(f"error: unknown risk profile {name!r} (known: {', '.join(PROFILES)})")
-    return PROFILES[name]
+    args = parser.parse_args(argv)
+    if args.risk_profile not in PROFILES:
+        parser.exit(2, f"error: unknown risk profile {args.risk_profile!r} (known: {', '.join(PROFILES)})\n")
+    return args
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    profile = profile_named(args.risk_profile)
+    profile = PROFILES[args.risk_profile]
     faults = 0
 
     def status_extra() -> dict:

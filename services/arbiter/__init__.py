@@ -1,0 +1,1 @@
+"""Arbiter: the decision-matrix command for every scan (see README.md)."""

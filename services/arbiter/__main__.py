@@ -1,0 +1,5 @@
+import sys
+
+from services.arbiter.service import main
+
+sys.exit(main())

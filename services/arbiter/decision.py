@@ -1,0 +1,203 @@
+"""The arbiter's decision: policy mean x speed factor alpha from a 3x3 matrix. Pure, no Zenoh.
+
+Rows are the uncertainty level of the policy's MC-dropout spread u, columns the level of the
+LiDAR risk R. The seed's matrix and thresholds are the defaults; a file can replace them
+(`load_matrix`). Modes change only alpha:
+
+- full: matrix[u-level][risk-level]
+- uncertainty: matrix[u-level][low] (risk_level still reported)
+- safety: matrix[low][risk-level] (unc_level "none")
+- passthrough: 1.0 (unc_level "none")
+
+Every mode needs both inputs; whatever cannot be decided is a stop (v = w = alpha = 0):
+`stale` when an input did not come in time, `invalid` when one came but cannot be used.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from common.robot import MAX_V, MAX_W
+
+LEVELS = ("low", "medium", "high")
+MODES = ("full", "uncertainty", "safety", "passthrough")
+USES_UNCERTAINTY = ("full", "uncertainty")
+
+# How far an input's stamp may be from its scan's and still answer that scan: far above
+# float rounding (a sender computing 7 * 0.2 gets 1.4000000000000001, another 1.4), far below
+# any control period, so an input from another scan with the same seq is still caught.
+STAMP_TOLERANCE_S = 1e-3
+
+SEED_FACTORS = ((1.0, 0.8, 0.5),
+                (0.6, 0.4, 0.2),
+                (0.3, 0.2, 0.0))
+
+
+class MatrixError(ValueError):
+    """A decision-matrix file that cannot be used; the message says what is wrong."""
+
+
+@dataclass(frozen=True)
+class DecisionMatrix:
+    unc_medium: float = 0.10
+    unc_high: float = 0.15
+    risk_medium: float = 0.50
+    risk_high: float = 0.85
+    factors: tuple[tuple[float, ...], ...] = SEED_FACTORS
+
+    def unc_level(self, u: float) -> str:
+        return _level(u, self.unc_medium, self.unc_high)
+
+    def risk_level(self, risk: float) -> str:
+        return _level(risk, self.risk_medium, self.risk_high)
+
+    def factor(self, unc_level: str, risk_level: str) -> float:
+        return self.factors[LEVELS.index(unc_level)][LEVELS.index(risk_level)]
+
+
+def _level(x: float, medium: float, high: float) -> str:
+    if x >= high:
+        return "high"
+    if x >= medium:
+        return "medium"
+    return "low"
+
+
+@dataclass(frozen=True)
+class Command:
+    v: float
+    w: float
+    alpha: float
+    unc_level: str
+    risk_level: str
+    reason: str
+    v_policy: float
+    w_policy: float
+
+
+def command_for(mode: str, matrix: DecisionMatrix, stamp: float,
+                policy: dict | None, risk: dict | None) -> Command:
+    """The command for one scan (its `stamp`) from its decoded policy and risk, either None if missing."""
+    v_policy = policy["v"] if policy is not None else 0.0
+    w_policy = policy["w"] if policy is not None else 0.0
+    uses_u = mode in USES_UNCERTAINTY
+    u = policy["u"] if policy is not None else None
+    # An unknown risk is reported as the worst; an unknown or unused u as "none".
+    risk_level = matrix.risk_level(risk["risk"]) if risk is not None else "high"
+    unc_level = matrix.unc_level(u) if uses_u and u is not None else "none"
+
+    def stop(reason: str) -> Command:
+        return Command(0.0, 0.0, 0.0, unc_level, risk_level, reason, v_policy, w_policy)
+
+    if policy is None or risk is None:
+        return stop("stale")
+    # Same seq but another stamp: the inputs answer some other scan (e.g. a restarted sim).
+    if abs(policy["stamp"] - stamp) > STAMP_TOLERANCE_S or abs(risk["stamp"] - stamp) > STAMP_TOLERANCE_S:
+        return stop("invalid")
+    if uses_u and u is None:
+        return stop("invalid")
+
+    if mode == "full":
+        alpha = matrix.factor(unc_level, risk_level)
+    elif mode == "uncertainty":
+        alpha = matrix.factor(unc_level, "low")
+    elif mode == "safety":
+        alpha = matrix.factor("low", risk_level)
+    else:
+        alpha = 1.0
+    return Command(_clamp(alpha * v_policy, MAX_V), _clamp(alpha * w_policy, MAX_W), alpha,
+                   unc_level, risk_level, "ok", v_policy, w_policy)
+
+
+def _clamp(x: float, limit: float) -> float:
+    return max(-limit, min(limit, x))
+
+
+# -- matrix files ----------------------------------------------------------------------
+
+MATRIX_FILE_HELP = """\
+JSON or YAML map, every key optional (missing ones keep the seed's value):
+  uncertainty: {medium: 0.10, high: 0.15}   # u thresholds, 0 < medium < high
+  risk: {medium: 0.50, high: 0.85}          # risk thresholds, 0 < medium < high <= 1
+  factors: [[1.0, 0.8, 0.5], [0.6, 0.4, 0.2], [0.3, 0.2, 0.0]]
+                                            # rows u low/medium/high, columns risk low/medium/high;
+                                            # each in [0, 1], never rising with u or risk"""
+
+
+def load_matrix(path: str | Path) -> DecisionMatrix:
+    """The matrix in a JSON (.json) or YAML file; MatrixError says what is wrong with it."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise MatrixError(f"{path}: cannot read ({exc.strerror})") from None
+    try:
+        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+    except (ValueError, yaml.YAMLError) as exc:
+        raise MatrixError(f"{path}: not valid {'JSON' if path.suffix.lower() == '.json' else 'YAML'} "
+                          f"({str(exc).splitlines()[0]})") from None
+    try:
+        return matrix_from_map(data)
+    except MatrixError as exc:
+        raise MatrixError(f"{path}: {exc}") from None
+
+
+def matrix_from_map(data) -> DecisionMatrix:
+    if not isinstance(data, dict):
+        raise MatrixError(f"expected a map with uncertainty, risk and factors, got {type(data).__name__}")
+    unknown = set(data) - {"uncertainty", "risk", "factors"}
+    if unknown:
+        raise MatrixError(f"unknown key(s) {', '.join(sorted(map(str, unknown)))} "
+                          f"(known: uncertainty, risk, factors)")
+    seed = DecisionMatrix()
+    unc_medium, unc_high = _thresholds(data.get("uncertainty"), "uncertainty",
+                                       (seed.unc_medium, seed.unc_high), upper=math.inf)
+    # Risk never exceeds 1, so a threshold above it would silently switch a level off.
+    risk_medium, risk_high = _thresholds(data.get("risk"), "risk",
+                                         (seed.risk_medium, seed.risk_high), upper=1.0)
+    factors = _factors(data.get("factors", seed.factors))
+    return DecisionMatrix(unc_medium, unc_high, risk_medium, risk_high, factors)
+
+
+def _number(x, where: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        raise MatrixError(f"{where} must be a finite number, got {x!r}")
+    return float(x)
+
+
+def _thresholds(spec, name: str, default: tuple[float, float], upper: float) -> tuple[float, float]:
+    if spec is None:
+        return default
+    if not isinstance(spec, dict) or set(spec) - {"medium", "high"}:
+        raise MatrixError(f"{name} must be a map with medium and high, got {spec!r}")
+    medium = _number(spec.get("medium", default[0]), f"{name}.medium")
+    high = _number(spec.get("high", default[1]), f"{name}.high")
+    if not 0.0 < medium < high <= upper:
+        bound = "" if math.isinf(upper) else f" <= {upper:g}"
+        raise MatrixError(f"{name} thresholds out of order: need 0 < medium < high{bound}, "
+                          f"got medium {medium:g}, high {high:g}")
+    return medium, high
+
+
+def _factors(spec) -> tuple[tuple[float, ...], ...]:
+    if (not isinstance(spec, (list, tuple)) or len(spec) != 3
+            or any(not isinstance(row, (list, tuple)) or len(row) != 3 for row in spec)):
+        raise MatrixError(f"factors must be 3 rows of 3 numbers, got {spec!r}")
+    rows = tuple(tuple(_number(x, f"factors[{i}][{j}]") for j, x in enumerate(row))
+                 for i, row in enumerate(spec))
+    for i in range(3):
+        for j in range(3):
+            if not 0.0 <= rows[i][j] <= 1.0:
+                raise MatrixError(f"factors[{i}][{j}] = {rows[i][j]:g} is outside [0, 1]")
+            # A matrix that speeds up as things get worse is a typo, not a policy.
+            if j and rows[i][j] > rows[i][j - 1]:
+                raise MatrixError(f"factors[{i}][{j}] = {rows[i][j]:g} is above factors[{i}][{j - 1}]: "
+                                  f"alpha must not rise with risk")
+            if i and rows[i][j] > rows[i - 1][j]:
+                raise MatrixError(f"factors[{i}][{j}] = {rows[i][j]:g} is above factors[{i - 1}][{j}]: "
+                                  f"alpha must not rise with uncertainty")
+    return rows

@@ -1,0 +1,102 @@
+"""The arbiter's Zenoh shell: scan, policy and risk in; one cmd_vel per scan out.
+
+    python -m services.arbiter [--deadline S] [--mode MODE] [--matrix FILE] [bus options]
+
+The pairing is in pairing.py, the decision in decision.py; this file decodes, feeds them and
+publishes. One worker thread: it waits for input at most until the earliest open tick's
+deadline, so stale stops go out on time without a timer thread.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+from common import keys
+from common.bus import add_bus_args, open_session
+from common.messages import CMD_VEL, POLICY, RISK, SCAN, MessageError
+from common.runtime import ServiceRuntime
+from services.arbiter.decision import (MATRIX_FILE_HELP, MODES, DecisionMatrix, MatrixError,
+                                       command_for, load_matrix)
+from services.arbiter.pairing import Pairing, Tick
+
+# Half the seed's 0.2 s control period: the policy answers in a few ms, so 0.1 s is ample
+# margin for a slow pass, and a stale stop still lands well inside the period it is for.
+DEFAULT_DEADLINE_S = 0.1
+
+# All three inputs are rings (drop oldest): a command built on an old scan is worse than
+# none, so a lagging worker sheds the oldest samples. Losing a scan means no command for that
+# seq (the sim holds or times out to zero); losing a policy or risk makes that seq stale.
+# Either way the robot stops, never acts late.
+RING = 16
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="python -m services.arbiter", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Scales the policy's command by the decision matrix, one cmd_vel per scan.",
+        epilog="--matrix FILE: " + MATRIX_FILE_HELP)
+    parser.add_argument("--deadline", type=float, default=DEFAULT_DEADLINE_S, metavar="S",
+                        help="wall seconds after a scan to wait for its policy and risk before a "
+                             f"stale stop (default {DEFAULT_DEADLINE_S})")
+    parser.add_argument("--mode", choices=MODES, default="full",
+                        help="what sets alpha: the full matrix, its uncertainty row, its risk "
+                             "column, or 1.0 (default full)")
+    parser.add_argument("--matrix", metavar="FILE",
+                        help="decision matrix and thresholds, JSON or YAML (default: the seed's)")
+    add_bus_args(parser)
+    args = parser.parse_args(argv)
+    if not (math.isfinite(args.deadline) and args.deadline > 0):
+        parser.exit(2, f"error: --deadline must be a positive number of seconds, got {args.deadline}\n")
+    try:
+        args.decision_matrix = load_matrix(args.matrix) if args.matrix else DecisionMatrix()
+    except MatrixError as exc:
+        parser.exit(2, f"error: --matrix {exc}\n")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    matrix = args.decision_matrix
+    pairing = Pairing(args.deadline)
+    reasons = {"ok": 0, "stale": 0, "invalid": 0}
+
+    def status_extra() -> dict:
+        return {"mode": args.mode, "deadline": args.deadline, "matrix": args.matrix or "seed",
+                **reasons, "dropped_seqs": pairing.dropped_seqs, "late": pairing.late,
+                "duplicate_scans": pairing.duplicate_scans, "open_ticks": pairing.open_ticks,
+                "early_inputs": pairing.early_inputs}
+
+    with open_session(args) as session, \
+            ServiceRuntime("arbiter", args.robot, session, status_extra) as rt:
+        inputs = {rt.subscribe(keys.topic(args.robot, name), capacity=RING): (name, message)
+                  for name, message in (("scan", SCAN), ("policy", POLICY), ("risk", RISK))}
+        publisher = rt.publisher(keys.topic(args.robot, "cmd_vel"))
+
+        def publish(ticks: list[Tick]) -> None:
+            for tick in ticks:
+                cmd = command_for(args.mode, matrix, tick.stamp, tick.policy, tick.risk)
+                publisher.put(CMD_VEL.encode({"seq": tick.seq, "stamp": tick.stamp, **vars(cmd)}))
+                reasons[cmd.reason] += 1
+                rt.last_seq = tick.seq
+
+        rt.set_ready()
+        while rt.running:
+            deadline = pairing.next_deadline()
+            sample = rt.next_sample(None if deadline is None else max(0.0, deadline - time.monotonic()))
+            if sample is None:
+                publish(pairing.expire(time.monotonic()))
+                continue
+            # Judge each input by when it arrived, not when the worker got to it.
+            publish(pairing.expire(sample.t_recv))
+            name, message = inputs[sample.input]
+            try:
+                msg = message.decode(sample.payload, sample.input)
+            except MessageError as exc:
+                rt.reject(exc)
+                continue
+            if name == "scan":
+                publish(pairing.scan(msg["seq"], msg["stamp"], sample.t_recv))
+            else:
+                publish(getattr(pairing, name)(msg))
+    return 0
