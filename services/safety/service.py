@@ -15,8 +15,10 @@ from common.runtime import ServiceRuntime
 from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
 
 # A risk for an old scan is of no use (the arbiter has stopped the robot for that seq
-# already), so the scan input is a small ring: when the worker lags, the oldest scans go.
-SCAN_RING = 4
+# already), so the scan input is a ring: if the worker ever lags, the oldest scans go. Deep
+# enough that a burst (a replay, a checker) is not lost: a scan takes microseconds here, so
+# a full ring is drained long before the arbiter's deadline.
+SCAN_RING = 16
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
