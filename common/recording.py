@@ -23,18 +23,13 @@ import warnings
 from dataclasses import dataclass
 from typing import Iterable, Iterator
 
+from mcap.exceptions import RecordLengthLimitExceeded
 from mcap.records import Channel, Message, Metadata
 from mcap.stream_reader import StreamReader
 
 from common import messages as m
 
 MAGIC = b"\x89MCAP0\r\n"
-
-# The message a key carries, by the key's last segment (nav/<robot>/<name>) or whole key.
-MESSAGES = {"scan": m.SCAN, "odom": m.ODOM, "policy": m.POLICY, "risk": m.RISK,
-            "cmd_vel": m.CMD_VEL, "expert": m.EXPERT, "collision": m.COLLISION,
-            "episode": m.EPISODE}
-WHOLE_KEYS = {"nav/model": m.MODEL}
 
 # Names of the metadata records the recorder writes (see services/recorder).
 META_RECORDING = "wary.recording"
@@ -49,19 +44,12 @@ class TruncatedRecordingWarning(UserWarning):
     """The file ends inside a record (its recorder was killed): read up to the last complete chunk."""
 
 
-def message_for(key: str) -> m.Message | None:
-    """The contract message carried on `key`, or None for a key the contract does not define."""
-    if key in WHOLE_KEYS:
-        return WHOLE_KEYS[key]
-    return MESSAGES.get(key.rsplit("/", 1)[-1])
-
-
 def decode(key: str, data: bytes) -> dict:
     """A payload decoded and validated as the message of its key (a plain map for other keys).
 
     Raises common.messages.MessageError when the payload breaks the contract.
     """
-    message = message_for(key)
+    message = m.message_for_key(key)
     return message.decode(data, key) if message is not None else m.unpack_map(data, key)
 
 
@@ -126,8 +114,10 @@ def _records(path: str | os.PathLike) -> Iterator:
                 count += 1
                 yield record
         except Exception as exc:  # the mcap package raises many unrelated types on bad data
-            at_end = f.tell() >= size
-            if at_end and not complete:
+            # A torn end: reading ran into the end of the file, or a record's length says it
+            # goes on past it. Either way, in a file without the closing magic.
+            torn = f.tell() >= size or isinstance(exc, RecordLengthLimitExceeded)
+            if torn and not complete:
                 warnings.warn(f"{path}: truncated after {count} records (its recorder did not "
                               f"finish the file); read up to the last complete chunk",
                               TruncatedRecordingWarning, stacklevel=3)

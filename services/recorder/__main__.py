@@ -66,7 +66,9 @@ class StatusQuerier:
     def _ask(self, robot: str, reason: str) -> None:
         statuses = {}
         try:
-            for reply in self._session.get(keys.status(robot, "*"), timeout=QUERY_TIMEOUT_S):
+            # Each service answers once: no consolidation, so no answer waits for the others.
+            for reply in self._session.get(keys.status(robot, "*"), timeout=QUERY_TIMEOUT_S,
+                                           consolidation=zenoh.ConsolidationMode.NONE):
                 if reply.ok is None:
                     continue
                 try:
