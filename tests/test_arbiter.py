@@ -1,0 +1,238 @@
+"""The arbiter's decision (decision.py) and seq pairing (pairing.py), without Zenoh."""
+import json
+import math
+
+import pytest
+
+from services.arbiter.decision import (MODES, SEED_FACTORS, DecisionMatrix, MatrixError,
+                                       command_for, load_matrix, matrix_from_map)
+from services.arbiter.pairing import Pairing
+
+SEED = DecisionMatrix()
+U = {"low": 0.05, "medium": 0.12, "high": 0.20}
+R = {"low": 0.0, "medium": 0.5, "high": 1.0}
+CELLS = [(ul, rl) for ul in U for rl in R]
+LEVELS = ["low", "medium", "high"]
+
+
+def policy(seq=1, v=0.2, w=1.0, u=0.05, stamp=None):
+    return {"seq": seq, "stamp": seq * 0.2 if stamp is None else stamp, "v": v, "w": w,
+            "sigma_v": u or 0.0, "sigma_w": 0.0, "u": u, "samples": 20, "model": "t", "infer_ms": 1.0}
+
+
+def risk(seq=1, r=0.0, stamp=None):
+    return {"seq": seq, "stamp": seq * 0.2 if stamp is None else stamp, "risk": r, "level": "low",
+            "min_range": 1.0, "bearing": 0.0, "profile": "paper"}
+
+
+def decide(mode="full", u=0.05, r=0.0, v=0.2, w=1.0, matrix=SEED):
+    return command_for(mode, matrix, 0.2, policy(v=v, w=w, u=u), risk(r=r))
+
+
+# -- decision matrix -----------------------------------------------------------------------
+
+@pytest.mark.parametrize("ul, rl", CELLS)
+def test_every_cell_of_the_seed_matrix(ul, rl):
+    alpha = SEED_FACTORS[LEVELS.index(ul)][LEVELS.index(rl)]
+    cmd = decide(u=U[ul], r=R[rl])
+    assert (cmd.alpha, cmd.unc_level, cmd.risk_level, cmd.reason) == (alpha, ul, rl, "ok")
+    assert cmd.v == pytest.approx(0.2 * alpha) and cmd.w == pytest.approx(1.0 * alpha)
+    assert (cmd.v_policy, cmd.w_policy) == (0.2, 1.0)
+
+
+@pytest.mark.parametrize("u, level", [(0.0, "low"), (0.0999, "low"), (0.10, "medium"),
+                                      (0.1499, "medium"), (0.15, "high"), (5.0, "high")])
+def test_uncertainty_threshold_edges(u, level):
+    assert decide(u=u).unc_level == level
+
+
+@pytest.mark.parametrize("r, level", [(0.0, "low"), (0.4999, "low"), (0.50, "medium"),
+                                      (0.8499, "medium"), (0.85, "high"), (1.0, "high"), (7.0, "high")])
+def test_risk_threshold_edges(r, level):
+    assert decide(r=r).risk_level == level
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("ul, rl", CELLS)
+def test_modes_change_only_alpha(mode, ul, rl):
+    row, col = LEVELS.index(ul), LEVELS.index(rl)
+    alpha = {"full": SEED_FACTORS[row][col], "uncertainty": SEED_FACTORS[row][0],
+             "safety": SEED_FACTORS[0][col], "passthrough": 1.0}[mode]
+    cmd = decide(mode, u=U[ul], r=R[rl])
+    assert cmd.alpha == alpha and cmd.reason == "ok" and cmd.risk_level == rl
+    assert cmd.unc_level == (ul if mode in ("full", "uncertainty") else "none")
+    assert cmd.v == pytest.approx(0.2 * alpha) and cmd.w == pytest.approx(alpha)
+
+
+def test_command_is_clamped_to_the_burger_limits():
+    cmd = decide(mode="passthrough", v=5.0, w=-9.0)
+    assert (cmd.v, cmd.w, cmd.v_policy, cmd.w_policy) == (0.22, -2.84, 5.0, -9.0)
+    cmd = decide(mode="passthrough", v=-0.3, w=3.0)
+    assert (cmd.v, cmd.w) == (-0.22, 2.84)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_missing_inputs_are_a_stale_stop_in_every_mode(mode):
+    for p, r in [(None, risk()), (policy(), None), (None, None)]:
+        cmd = command_for(mode, SEED, 0.2, p, r)
+        assert (cmd.v, cmd.w, cmd.alpha, cmd.reason) == (0.0, 0.0, 0.0, "stale")
+    only_policy = command_for(mode, SEED, 0.2, policy(v=0.1, w=0.3), None)
+    assert (only_policy.v_policy, only_policy.w_policy, only_policy.risk_level) == (0.1, 0.3, "high")
+    only_risk = command_for(mode, SEED, 0.2, None, risk(r=0.5))
+    assert (only_risk.v_policy, only_risk.unc_level, only_risk.risk_level) == (0.0, "none", "medium")
+
+
+@pytest.mark.parametrize("mode, reason", [("full", "invalid"), ("uncertainty", "invalid"),
+                                          ("safety", "ok"), ("passthrough", "ok")])
+def test_nil_uncertainty_is_invalid_only_where_it_is_used(mode, reason):
+    cmd = decide(mode, u=None)
+    assert cmd.reason == reason and cmd.unc_level == "none"
+    if reason == "invalid":
+        assert (cmd.v, cmd.w, cmd.alpha) == (0.0, 0.0, 0.0)
+
+
+def test_inputs_stamped_for_another_scan_are_invalid():
+    assert command_for("full", SEED, 0.2, policy(stamp=9.0), risk()).reason == "invalid"
+    assert command_for("full", SEED, 0.2, policy(), risk(stamp=0.0)).reason == "invalid"
+    # ...but float rounding between senders is the same scan.
+    assert command_for("full", SEED, 7 * 0.2, policy(stamp=1.4), risk(stamp=1.4)).reason == "ok"
+
+
+# -- matrix files -----------------------------------------------------------------------
+
+CUSTOM = {"uncertainty": {"medium": 0.2, "high": 0.3}, "risk": {"medium": 0.3, "high": 0.6},
+          "factors": [[0.9, 0.7, 0.4], [0.5, 0.3, 0.1], [0.2, 0.1, 0.0]]}
+
+
+def test_json_and_yaml_matrix_files(tmp_path):
+    (tmp_path / "m.json").write_text(json.dumps(CUSTOM))
+    (tmp_path / "m.yaml").write_text("uncertainty: {medium: 0.2, high: 0.3}\nrisk: {medium: 0.3, high: 0.6}\n"
+                                     "factors:\n  - [0.9, 0.7, 0.4]\n  - [0.5, 0.3, 0.1]\n  - [0.2, 0.1, 0]\n")
+    for name in ("m.json", "m.yaml"):
+        m = load_matrix(tmp_path / name)
+        assert (m.unc_medium, m.unc_high, m.risk_medium, m.risk_high) == (0.2, 0.3, 0.3, 0.6)
+        assert m.factors[1] == (0.5, 0.3, 0.1)
+        cmd = decide(u=0.25, r=0.35, matrix=m)
+        assert (cmd.unc_level, cmd.risk_level, cmd.alpha) == ("medium", "medium", 0.3)
+
+
+def test_missing_keys_keep_the_seeds_values():
+    m = matrix_from_map({"risk": {"high": 0.9}})
+    assert (m.risk_medium, m.risk_high, m.unc_medium, m.factors) == (0.5, 0.9, 0.10, SEED_FACTORS)
+    assert matrix_from_map({}) == SEED
+
+
+@pytest.mark.parametrize("data, says", [
+    ([], "expected a map"),
+    ({"factor": SEED_FACTORS}, "unknown key(s) factor"),
+    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.2]]}, "3 rows of 3"),
+    ({"factors": [[1, 0.8, 0.5, 0.1], [0.6, 0.4, 0.2], [0.3, 0.2, 0]]}, "3 rows of 3"),
+    ({"factors": "1 0.8 0.5"}, "3 rows of 3"),
+    ({"factors": [[1.2, 0.8, 0.5], [0.6, 0.4, 0.2], [0.3, 0.2, 0]]}, "factors[0][0] = 1.2 is outside [0, 1]"),
+    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.2], [0.3, 0.2, -0.1]]}, "outside [0, 1]"),
+    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, "x"], [0.3, 0.2, 0]]}, "factors[1][2] must be a finite number"),
+    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, math.nan], [0.3, 0.2, 0]]}, "finite number"),
+    ({"factors": [[1, 0.8, 0.9], [0.6, 0.4, 0.2], [0.3, 0.2, 0]]}, "must not rise with risk"),
+    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.6], [0.3, 0.2, 0]]}, "must not rise with"),
+    ({"uncertainty": {"medium": 0.15, "high": 0.10}}, "uncertainty thresholds out of order"),
+    ({"uncertainty": {"medium": 0.2}}, "out of order"),
+    ({"uncertainty": {"medium": 0.0, "high": 0.1}}, "out of order"),
+    ({"risk": {"medium": 0.5, "high": 1.5}}, "risk thresholds out of order: need 0 < medium < high <= 1"),
+    ({"risk": {"medium": True, "high": 0.9}}, "risk.medium must be a finite number"),
+    ({"risk": {"low": 0.1}}, "risk must be a map with medium and high"),
+    ({"risk": 0.5}, "risk must be a map"),
+])
+def test_bad_matrices_are_refused_with_a_reason(data, says):
+    with pytest.raises(MatrixError) as exc:
+        matrix_from_map(data)
+    assert says in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_bad_matrix_files_name_the_file(tmp_path):
+    bad_yaml = tmp_path / "bad.yaml"
+    bad_yaml.write_text("factors: [[1, 0.8\n")
+    bad_json = tmp_path / "bad.json"
+    bad_json.write_text("{factors: }")
+    for path, says in [(bad_yaml, "not valid YAML"), (bad_json, "not valid JSON"),
+                       (tmp_path / "missing.yaml", "cannot read")]:
+        with pytest.raises(MatrixError) as exc:
+            load_matrix(path)
+        assert str(exc.value).startswith(str(path)) and says in str(exc.value)
+        assert "\n" not in str(exc.value)
+
+
+# -- pairing ----------------------------------------------------------------------------
+
+def test_a_tick_closes_as_soon_as_both_inputs_are_there():
+    p = Pairing(0.1)
+    assert p.scan(1, 0.2, t=10.0) == [] and p.next_deadline() == pytest.approx(10.1)
+    assert p.policy(policy(1)) == []
+    [tick] = p.risk(risk(1))
+    assert (tick.seq, tick.stamp, tick.complete) == (1, 0.2, True)
+    assert p.open_ticks == 0 and p.next_deadline() is None
+
+
+def test_inputs_before_their_scan_are_kept():
+    p = Pairing(0.1)
+    assert p.risk(risk(4)) == [] and p.policy(policy(4)) == [] and p.early_inputs == 2
+    [tick] = p.scan(4, 0.8, t=0.0)
+    assert tick.complete and tick.policy["seq"] == 4 and p.early_inputs == 0
+
+
+def test_the_deadline_closes_an_incomplete_tick():
+    p = Pairing(0.3)
+    p.scan(1, 0.2, t=5.0)
+    p.risk(risk(1))
+    assert p.expire(5.29) == []
+    [tick] = p.expire(5.3)
+    assert tick.seq == 1 and tick.policy is None and tick.risk is not None
+    # A policy that comes after the stop is late, not a second command.
+    assert p.policy(policy(1)) == [] and p.late == 1 and p.early_inputs == 0
+
+
+def test_expiry_closes_in_scan_order():
+    p = Pairing(0.1)
+    for seq in range(3):
+        p.scan(seq, seq * 0.2, t=seq * 0.05)
+    assert [t.seq for t in p.expire(0.2)] == [0, 1, 2]
+
+
+def test_inputs_without_a_scan_never_make_a_tick_and_are_bounded():
+    p = Pairing(0.1, early_capacity=8)
+    for seq in range(100):
+        assert p.policy(policy(seq)) == [] and p.risk(risk(seq)) == []
+    assert p.early_inputs == 16 and p.dropped_seqs == 2 * (100 - 8)
+    assert p.expire(math.inf) == []
+    # The newest survive: a scan for one of them is answered at once.
+    [tick] = p.scan(99, 99 * 0.2, t=0.0)
+    assert tick.complete
+    assert p.scan(0, 0.0, t=0.0) == [] and p.open_ticks == 1
+
+
+def test_open_ticks_are_bounded_and_the_oldest_closes_stale():
+    p = Pairing(10.0, tick_capacity=4)
+    closed = [t.seq for seq in range(10) for t in p.scan(seq, seq * 0.2, t=float(seq))]
+    assert closed == [0, 1, 2, 3, 4, 5] and p.open_ticks == 4
+    assert [t.seq for t in p.expire(math.inf)] == [6, 7, 8, 9]
+
+
+def test_closed_seqs_are_remembered_only_so_long():
+    p = Pairing(0.1, closed_memory=4)
+    for seq in range(6):
+        p.scan(seq, seq * 0.2, t=0.0)
+    p.expire(1.0)
+    p.policy(policy(5))
+    assert p.late == 1
+    p.policy(policy(0))   # forgotten: kept as early instead, bounded like any early input
+    assert p.late == 1 and p.early_inputs == 1
+
+
+def test_duplicate_and_repeated_scans():
+    p = Pairing(0.1)
+    p.scan(1, 0.2, t=0.0)
+    assert p.scan(1, 0.2, t=0.01) == [] and p.duplicate_scans == 1 and p.open_ticks == 1
+    p.expire(1.0)
+    # The same seq after its tick closed is a new scan (a restarted sim counts from 0 again).
+    assert p.scan(1, 0.2, t=2.0) == [] and p.open_ticks == 1
+    p.policy(policy(1))
+    assert len(p.risk(risk(1))) == 1

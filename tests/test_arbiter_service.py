@@ -1,0 +1,110 @@
+"""The arbiter service over real Zenoh: pairing by seq, stale and invalid stops, bounds, modes."""
+import math
+import subprocess
+import sys
+import time
+
+import msgpack
+
+from conftest import ROOT, take
+
+
+def scan(seq):
+    return {"seq": seq, "stamp": seq * 0.2, "angle_min": 0.0, "angle_increment": 2 * math.pi / 4,
+            "range_min": 0.12, "range_max": 3.5, "ranges": b"\x00\x00\x80\x7f" * 4}
+
+
+def policy(seq, v=0.2, w=1.0, u=0.05):
+    return {"seq": seq, "stamp": seq * 0.2, "v": v, "w": w, "sigma_v": u or 0.0, "sigma_w": 0.0,
+            "u": u, "samples": 20, "model": "t", "infer_ms": 1.0}
+
+
+def risk(seq, r=0.0):
+    return {"seq": seq, "stamp": seq * 0.2, "risk": r, "level": "low", "min_range": 1.0,
+            "bearing": 0.0, "profile": "paper"}
+
+
+def send(bus, robot, **msgs):
+    for name, msg in msgs.items():
+        bus.put(f"nav/{robot}/{name}", msg)
+
+
+MALFORMED = [b"\xc1", msgpack.packb("x"), msgpack.packb({"seq": -1, "stamp": 0.0}),
+             msgpack.packb({**policy(1), "v": math.inf}), msgpack.packb({**risk(1), "level": "huge"})]
+
+
+def test_full_mode_end_to_end(bus, robot, start_service):
+    out = bus.listen(f"nav/{robot}/cmd_vel")
+    svc = start_service("arbiter", "--deadline", "0.3")
+    assert bus.alive(f"nav/{robot}/alive/arbiter")
+
+    send(bus, robot, scan=scan(1), policy=policy(1, u=0.12), risk=risk(1, r=0.9))
+    m = take(out, lambda m: m["seq"] == 1)
+    assert (m["reason"], m["alpha"], m["unc_level"], m["risk_level"]) == ("ok", 0.2, "medium", "high")
+    assert abs(m["v"] - 0.04) < 1e-12 and abs(m["w"] - 0.2) < 1e-12 and m["stamp"] == 0.2
+    assert (m["v_policy"], m["w_policy"]) == (0.2, 1.0)
+
+    send(bus, robot, policy=policy(2), risk=risk(2))       # before their scan
+    time.sleep(0.05)
+    send(bus, robot, scan=scan(2))
+    assert take(out, lambda m: m["seq"] == 2)["reason"] == "ok"
+
+    send(bus, robot, scan=scan(3), risk=risk(3))             # the policy never comes
+    m = take(out, lambda m: m["seq"] == 3)
+    assert (m["reason"], m["v"], m["w"], m["alpha"]) == ("stale", 0.0, 0.0, 0.0)
+
+    send(bus, robot, scan=scan(4), policy=policy(4, u=None), risk=risk(4))
+    m = take(out, lambda m: m["seq"] == 4)
+    assert (m["reason"], m["v"], m["alpha"]) == ("invalid", 0.0, 0.0)
+
+    # A flood of inputs with no scan: no command, and the buffer stays bounded.
+    for seq in range(100, 200):
+        send(bus, robot, policy=policy(seq))
+    for payload in MALFORMED:
+        for name in ("scan", "policy", "risk"):
+            bus.put(f"nav/{robot}/{name}", payload)
+    send(bus, robot, scan=scan(5), policy=policy(5), risk=risk(5))
+    assert take(out, lambda m: m["seq"] == 5)["reason"] == "ok", "still answering"
+    assert take(out, lambda m: m["seq"] >= 100, timeout=0.5) is None
+
+    st = bus.query(f"nav/{robot}/arbiter/status")
+    assert (st["mode"], st["deadline"], st["ok"], st["stale"], st["invalid"]) == ("full", 0.3, 3, 1, 1)
+    # Every flood policy and malformed payload is accounted for: shed by an input ring,
+    # rejected, evicted from the early buffer, or still waiting there (at most 32).
+    assert st["rejected"] + st["dropped"] + st["dropped_seqs"] + st["early_inputs"] == 100 + 3 * len(MALFORMED)
+    assert st["rejected"] > 0 and st["early_inputs"] <= 32
+    assert st["last_seq"] == 5 and st["published"] == 5
+    assert svc.stop() == 0
+
+
+def test_modes_and_a_matrix_file(bus, robot, start_service, tmp_path):
+    matrix = tmp_path / "matrix.yaml"
+    matrix.write_text("factors: [[1.0, 0.7, 0.3], [0.6, 0.4, 0.2], [0.3, 0.2, 0.0]]\n")
+    runs = [("safety", ["--matrix", str(matrix)], 0.3, "none"),   # the file's low-u, high-risk cell
+            ("passthrough", [], 1.0, "none")]
+    outs, svcs = {}, {}
+    for mode, extra, _, _ in runs:
+        rb = f"{robot}{mode}"
+        outs[mode] = bus.listen(f"nav/{rb}/cmd_vel")
+        svcs[mode] = start_service("arbiter", "--mode", mode, *extra, robot=rb)
+    for mode, _, alpha, unc_level in runs:
+        rb = f"{robot}{mode}"
+        assert bus.alive(f"nav/{rb}/alive/arbiter")
+        # Deterministic policy (u nil) is fine where uncertainty is not used.
+        send(bus, rb, scan=scan(7), policy=policy(7, u=None), risk=risk(7, r=1.0))
+        m = take(outs[mode], lambda m: m["seq"] == 7)
+        assert (m["reason"], m["alpha"], m["unc_level"], m["risk_level"]) == ("ok", alpha, unc_level, "high")
+        assert bus.query(f"nav/{rb}/arbiter/status")["mode"] == mode
+    for svc in svcs.values():
+        assert svc.stop() == 0
+
+
+def test_bad_options_are_one_line_errors_before_zenoh(tmp_path):
+    bad = tmp_path / "m.json"
+    bad.write_text('{"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.2]]}')
+    for args, says in [(["--matrix", str(bad)], "factors must be 3 rows of 3 numbers"),
+                       (["--deadline", "-1"], "--deadline must be a positive number")]:
+        done = subprocess.run([sys.executable, "-m", "services.arbiter", *args], cwd=ROOT,
+                              capture_output=True, text=True, timeout=20)
+        lines = done.stderr.strip().splitlines()
+        assert done.returncode == 2 and len(lines) == 1 and says in lines[0], done.stderr
