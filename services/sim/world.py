@@ -63,7 +63,8 @@ def _world_spec(world: str | Path) -> tuple[Path, mujoco.MjSpec]:
         spec = mujoco.MjSpec.from_file(str(path))
         alone = spec.compile()
     except ValueError as exc:
-        raise WorldError(f"world file {path} is not usable MJCF: {str(exc).strip()}") from None
+        reason = " ".join(str(exc).split())
+        raise WorldError(f"world file {path} is not usable MJCF: {reason}") from None
     if alone.njnt or alone.nu:
         raise WorldError(f"world file {path} must hold static obstacles only, but has "
                          f"{alone.njnt} joints and {alone.nu} actuators")
