@@ -158,10 +158,13 @@ def _convex_hull(points: np.ndarray) -> np.ndarray:
     if len(pts) < 3:
         return pts
 
+    def turns_left(o, a, b) -> bool:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]) > 0
+
     def half(seq):
         chain: list = []
         for p in seq:
-            while len(chain) >= 2 and np.cross(chain[-1] - chain[-2], p - chain[-2]) <= 0:
+            while len(chain) >= 2 and not turns_left(chain[-2], chain[-1], p):
                 chain.pop()
             chain.append(p)
         return chain[:-1]
