@@ -12,6 +12,7 @@ import sys
 
 COMMANDS = {
     "up": ("wary.up", "run the stack from compose.yaml as local processes"),
+    "replay": ("wary.replay", "a recording into rerun (--save/--spawn/--serve-web) or back onto the bus"),
 }
 
 
