@@ -53,15 +53,14 @@ def _clamp(x: float, limit: float) -> float:
 def apply_key(cmd: TeleopCommand, key: str) -> TeleopCommand | None:
     """The command after `key`, or None when the key means nothing to teleop."""
     # Rounding to the step keeps repeated presses on the grid instead of drifting
-    # (0.1 + 0.1 + 0.1 != 0.3 in binary floating point).
-    if key == "w":
-        return TeleopCommand(round(_clamp(cmd.v + LINEAR_STEP, MAX_V), 2), cmd.w)
-    if key == "x":
-        return TeleopCommand(round(_clamp(cmd.v - LINEAR_STEP, MAX_V), 2), cmd.w)
-    if key == "a":
-        return TeleopCommand(cmd.v, round(_clamp(cmd.w + ANGULAR_STEP, MAX_W), 1))
-    if key == "d":
-        return TeleopCommand(cmd.v, round(_clamp(cmd.w - ANGULAR_STEP, MAX_W), 1))
+    # (0.1 + 0.1 + 0.1 != 0.3 in binary floating point); the clamp comes after it so the
+    # limits themselves, which are off the grid, can still be reached.
+    if key in ("w", "x"):
+        step = LINEAR_STEP if key == "w" else -LINEAR_STEP
+        return TeleopCommand(_clamp(round(cmd.v + step, 2), MAX_V), cmd.w)
+    if key in ("a", "d"):
+        step = ANGULAR_STEP if key == "a" else -ANGULAR_STEP
+        return TeleopCommand(cmd.v, _clamp(round(cmd.w + step, 1), MAX_W))
     if key in (" ", "s"):
         return TeleopCommand(0.0, 0.0)
     return None
