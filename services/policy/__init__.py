@@ -1,0 +1,1 @@
+"""The policy service: MC-dropout behaviour cloning from LiDAR (see README.md)."""

@@ -1,0 +1,3 @@
+from services.policy.service import main
+
+main()

@@ -1,0 +1,120 @@
+"""A model is one file: the network's weights and its JSON card, together.
+
+    torch.save({"format": FORMAT, "card": "<JSON text>", "state_dict": {...}}, path)
+
+One file, so one sha256 (the one `nav/model` announces) covers weights and card alike. The
+card is JSON text rather than a nested dict so it round-trips exactly and `torch.load(...,
+weights_only=True)` needs no custom types. Card fields (save_model fills the first three
+from the network itself, so they cannot disagree with the weights):
+
+    architecture   NetConfig fields           parameters   int, the network's count
+    preprocessing  Preprocessing fields       name         str, published as policy.model
+    data           dict (sha256 of the training set, sample counts, source)
+    metrics        dict (test MSE, R^2 ...)   command      str, what produced the file
+"""
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import tempfile
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import torch
+
+from services.policy.network import NetConfig, PolicyNet, Preprocessing, parameter_count
+
+FORMAT = "wary-policy/1"
+REQUIRED = ("name", "architecture", "parameters", "preprocessing", "data", "metrics", "command")
+
+
+class ModelError(ValueError):
+    """A model file that cannot be used; the message is one line naming the file."""
+
+
+@dataclass
+class Model:
+    net: PolicyNet          # in eval mode
+    card: dict
+    path: str
+    sha256: str
+
+    @property
+    def name(self) -> str:
+        return self.card["name"]
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def save_model(path: str | os.PathLike, net: PolicyNet, card: dict) -> str:
+    """Write net and card to `path` atomically (a watcher never sees half a file); returns
+    the file's sha256."""
+    card = {**card, "architecture": asdict(net.config), "parameters": parameter_count(net),
+            "preprocessing": asdict(net.prep)}
+    missing = [k for k in REQUIRED if k not in card]
+    if missing:
+        raise ModelError(f"card lacks {', '.join(missing)}")
+    blob = {"format": FORMAT, "card": json.dumps(card, indent=1, sort_keys=True),
+            "state_dict": {k: v.detach().cpu().contiguous() for k, v in net.state_dict().items()}}
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            torch.save(blob, f)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return file_sha256(path)
+
+
+def load_model(path: str | os.PathLike, sha256: str | None = None) -> Model:
+    """The model in `path`, checked: format, card fields, architecture vs weights, parameter
+    count, finite weights, and the file's sha256 when one is given. Raises ModelError."""
+    where = f"model file {path}"
+    try:
+        data = Path(path).read_bytes()  # once: the bytes hashed are the bytes loaded
+    except OSError as exc:
+        raise ModelError(f"{where}: cannot read ({exc.strerror or exc})") from None
+    digest = hashlib.sha256(data).hexdigest()
+    if sha256 is not None and digest != sha256.lower():
+        raise ModelError(f"{where}: sha256 {digest[:12]}... is not the announced {sha256[:12]}...")
+    try:
+        blob = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several unrelated types for a bad file
+        raise ModelError(f"{where}: not a torch file ({type(exc).__name__}: {str(exc).splitlines()[0][:120]})") from None
+    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+        raise ModelError(f"{where}: not a {FORMAT} model (no 'format': '{FORMAT}' entry)")
+    try:
+        card = json.loads(blob["card"])
+        missing = [k for k in REQUIRED if k not in card]
+        if missing:
+            raise ModelError(f"{where}: card lacks {', '.join(missing)}")
+        if not isinstance(card["name"], str) or not card["name"]:
+            raise ModelError(f"{where}: card name must be a non-empty string")
+        net = PolicyNet(NetConfig(**card["architecture"]), Preprocessing(**card["preprocessing"]))
+    except ModelError:
+        raise
+    except Exception as exc:
+        raise ModelError(f"{where}: bad card ({type(exc).__name__}: {exc})") from None
+    count = parameter_count(net)
+    if card["parameters"] != count:
+        raise ModelError(f"{where}: card says {card['parameters']} parameters, its architecture has {count}")
+    try:
+        net.load_state_dict(blob["state_dict"], strict=True)
+    except Exception as exc:
+        first = str(exc).replace("\n", " ").replace("\t", "")[:200]
+        raise ModelError(f"{where}: weights do not match the card's architecture ({first})") from None
+    if not all(torch.isfinite(p).all() for p in net.parameters()):
+        raise ModelError(f"{where}: weights contain NaN or inf")
+    net.eval()
+    return Model(net, card, str(path), digest)

@@ -1,0 +1,150 @@
+"""The behaviour-cloning network, its scan preprocessing and Monte Carlo dropout.
+
+Pure module (no Zenoh): the policy service, the placeholder trainer and the trainer service
+all import it, so a scan is turned into network input by exactly one function.
+
+Layers, the seed's: Conv1D(16, k=5) ReLU MaxPool(2) Dropout | Conv1D(32, k=5) ReLU MaxPool(2)
+Dropout | Flatten | Linear(64) ReLU Dropout | Linear(2) -> (v, w).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+PADDINGS = ("circular", "zeros", "valid")
+
+
+@dataclass(frozen=True)
+class NetConfig:
+    beams: int = 360
+    conv1_filters: int = 16
+    conv2_filters: int = 32
+    kernel: int = 5
+    hidden: int = 64
+    outputs: int = 2
+    dropout: float = 0.2
+    # A 360-degree scan is a ring and beam 0 is straight ahead: circular padding keeps the
+    # forward sector contiguous instead of putting an artificial edge exactly where the
+    # robot looks (zero padding) or trimming it (valid). See README, "Padding".
+    padding: str = "circular"
+
+    def __post_init__(self):
+        if self.padding not in PADDINGS:
+            raise ValueError(f"padding must be one of {', '.join(PADDINGS)}, not {self.padding!r}")
+        if not 0.0 <= self.dropout < 1.0:
+            raise ValueError(f"dropout must be in [0, 1), not {self.dropout}")
+        if self.flat_length() < 1:
+            raise ValueError(f"{self.beams} beams is too few for two conv blocks of kernel {self.kernel}")
+
+    def flat_length(self) -> int:
+        """Features per filter after the second conv block."""
+        trim = 0 if self.padding != "valid" else self.kernel - 1
+        return ((self.beams - trim) // 2 - trim) // 2
+
+
+@dataclass(frozen=True)
+class Preprocessing:
+    """Scan -> network input. Stored in every model card, so training and inference agree."""
+    max_range: float = 3.5      # m; +inf (no return) and NaN (no reading) become this, as the seed
+    scale: float = 1 / 3.5      # network input = clipped range * scale, in [0, 1]
+
+
+def preprocess(ranges, range_min, prep: Preprocessing) -> np.ndarray:
+    """Network input (float32, same shape) from raw ranges of shape (..., beams).
+
+    +inf and NaN -> max_range; -inf (closer than range_min) -> range_min; finite values are
+    clipped to [0, max_range] so a LiDAR with a longer reach stays in the training range.
+    `range_min` is a scalar or one value per scan (shape (...,)).
+    """
+    r = np.array(ranges, dtype=np.float32)
+    near = np.expand_dims(np.asarray(range_min, dtype=np.float32), -1)
+    r = np.where(np.isneginf(r), near, r)
+    r = np.where(np.isnan(r) | np.isposinf(r), np.float32(prep.max_range), r)
+    np.clip(r, 0.0, prep.max_range, out=r)
+    return (r * np.float32(prep.scale)).astype(np.float32)
+
+
+class PolicyNet(nn.Module):
+    def __init__(self, config: NetConfig = NetConfig(), prep: Preprocessing = Preprocessing()):
+        super().__init__()
+        self.config, self.prep = config, prep
+        pad = 0 if config.padding == "valid" else config.kernel // 2
+        mode = "zeros" if config.padding == "valid" else config.padding
+        self.conv1 = nn.Conv1d(1, config.conv1_filters, config.kernel, padding=pad, padding_mode=mode)
+        self.conv2 = nn.Conv1d(config.conv1_filters, config.conv2_filters, config.kernel,
+                               padding=pad, padding_mode=mode)
+        self.fc = nn.Linear(config.conv2_filters * config.flat_length(), config.hidden)
+        self.head = nn.Linear(config.hidden, config.outputs)
+        self.drop = nn.Dropout(config.dropout)
+
+    # The blocks are separate so mc_forward can run the mask-free first block once.
+    def block1(self, x: torch.Tensor) -> torch.Tensor:
+        return F.max_pool1d(F.relu(self.conv1(x.unsqueeze(1))), 2)
+
+    def block2(self, h: torch.Tensor) -> torch.Tensor:
+        return F.max_pool1d(F.relu(self.conv2(h)), 2)
+
+    def hidden(self, h: torch.Tensor) -> torch.Tensor:
+        return F.relu(self.fc(h.flatten(1)))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """(batch, beams) preprocessed scans -> (batch, 2); dropout follows train()/eval()."""
+        h = self.drop(self.block1(x))
+        h = self.drop(self.block2(h))
+        h = self.drop(self.hidden(h))
+        return self.head(h)
+
+
+def parameter_count(net: nn.Module) -> int:
+    return sum(p.numel() for p in net.parameters())
+
+
+def _dropout(h: torch.Tensor, p: float, generator: torch.Generator) -> torch.Tensor:
+    """Inverted dropout with an independent mask per element (and so per MC sample)."""
+    keep = torch.empty_like(h).bernoulli_(1.0 - p, generator=generator)
+    return h * keep * (1.0 / (1.0 - p))
+
+
+@torch.no_grad()
+def mc_forward(net: PolicyNet, x: torch.Tensor, samples: int, generator: torch.Generator) -> torch.Tensor:
+    """`samples` MC-dropout outputs (samples, 2) for one preprocessed scan x (beams,), in one
+    batched pass. The first conv block comes before any mask, so it is computed once and
+    broadcast; every later mask is drawn independently per sample, so each row is an exact
+    sample of the network with dropout on."""
+    p = net.config.dropout
+    h = net.block1(x.reshape(1, -1)).expand(samples, -1, -1)
+    h = net.block2(_dropout(h, p, generator))
+    h = net.hidden(_dropout(h, p, generator))
+    return net.head(_dropout(h, p, generator))
+
+
+@torch.no_grad()
+def mc_forward_plain(net: PolicyNet, x: torch.Tensor, samples: int) -> torch.Tensor:
+    """The textbook reference: `samples` separate forward passes with nn.Dropout in train
+    mode (masks from torch's global RNG). For benchmarks and tests, not for the service."""
+    was_training = net.training
+    net.train()
+    try:
+        return torch.cat([net(x.reshape(1, -1)) for _ in range(samples)])
+    finally:
+        net.train(was_training)
+
+
+@torch.no_grad()
+def deterministic_forward(net: PolicyNet, x: torch.Tensor) -> torch.Tensor:
+    """The network with dropout off (inverted dropout needs no rescaling here): (1, 2)."""
+    return net.head(net.hidden(net.block2(net.block1(x.reshape(1, -1)))))
+
+
+def summarize(out: torch.Tensor) -> tuple[float, float, float, float, float]:
+    """(v, w, sigma_v, sigma_w, u) from MC outputs (T, 2): the mean is the command, sigma
+    the population standard deviation over the T passes (divide by T), u = hypot."""
+    mean = out.mean(0)
+    sigma = out.std(0, correction=0)
+    sv, sw = float(sigma[0]), float(sigma[1])
+    return float(mean[0]), float(mean[1]), sv, sw, math.hypot(sv, sw)

@@ -1,0 +1,199 @@
+"""The policy service: one MC-dropout velocity command and its uncertainty per scan.
+
+    python -m services.policy [--model PATH] [--samples T] [--deterministic] [--seed N]
+
+Subscribes nav/<r>/scan and nav/model, publishes nav/<r>/policy with the scan's seq and
+stamp. Models are swapped without a pause: a new one (announced on nav/model, or the
+active model's file changing on disk) is loaded and checked on a background thread, and the
+worker installs it between two scans.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import queue
+import secrets
+import threading
+import time
+from pathlib import Path
+
+import torch
+
+from common import keys
+from common.bus import add_bus_args, open_session
+from common.messages import MODEL, POLICY, SCAN, MessageError, scan_ranges
+from common.runtime import ServiceRuntime, setup_logging
+from services.policy.modelfile import Model, ModelError, load_model
+from services.policy.network import deterministic_forward, mc_forward, preprocess, summarize
+
+DEFAULT_MODEL = Path(__file__).resolve().parents[2] / "models" / "default.pt"
+# A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
+# burst (the contract checker sends 6 malformed payloads at once) at ~2 ms each.
+SCAN_CAPACITY = 8
+POLL_S = 1.0          # how often the active model's file is checked for a change
+# Beam geometry the network was trained on: beam 0 straight ahead, counter-clockwise, evenly
+# over a full turn. A scan laid out otherwise would be silently misread, so it is rejected.
+ANGLE_TOL = 1e-3      # relative, on the increment; absolute (rad) on angle_min
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="python -m services.policy", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--model", default=str(DEFAULT_MODEL),
+                    help=f"model file (default: the shipped {DEFAULT_MODEL.relative_to(DEFAULT_MODEL.parents[1])})")
+    ap.add_argument("--samples", type=int, default=20, metavar="T", help="MC-dropout passes per scan (default 20)")
+    ap.add_argument("--deterministic", action="store_true",
+                    help="dropout off at inference: one pass, u published as nil")
+    ap.add_argument("--seed", type=int, default=None, help="seed of the dropout masks (default: random)")
+    add_bus_args(ap)
+    args = ap.parse_args(argv)
+    if args.samples < 1:
+        ap.error("--samples must be at least 1")
+    return args
+
+
+def _signature(path: str):
+    """What changes when a file is rewritten; None when it cannot be read."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_mtime_ns, st.st_size, st.st_ino
+
+
+class ModelLoader:
+    """Loads and checks models on its own thread, so a scan never waits for a disk read."""
+
+    def __init__(self):
+        self._requests: queue.Queue = queue.Queue()
+        self.results: queue.Queue = queue.Queue()   # (reason, Model, signature) or (reason, ModelError, None)
+        threading.Thread(target=self._run, name="model-loader", daemon=True).start()
+
+    def request(self, path: str, sha256: str | None, reason: str) -> None:
+        self._requests.put((path, sha256, reason))
+
+    def _run(self) -> None:
+        while True:
+            path, sha256, reason = self._requests.get()
+            sig = _signature(path)
+            try:
+                self.results.put((reason, load_model(path, sha256), sig))
+            except ModelError as exc:
+                self.results.put((reason, exc, None))
+
+
+class Policy:
+    def __init__(self, args: argparse.Namespace, model: Model, log):
+        self.args, self.model, self.log = args, model, log
+        self.samples = 1 if args.deterministic else args.samples
+        seed = args.seed if args.seed is not None else secrets.randbits(63)
+        self.generator = torch.Generator().manual_seed(seed)
+        self.swaps = self.model_rejected = 0
+        self.last_model_error: str | None = None
+        self.loader = ModelLoader()
+        self.watch_path, self.watch_sig = model.path, _signature(model.path)
+        self.next_poll = time.monotonic() + POLL_S
+
+    def status_extra(self) -> dict:
+        m = self.model
+        return {"model": m.name, "sha256": m.sha256, "model_path": m.path, "samples": self.samples,
+                "deterministic": self.args.deterministic, "swaps": self.swaps,
+                "model_rejected": self.model_rejected, "last_model_error": self.last_model_error}
+
+    # -- model swaps (worker thread, between scans) --------------------------------------
+    def maintain(self) -> None:
+        now = time.monotonic()
+        if now >= self.next_poll:
+            self.next_poll = now + POLL_S
+            sig = _signature(self.watch_path)
+            if sig is not None and sig != self.watch_sig:
+                self.watch_sig = sig
+                self.loader.request(self.watch_path, None, "file changed")
+        while True:
+            try:
+                reason, result, sig = self.loader.results.get_nowait()
+            except queue.Empty:
+                return
+            if isinstance(result, ModelError):
+                self.model_rejected += 1
+                self.last_model_error = str(result)
+                self.log.warning("kept model %s, rejected new one (%s): %s", self.model.name, reason, result)
+            elif result.sha256 != self.model.sha256:
+                old, self.model = self.model, result
+                self.watch_path, self.watch_sig = result.path, sig
+                self.swaps += 1
+                self.log.info("model %s -> %s (%s, sha256 %s)", old.name, result.name, reason, result.sha256[:12])
+
+    def on_announcement(self, payload: bytes, rt: ServiceRuntime) -> None:
+        try:
+            msg = MODEL.decode(payload, keys.MODEL)
+        except MessageError as exc:
+            rt.reject(exc)
+            return
+        if msg["sha256"].lower() != self.model.sha256:
+            self.loader.request(msg["path"], msg["sha256"], f"announced {msg['model']}")
+
+    # -- one scan ------------------------------------------------------------------------
+    def answer(self, payload: bytes, key: str, rt: ServiceRuntime):
+        """The policy message for a scan payload, or None after rejecting it."""
+        try:
+            scan = SCAN.decode(payload, key)
+        except MessageError as exc:
+            rt.reject(exc)
+            return None
+        net = self.model.net
+        beams = net.config.beams
+        ranges = scan_ranges(scan)
+        if len(ranges) != beams:
+            rt.reject(f"{key}: {len(ranges)} beams, model {self.model.name} takes {beams}")
+            return None
+        if (abs(scan["angle_increment"] * beams - 2 * math.pi) > ANGLE_TOL * 2 * math.pi
+                or abs(math.remainder(scan["angle_min"], 2 * math.pi)) > ANGLE_TOL):
+            rt.reject(f"{key}: beams from {scan['angle_min']} rad every {scan['angle_increment']} rad; "
+                      f"model {self.model.name} takes beam 0 ahead, counter-clockwise over a full turn")
+            return None
+        t0 = time.perf_counter()
+        x = torch.from_numpy(preprocess(ranges, scan["range_min"], net.prep))
+        if self.args.deterministic:
+            v, w = (float(a) for a in deterministic_forward(net, x)[0])
+            sv = sw = 0.0
+            u = None
+        else:
+            v, w, sv, sw, u = summarize(mc_forward(net, x, self.samples, self.generator))
+        infer_ms = (time.perf_counter() - t0) * 1e3
+        if not all(math.isfinite(a) for a in (v, w, sv, sw)):
+            rt.reject(f"{key}: model {self.model.name} gave a non-finite output for seq {scan['seq']}")
+            return None
+        return {"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w, "sigma_v": sv, "sigma_w": sw,
+                "u": u, "samples": self.samples, "model": self.model.name, "infer_ms": infer_ms}
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    log = setup_logging("policy")
+    torch.set_num_threads(1)   # one core: the other services share the machine
+    try:
+        model = load_model(args.model)   # before Zenoh opens: a bad file is a plain error
+    except ModelError as exc:
+        raise SystemExit(f"error: {exc}") from None
+    policy = Policy(args, model, log)
+    log.info("model %s (%s, sha256 %s), %s", model.name, model.path, model.sha256[:12],
+             "deterministic" if args.deterministic else f"MC dropout T={policy.samples}")
+    with open_session(args) as session, \
+            ServiceRuntime("policy", args.robot, session, policy.status_extra) as rt:
+        rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_CAPACITY)
+        announcements = rt.subscribe(keys.MODEL, capacity=4, name="model")
+        out = rt.publisher(keys.topic(args.robot, "policy"))
+        rt.set_ready()
+        for sample in rt.samples(timeout=POLL_S):
+            policy.maintain()
+            if sample is None:
+                continue
+            if sample.input == announcements:
+                policy.on_announcement(sample.payload, rt)
+                continue
+            msg = policy.answer(sample.payload, sample.key, rt)
+            if msg is not None:
+                out.put(POLICY.encode(msg))
+                rt.last_seq = msg["seq"]
