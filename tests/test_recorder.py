@@ -79,6 +79,8 @@ def test_burst_of_interleaved_keys_is_stored_byte_exact(bus, robot, start_servic
     st = wait_written(bus, robot, 10_001)
     t1 = time.time_ns()
     assert st["written"] == 10_001 and st["unparsed"] == 1 and st["dropped"] == 0, st
+    print(f"burst: 10,001 messages stored in {(t1 - t0) / 1e9:.2f} s "
+          f"({10_001 / ((t1 - t0) / 1e9):.0f} msg/s, sender included)")
     assert rec.stop() == 0, rec.log.read_text()
 
     [path] = mcap_files(out)

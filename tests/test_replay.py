@@ -9,7 +9,6 @@ import sys
 import time
 
 import msgpack
-import pytest
 
 from common.recording import read_messages
 from services.recorder.recorder import RunFile

@@ -320,9 +320,11 @@ def to_rerun(path: Path, args) -> int:
         rr.serve_web_viewer(open_browser=False, connect_to="rerun+http://127.0.0.1:9876/proxy")
 
     logger = RerunLogger(stream)
-    for meta in episodes(path):
+    # The world is known from the metadata even when the file starts after the episode event.
+    for meta in episodes(path)[:1]:
+        stamp = meta.get("stamp")
+        stream.set_time(TIMELINE, duration=float(stamp) if isinstance(stamp, (int, float)) else 0.0)
         logger.show_world(str(meta["world"]))
-        break
     total = sum(1 for _ in read_messages(path, args.keys, args.start, args.end))
     progress, bad = Progress("replay", total), 0
     for rec in read_messages(path, args.keys, args.start, args.end):

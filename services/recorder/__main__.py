@@ -64,9 +64,9 @@ class StatusQuerier:
                          name=f"status-{reason}").start()
 
     def _ask(self, robot: str, reason: str) -> None:
-        statuses = {}
         try:
-            # Each service answers once: no consolidation, so no answer waits for the others.
+            # No consolidation, and each answer handed on as it comes: a service that is slow
+            # to close its query must not hold back the others' answers.
             for reply in self._session.get(keys.status(robot, "*"), timeout=QUERY_TIMEOUT_S,
                                            consolidation=zenoh.ConsolidationMode.NONE):
                 if reply.ok is None:
@@ -76,12 +76,9 @@ class StatusQuerier:
                 except Exception:
                     continue
                 if isinstance(st, dict):
-                    name = str(reply.ok.key_expr).split("/")[-2]
-                    statuses[name] = st
+                    self.answers.put((robot, reason, {str(reply.ok.key_expr).split("/")[-2]: st}))
         except Exception as exc:  # the session may close under us at shutdown
             self._log.debug("status query failed: %s", exc)
-            return
-        self.answers.put((robot, reason, statuses))
 
 
 def main(argv=None) -> int:
@@ -113,6 +110,7 @@ def main(argv=None) -> int:
                 if sample is None:
                     break
                 handle(rt, rec, querier, sample)
+            write_answers(rec, querier)
             left = rt.inbox.pending()
             if left:
                 log.warning("stopped with %d samples still queued: not recorded", left)
@@ -131,14 +129,18 @@ def handle(rt, rec: Recorder, querier: StatusQuerier, sample) -> None:
         querier.ask(sample.key.split("/")[1], "episode")
 
 
+def write_answers(rec: Recorder, querier: StatusQuerier) -> None:
+    while not querier.answers.empty():
+        rec.services(*querier.answers.get())
+
+
 def run(rt, rec: Recorder, querier: StatusQuerier, flush_interval: float) -> None:
     next_flush = time.monotonic() + flush_interval
     while rt.running:
         sample = rt.next_sample(max(0.0, min(0.1, next_flush - time.monotonic())))
         if sample is not None:
             handle(rt, rec, querier, sample)
-        while not querier.answers.empty():
-            rec.services(*querier.answers.get())
+        write_answers(rec, querier)
         if time.monotonic() >= next_flush:
             rec.flush_if_dirty()
             next_flush = time.monotonic() + flush_interval

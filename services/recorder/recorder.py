@@ -109,8 +109,9 @@ class Recorder:
         stem = now.strftime("%Y-%m-%dT%H-%M-%S")
         meta = {"started": now.astimezone(timezone.utc).isoformat(), "keys": self.keys,
                 "robot": self.robot, "library": LIBRARY, "pid": str(os.getpid())}
+        # Files started in the same second get _002, _003...: names still sort in start order.
         for n in range(1, 1000):
-            path = os.path.join(self.out_dir, stem + (f"-{n}" if n > 1 else "") + ".mcap")
+            path = os.path.join(self.out_dir, stem + (f"_{n:03d}" if n > 1 else "") + ".mcap")
             try:
                 self.file = RunFile(path, meta)
                 break
