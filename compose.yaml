@@ -27,6 +27,12 @@ x-service: &service
   restart: unless-stopped
   stop_grace_period: 5s
 
+x-health: &health
+  interval: 5s
+  timeout: 5s
+  retries: 12
+  start_period: 30s
+
 services:
   zenoh:
     image: eclipse/zenoh:1.10.2
@@ -35,24 +41,49 @@ services:
       - "7447:7447"
     restart: unless-stopped
 
+  # The MC-dropout policy: scan -> (v, w, u). The shipped model is models/default.pt.
+  policy:
+    <<: *service
+    command: ["python", "-m", "services.policy"]
+    healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "policy"]}
+
+  # The LiDAR risk monitor: scan -> R (footprint profile by default).
+  safety:
+    <<: *service
+    command: ["python", "-m", "services.safety"]
+    healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "safety"]}
+
+  # The decision matrix: policy x risk -> cmd_vel, or a stop when either is late.
+  arbiter:
+    <<: *service
+    command: ["python", "-m", "services.arbiter", "--mode", "full"]
+    healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "arbiter"]}
+
+  # The scripted expert: labels every scan (the robot does not follow it unless the sim
+  # is started with --drive expert).
   expert:
     <<: *service
     command: ["python", "-m", "services.expert"]
-    healthcheck:
-      test: ["CMD", "python", "-m", "common.health", "expert"]
-      interval: 5s
-      timeout: 5s
-      retries: 12
+    healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "expert"]}
 
+  # The black box: every nav/** message into runs/<start time>.mcap.
+  recorder:
+    <<: *service
+    command: ["python", "-m", "services.recorder", "--out", "/data/runs"]
+    volumes:
+      - ./runs:/data/runs
+    stop_grace_period: 10s
+    healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "recorder"]}
+
+  # The robot and its world; it starts ticking once everyone who consumes its scans is up.
   sim:
     <<: *service
-    command: ["python", "-m", "services.sim", "--world", "turtlebot3_world", "--drive", "expert"]
-    healthcheck:
-      test: ["CMD", "python", "-m", "common.health", "sim"]
-      interval: 5s
-      timeout: 5s
-      retries: 12
+    command: ["python", "-m", "services.sim", "--world", "turtlebot3_world", "--drive", "cmd_vel"]
+    healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "sim"]}
     depends_on:
       <<: *on-router
-      expert:
-        condition: service_healthy
+      policy: {condition: service_healthy}
+      safety: {condition: service_healthy}
+      arbiter: {condition: service_healthy}
+      expert: {condition: service_healthy}
+      recorder: {condition: service_healthy}

@@ -64,7 +64,8 @@ class Sample:
 class Inbox:
     """Bounded per-input queues filled by Zenoh callbacks, drained in arrival order by one worker."""
 
-    def __init__(self):
+    def __init__(self, stop: threading.Event | None = None):
+        self._stop = stop or threading.Event()   # set: get() returns None at once
         self._cond = threading.Condition()
         self._queues: dict[str, collections.deque] = {}
         self._capacity: dict[str, int] = {}
@@ -97,21 +98,31 @@ class Inbox:
             self._cond.notify_all()
 
     def get(self, timeout: float | None) -> Sample | None:
-        """The oldest sample over all inputs, or None after `timeout` s (or on close)."""
+        """The oldest sample over all inputs, or None after `timeout` s, on stop or on close."""
         end = None if timeout is None else time.monotonic() + timeout
         with self._cond:
-            while not self.closed:
-                heads = [q for q in self._queues.values() if q]
-                if heads:
-                    q = min(heads, key=lambda d: d[0][0])
-                    sample = q.popleft()[1]
-                    self._cond.notify_all()
+            while not self.closed and not self._stop.is_set():
+                sample = self._pop_oldest()
+                if sample is not None:
                     return sample
                 left = _WAKE_S if end is None else min(_WAKE_S, end - time.monotonic())
                 if left <= 0:
                     return None
                 self._cond.wait(left)
             return None
+
+    def get_nowait(self) -> Sample | None:
+        """The oldest sample, even after a stop (for draining), or None when all are empty."""
+        with self._cond:
+            return self._pop_oldest()
+
+    def _pop_oldest(self) -> Sample | None:
+        heads = [q for q in self._queues.values() if q]
+        if not heads:
+            return None
+        sample = min(heads, key=lambda d: d[0][0]).popleft()[1]
+        self._cond.notify_all()   # room for a producer blocked on a full FIFO input
+        return sample
 
     def pending(self) -> int:
         with self._cond:
@@ -133,8 +144,9 @@ class Publisher:
             key, congestion_control=zenoh.CongestionControl.BLOCK, express=True)
 
     def put(self, payload: bytes) -> None:
-        self._pub.put(payload)
+        # Counted first, so a status query racing the subscriber never sees it missing.
         self._rt.published += 1
+        self._pub.put(payload)
 
 
 class ServiceRuntime:
@@ -143,11 +155,11 @@ class ServiceRuntime:
         self.service, self.robot, self.session = service, robot, session
         self.log = setup_logging(service)
         self.status_extra = status_extra
-        self.inbox = Inbox()
+        self.stop_requested = threading.Event()
+        self.inbox = Inbox(self.stop_requested)
         self.ready = False
         self.received = self.published = self.rejected = 0
         self.last_seq: int | None = None
-        self.stop_requested = threading.Event()
         self._subscribers: list = []
         self._token = None
         self._last_reject_log = 0.0
@@ -172,8 +184,9 @@ class ServiceRuntime:
         # Closing the session (the caller's `with`) ends the status thread's iteration.
 
     def _on_signal(self, signum, frame) -> None:
+        # Only a flag: the worker sees it within _WAKE_S, and what is still queued stays
+        # there for a service that drains before it exits (the recorder).
         self.stop_requested.set()
-        self.inbox.close()
 
     @property
     def running(self) -> bool:
@@ -215,8 +228,9 @@ class ServiceRuntime:
             elif timeout is not None and self.running:
                 yield None
 
-    def next_sample(self, timeout: float) -> Sample | None:
-        sample = self.inbox.get(timeout)
+    def next_sample(self, timeout: float, after_stop: bool = False) -> Sample | None:
+        """The next sample within `timeout` s; `after_stop` lets a draining service read on."""
+        sample = (self.inbox.get_nowait() if after_stop else self.inbox.get(timeout))
         if sample is not None:
             self.received += 1
         return sample
@@ -249,5 +263,7 @@ class ServiceRuntime:
                     query.reply(key, pack_map(self.status()))
                 except Exception as exc:  # a status reply must never take the service down
                     self.log.warning("status reply failed: %s", exc)
+                finally:
+                    query.drop()   # finalises the query now, so the asker's get returns at once
         except Exception:
             pass  # the session closed under us: the service is stopping

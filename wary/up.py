@@ -38,6 +38,9 @@ STOP_TIMEOUT_S = 5.0
 SERVICE_OPTIONS = {
     "sim": {"world": "--world", "spawn": "--spawn", "seed": "--seed", "duration": "--duration",
             "lockstep": "--lockstep"},
+    "policy": {"samples": "--samples", "model": "--model"},
+    "arbiter": {"mode": "--mode"},
+    "recorder": {"run_dir": "--out"},
 }
 
 
@@ -49,6 +52,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds to run, then stop everything (default 60; 0 = until Ctrl-C)")
     p.add_argument("--lockstep", action="store_true",
                    help="the sim waits for each command instead of running on the wall clock")
+    p.add_argument("--mode", choices=["full", "uncertainty", "safety", "passthrough"],
+                   help="the arbiter's mode: the seed's ablation configurations (default: compose's, full)")
+    p.add_argument("--samples", type=int, help="MC-dropout passes T of the policy (default 20)")
+    p.add_argument("--model", help="the policy's model file (default: the one shipped in models/)")
     p.add_argument("--only", action="append", metavar="NAMES", help="run only these services (comma-separated)")
     p.add_argument("--skip", action="append", metavar="NAMES", help="do not run these services (comma-separated)")
     p.add_argument("--replace", action="append", metavar="NAME=COMMAND", default=[],
@@ -62,8 +69,10 @@ def _names(values: list[str] | None) -> list[str]:
     return [n.strip() for v in values or [] for n in v.split(",") if n.strip()]
 
 
-def plan_services(args: argparse.Namespace) -> list[ServiceSpec]:
-    """The services to start, in order, with wary up's options applied; ComposeError if bad."""
+def plan_services(args: argparse.Namespace, run_dir: Path | None = None) -> list[ServiceSpec]:
+    """The services to start, in order, with wary up's options applied; ComposeError if bad.
+
+    The recorder writes into `run_dir` (runs/<time>/) instead of compose's volume."""
     specs = stack_services(Path(args.compose))
     known = {s.name for s in specs}
     only, skip = _names(args.only), _names(args.skip)
@@ -83,7 +92,7 @@ def plan_services(args: argparse.Namespace) -> list[ServiceSpec]:
         if spec.name in replace:
             spec = spec.with_command(replace[spec.name])
         for option, flag in SERVICE_OPTIONS.get(spec.name, {}).items():
-            value = getattr(args, option, None)
+            value = run_dir if option == "run_dir" else getattr(args, option, None)
             if value is True:
                 spec.command.append(flag)
             elif value not in (None, False) and not (option == "duration" and value == 0):
@@ -175,15 +184,15 @@ def run(args: argparse.Namespace) -> int:
     from common.messages import MessageError, message_for_key
     from wary.summary import RunSummary
 
+    run_dir = Path(args.runs) / time.strftime("%Y-%m-%dT%H-%M-%S")
     try:
-        specs = plan_services(args)
+        specs = plan_services(args, run_dir)
     except ComposeError as exc:
         print(f"wary up: error: {exc}", file=sys.stderr)
         return 2
     if not specs:
         print("wary up: error: no service left to run", file=sys.stderr)
         return 2
-    run_dir = Path(args.runs) / time.strftime("%Y-%m-%dT%H-%M-%S")
     run_dir.mkdir(parents=True, exist_ok=True)
     sock_dir = tempfile.mkdtemp(prefix="wary-")
     session, endpoint = open_rendezvous(sock_dir)
@@ -234,6 +243,9 @@ def run(args: argparse.Namespace) -> int:
         shutil.rmtree(sock_dir, ignore_errors=True)
     if failure:
         print(f"wary up: error: {failure}", file=sys.stderr)
+    recordings = sorted(run_dir.glob("*.mcap"))
+    if len(recordings) == 1:
+        recordings[0].rename(run_dir / "run.mcap")
     figures = summary.figures()
     (run_dir / "summary.json").write_text(json.dumps({"figures": figures, "exit_codes": codes,
                                                       "services": [s.command for s in specs]}, indent=2))

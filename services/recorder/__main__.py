@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import queue
-import signal
 import sys
 import threading
 import time
@@ -94,11 +93,6 @@ def main(argv=None) -> int:
     try:
         with open_session(args) as session, \
                 ServiceRuntime("recorder", args.robot, session, status_extra=rec.status) as rt:
-            stop = rt.stop_requested.set
-            # The runtime's own handler closes the inbox at once, which would discard samples
-            # already received; here a signal only ends the loop, and the queue is drained.
-            for sig in (signal.SIGTERM, signal.SIGINT):
-                signal.signal(sig, lambda signum, frame: stop())
             rt.subscribe(args.keys, capacity=CAPACITY, overflow="block", name="bus")
             querier = StatusQuerier(session, log)
             querier.ask(args.robot, "start")
@@ -106,7 +100,7 @@ def main(argv=None) -> int:
             run(rt, rec, querier, args.flush_interval)
             end = time.monotonic() + DRAIN_S
             while time.monotonic() < end:
-                sample = rt.next_sample(0)
+                sample = rt.next_sample(0, after_stop=True)
                 if sample is None:
                     break
                 handle(rt, rec, querier, sample)
