@@ -22,7 +22,7 @@ import numpy as np
 
 from common import robot as tb3
 from services.expert.controller import ExpertParams, command_from_scan
-from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
+from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, CLEARANCE_CAP, Simulation, random_spawn
 
 WORLDS = ("empty", "house", "turtlebot3_world")
 FAST_TURN = 1.5     # rad/s; above it a command no longer looks like a person's
@@ -72,18 +72,23 @@ def run_one(world: str, seed: int, seconds: float, params: ExpertParams,
                      distance, 100.0 * fast / periods, 100.0 * stopped / periods, len(cells))
 
 
+def _clearance(metres: float) -> str:
+    """The sim reports 'nothing anywhere near' as CLEARANCE_CAP; say so instead of a number."""
+    return "none" if metres >= CLEARANCE_CAP else f"{metres:.3f}"
+
+
 def table(rows: list[RunResult]) -> str:
     head = (f"{'world':<22} {'seed':>4} {'collisions':>10} {'mean v m/s':>10} {'min clear m':>11} "
             f"{'distance m':>10} {'|w|>1.5 %':>9} {'stopped %':>9} {'cells':>5}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r.world:<22} {r.seed:>4} {r.collisions:>10} {r.mean_speed:>10.3f} "
-                     f"{r.min_clearance:>11.3f} {r.distance:>10.1f} {r.fast_turn_pct:>9.1f} "
+                     f"{_clearance(r.min_clearance):>11} {r.distance:>10.1f} {r.fast_turn_pct:>9.1f} "
                      f"{r.stopped_pct:>9.1f} {r.cells:>5}")
     for world in dict.fromkeys(r.world for r in rows):
         rs = [r for r in rows if r.world == world]
         lines.append(f"{world + ' (all)':<22} {len(rs):>4} {sum(r.collisions for r in rs):>10} "
-                     f"{np.mean([r.mean_speed for r in rs]):>10.3f} {min(r.min_clearance for r in rs):>11.3f} "
+                     f"{np.mean([r.mean_speed for r in rs]):>10.3f} {_clearance(min(r.min_clearance for r in rs)):>11} "
                      f"{sum(r.distance for r in rs):>10.1f} {np.mean([r.fast_turn_pct for r in rs]):>9.1f} "
                      f"{np.mean([r.stopped_pct for r in rs]):>9.1f} {'':>5}")
     return "\n".join(lines)

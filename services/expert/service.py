@@ -86,6 +86,7 @@ def serve(args: argparse.Namespace, keyboard: Keyboard | None) -> int:
             else:
                 v, w = command_from_scan(scan_ranges(scan), scan["angle_min"], scan["angle_increment"],
                                          scan["range_min"], scan["range_max"], params)
-            publisher.put(EXPERT.encode({"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w}))
+            # Before the put, so a status query answered once the command is out sees its seq.
             rt.last_seq = scan["seq"]
+            publisher.put(EXPERT.encode({"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w}))
     return 0
