@@ -41,12 +41,7 @@ def test_answers_each_scan_rejects_malformed_and_exits_cleanly(bus, robot, start
         bus.put(f"nav/{robot}/scan", payload)
     bus.put(f"nav/{robot}/scan", scan(12, OPEN))
     assert take(out, lambda m: m["seq"] == 12) is not None, "still answering after malformed scans"
-    # The runtime counts a message as published just after sending it, so a query can
-    # overtake the count by a moment: ask again until it has caught up with seq 12.
-    for _ in range(20):
-        st = bus.query(f"nav/{robot}/expert/status")
-        if st["last_seq"] == 12 and st["published"] >= 3:
-            break
+    st = bus.query(f"nav/{robot}/expert/status")
     # published == 3: nothing was sent in answer to a malformed scan.
     assert (st["rejected"], st["published"], st["last_seq"]) == (len(MALFORMED), 3, 12)
     assert st["mode"] == "scripted" and st["ready"] is True
