@@ -70,6 +70,7 @@ def save_model(path: str | os.PathLike, net: PolicyNet, card: dict) -> str:
     try:
         with os.fdopen(fd, "wb") as f:
             torch.save(blob, f)
+        os.chmod(tmp, 0o644)   # mkstemp's 0600 would keep other users' services from loading it
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)
