@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import torch
 
+from conftest import ROOT
 from services.policy.modelfile import FORMAT, ModelError, file_sha256, load_model, save_model
 from services.policy.network import (NetConfig, PolicyNet, Preprocessing, deterministic_forward, mc_forward,
                                      mc_forward_plain, parameter_count, preprocess, summarize)
@@ -183,3 +184,12 @@ def test_bad_model_files_raise_one_line_errors(tmp_path, case, message):
     with pytest.raises(ModelError) as err:
         load_model(path, sha)
     assert message in str(err.value) and "\n" not in str(err.value) and str(path) in str(err.value)
+
+
+def test_the_shipped_model_loads_with_a_full_card():
+    model = load_model(ROOT / "models" / "default.pt")
+    card = model.card
+    assert card["parameters"] == 187_202 and card["architecture"] == {**vars(NetConfig())}
+    assert card["preprocessing"] == {**vars(Preprocessing())}
+    assert {"test_mse", "r2_v", "r2_w"} <= set(card["metrics"]) and len(card["data"]["sha256"]) == 64
+    assert card["command"].startswith("python scripts/train_placeholder_model.py")

@@ -11,7 +11,6 @@ import time
 import msgpack
 import numpy as np
 import torch
-import zenoh
 from conftest import ROOT, take
 
 from common.messages import pack_ranges
@@ -22,13 +21,7 @@ GARBAGE = [b"\xc1", b"not msgpack", msgpack.packb([1, 2]), msgpack.packb({"seq":
 
 
 def status(bus, robot):
-    """The status map. Without consolidation: common.runtime keeps each query object alive
-    until the next one arrives, so a consolidating get only sees replies at its timeout."""
-    for reply in bus.session.get(f"nav/{robot}/policy/status", timeout=3.0,
-                                 consolidation=zenoh.ConsolidationMode.NONE):
-        if reply.ok is not None:
-            return msgpack.unpackb(reply.ok.payload.to_bytes())
-    return None
+    return bus.query(f"nav/{robot}/policy/status")
 
 
 def model_file(path, name, seed=0, **config):

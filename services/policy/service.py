@@ -195,5 +195,5 @@ def main(argv=None) -> None:
                 continue
             msg = policy.answer(sample.payload, sample.key, rt)
             if msg is not None:
+                rt.last_seq = msg["seq"]   # before the put: a status query never lags the answer
                 out.put(POLICY.encode(msg))
-                rt.last_seq = msg["seq"]
