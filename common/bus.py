@@ -19,6 +19,12 @@ import zenoh
 
 DEFAULT_ROBOT = "tb3"
 LOOPBACK_LISTEN = "tcp/127.0.0.1:0"
+# A peer's default is to open at once and retry its connect endpoints forever, so a typo in
+# --connect would give a service that runs and never hears anything. Instead opening waits
+# this long for every --connect endpoint and fails naming them. Once open, a lost endpoint is
+# still retried without end (a restarted router is found again): exit_on_failure only
+# governs the start.
+CONNECT_TIMEOUT_MS = 5000
 
 
 def _env_list(name: str) -> list[str]:
@@ -50,6 +56,9 @@ def zenoh_config(connect: list[str], listen: list[str], scout: bool = False) -> 
     conf = zenoh.Config()
     conf.insert_json5("mode", '"peer"')
     conf.insert_json5("connect/endpoints", json.dumps(connect))
+    if connect:
+        conf.insert_json5("connect/timeout_ms", str(CONNECT_TIMEOUT_MS))
+        conf.insert_json5("connect/exit_on_failure", "true")
     conf.insert_json5("listen/endpoints", json.dumps(listen or [LOOPBACK_LISTEN]))
     conf.insert_json5("scouting/multicast/enabled", "true" if scout else "false")
     return conf
@@ -62,5 +71,8 @@ def open_session(args: argparse.Namespace) -> zenoh.Session:
     try:
         return zenoh.open(zenoh_config(connect, listen, args.scout))
     except Exception as exc:
+        if connect and "Unable to connect" in str(exc):
+            raise SystemExit(f"error: --connect: cannot reach {', '.join(connect)} within "
+                             f"{CONNECT_TIMEOUT_MS / 1000:g} s (each endpoint must answer)") from None
         raise SystemExit(f"error: cannot open a Zenoh session (connect {connect or 'none'}, "
                          f"listen {listen or [LOOPBACK_LISTEN]}): {exc}") from None
