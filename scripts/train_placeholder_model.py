@@ -1,14 +1,17 @@
 #!/usr/bin/env python3
 """Train the placeholder policy shipped as models/default.pt, reproducibly, on the CPU.
 
-    .venv/bin/python scripts/train_placeholder_model.py [--runs 3] [--out models/default.pt] ...
+    .venv/bin/python scripts/train_placeholder_model.py [--runs 20] [--out models/default.pt] ...
 
 Data: the scripted expert (services.expert.controller.command_from_scan) driving the sim
 core (services.sim.core.Simulation) in turtlebot3_world at 5 Hz, one (scan, (v, w)) pair per
 control period, the expert's own command driving. Run 0 starts at the world's default spawn
-(the seed's setup: 197 s, 985 samples); run k > 0 at random_spawn(world, default_rng(k)),
-sim noise seed k. Training is the seed's recipe: MSE, Adam lr 1e-3, batch 32, 100 epochs,
-a seeded random 80/20 split, dropout on while training. Same arguments, same bytes out.
+(the seed's), run k > 0 at random_spawn(world, default_rng(k)), sim noise seed k: many short
+runs rather than the seed's one 197 s run, because the expert settles into a loop, and a
+model trained on long runs from few starts does not carry over to a new start (README).
+Training is the seed's recipe: MSE, Adam lr 1e-3, batch 32, 100 epochs, a seeded 80/20
+split, dropout on while training; the split holds out whole runs, since samples 0.2 s apart
+are near-duplicates that would flatter a random split. Same arguments, same bytes out.
 
 It stands in until the trainer service ships a model trained on recorded demonstrations.
 """
@@ -39,8 +42,8 @@ from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spa
 @dataclass
 class Args:
     world: str = "turtlebot3_world"
-    runs: int = 3                    # run 0 from the default spawn, then seeded random spawns
-    run_seconds: float = 197.0       # the seed's demonstration length: 985 samples at 5 Hz
+    runs: int = 20                   # run 0 from the default spawn, then seeded random spawns
+    run_seconds: float = 21.0        # 20 x 105 samples at 5 Hz: 2,100, the seed's data set size
     seed: int = 0                    # weights, split and batch order
     epochs: int = 100
     batch_size: int = 32
@@ -97,9 +100,11 @@ def main() -> None:
     x = torch.from_numpy(preprocess(ranges, tb3.RANGE_MIN, net.prep))
     y = torch.from_numpy(actions)
     g = torch.Generator().manual_seed(args.seed)
-    order = torch.randperm(len(x), generator=g)
-    n_test = round(len(x) * args.test_fraction)
-    test, train = order[:n_test], order[n_test:]
+    run_of = torch.repeat_interleave(torch.arange(len(runs)), torch.tensor([r["samples"] for r in runs]))
+    test_runs = torch.randperm(len(runs), generator=g)[:round(len(runs) * args.test_fraction)]
+    is_test = torch.isin(run_of, test_runs)
+    test, train = is_test.nonzero().squeeze(1), (~is_test).nonzero().squeeze(1)
+    n_test = len(test)
 
     opt = torch.optim.Adam(net.parameters(), lr=args.lr)
     loss_fn = nn.MSELoss()
@@ -127,7 +132,7 @@ def main() -> None:
     metrics = {"test_mse": float(sq.mean()), "r2_v": r2(pred[:, 0], true[:, 0]), "r2_w": r2(pred[:, 1], true[:, 1]),
                "mse_v": float(sq[:, 0].mean()), "mse_w": float(sq[:, 1].mean()),
                "std_v": float(true[:, 0].std()), "std_w": float(true[:, 1].std()),
-               "split": "seeded random 80/20 over all samples",
+               "split": f"whole runs held out: {sorted(test_runs.tolist())}",
                "train_samples": len(train), "test_samples": n_test}
     card = {
         "name": args.name,
