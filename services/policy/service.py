@@ -29,7 +29,7 @@ from services.policy.network import deterministic_forward, mc_forward, preproces
 
 DEFAULT_MODEL = Path(__file__).resolve().parents[2] / "models" / "default.pt"
 # A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
-# burst (the contract checker sends 6 malformed payloads at once) at ~2 ms each.
+# burst (the contract checker sends 6 malformed payloads at once) at 1-2 ms each.
 SCAN_CAPACITY = 8
 POLL_S = 1.0          # how often the active model's file is checked for a change
 # Beam geometry the network was trained on: beam 0 straight ahead, counter-clockwise, evenly
