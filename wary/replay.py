@@ -39,6 +39,9 @@ CLEAR = (150, 150, 150)
 U_MEDIUM, U_HIGH = 0.10, 0.15
 TIMELINE = "sim_time"
 PROGRESS_S = 2.0
+GRPC_PORT, WEB_PORT = 9876, 9090
+GRPC_URL = f"rerun+http://127.0.0.1:{GRPC_PORT}/proxy"
+WEB_URL = f"http://127.0.0.1:{WEB_PORT}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{GRPC_PORT}%2Fproxy"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -156,6 +159,11 @@ class RerunLogger:
                 rrb.Vertical(*plots),
                 column_shares=[3, 2]),
             collapse_panels=True)
+
+    def close(self) -> None:
+        """Everything logged written out, and the sinks closed (a file is complete after this)."""
+        self.stream.flush()
+        self.stream.disconnect()
 
     def log(self, key: str, msg: dict) -> None:
         parts = key.split("/")
@@ -297,28 +305,42 @@ def _rerun_urls(args) -> tuple[list[str], list[str]]:
     return [v for v in values if "://" in v], [v for v in values if "://" not in v]
 
 
-def to_rerun(path: Path, args) -> int:
+def open_stream(recording_id: str, save: str | None = None, spawn: bool = False, serve_web: bool = False,
+                urls: tuple[str, ...] | list[str] = ()):
+    """A rerun stream with the blueprint, to a file and/or viewers (all that are asked for)."""
     import rerun as rr
 
+    stream = rr.RecordingStream("wary", recording_id=recording_id)
+    sinks = [rr.FileSink(save)] if save else []
+    urls = list(urls)
+    if spawn:
+        rr.spawn(connect=False, port=GRPC_PORT)
+        urls.append(GRPC_URL)
+    sinks += [rr.GrpcSink(u) for u in urls]
+    if serve_web:
+        sinks.append(rr.GrpcServerSink(port=GRPC_PORT))
+    stream.set_sinks(*sinks, default_blueprint=RerunLogger.blueprint())
+    if serve_web:
+        rr.serve_web_viewer(web_port=WEB_PORT, open_browser=False, connect_to=GRPC_URL)
+    return stream
+
+
+def live_view(mode: str, run_dir: Path) -> RerunLogger:
+    """`wary up --rerun MODE`: save (run_dir/run.rrd), spawn (native viewer) or web."""
+    stream = open_stream(run_dir.name, str(run_dir / "run.rrd") if mode == "save" else None,
+                         spawn=mode == "spawn", serve_web=mode == "web")
+    if mode == "web":
+        print(f"wary up: rerun web viewer at {WEB_URL} (while the stack runs)", flush=True)
+    return RerunLogger(stream)
+
+
+def to_rerun(path: Path, args) -> int:
     from common.messages import MessageError
     from common.recording import decode, episodes, read_messages
     urls, _ = _rerun_urls(args)
     viewer = args.spawn or args.serve_web or bool(urls)
     save = args.save or (str(path.with_suffix(".rrd")) if args.save == "" or not viewer else None)
-    stream = rr.RecordingStream("wary", recording_id=path.stem)
-    sinks = []
-    if save:
-        sinks.append(rr.FileSink(save))
-    if args.spawn:
-        rr.spawn(connect=False, port=9876)
-        urls = urls + ["rerun+http://127.0.0.1:9876/proxy"]
-    sinks += [rr.GrpcSink(u) for u in urls]
-    if args.serve_web:
-        sinks.append(rr.GrpcServerSink())
-    stream.set_sinks(*sinks, default_blueprint=RerunLogger.blueprint())
-    if args.serve_web:
-        rr.serve_web_viewer(open_browser=False, connect_to="rerun+http://127.0.0.1:9876/proxy")
-
+    stream = open_stream(path.stem, save, args.spawn, args.serve_web, urls)
     logger = RerunLogger(stream)
     # The world is known from the metadata even when the file starts after the episode event.
     for meta in episodes(path)[:1]:
@@ -342,14 +364,13 @@ def to_rerun(path: Path, args) -> int:
     if save:
         print(f"wrote {save}", file=sys.stderr)
     if args.serve_web:
-        print("web viewer: http://127.0.0.1:9090/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A9876%2Fproxy "
-              "(Ctrl-C to stop)", file=sys.stderr)
+        print(f"web viewer: {WEB_URL} (Ctrl-C to stop)", file=sys.stderr)
         try:
             while True:
                 time.sleep(1.0)
         except KeyboardInterrupt:
             pass
-    stream.disconnect()
+    logger.close()
     return 0
 
 
