@@ -63,6 +63,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", default="tb3", help="robot name, the keys' nav/<robot>/ prefix (default tb3)")
     p.add_argument("--runs", default=str(ROOT / "runs"), help="where runs/<time>/ goes (default ./runs)")
     p.add_argument("--compose", default=str(COMPOSE_FILE), help="the compose file to read (default compose.yaml)")
+    p.add_argument("--rerun", choices=["save", "spawn", "web"],
+                   help="show the run in rerun as it goes: save writes runs/<time>/run.rrd, spawn opens "
+                        "the native viewer, web serves the web viewer while the stack runs (URL printed)")
 
 
 def _names(values: list[str] | None) -> list[str]:
@@ -194,6 +197,10 @@ def run(args: argparse.Namespace) -> int:
         print("wary up: error: no service left to run", file=sys.stderr)
         return 2
     run_dir.mkdir(parents=True, exist_ok=True)
+    live = None
+    if args.rerun:
+        from wary.replay import live_view
+        live = live_view(args.rerun, run_dir)
     sock_dir = tempfile.mkdtemp(prefix="wary-")
     session, endpoint = open_rendezvous(sock_dir)
     inbox: queue.SimpleQueue = queue.SimpleQueue()
@@ -201,6 +208,19 @@ def run(args: argparse.Namespace) -> int:
         f"nav/{args.robot}/**", lambda s: inbox.put((str(s.key_expr), s.payload.to_bytes(), time.monotonic())))
     launcher = Launcher(args.robot, session, run_dir)
     summary = RunSummary()
+
+    def take(key: str, payload: bytes, t_recv: float) -> None:
+        message = message_for_key(key)
+        if message is None:
+            return
+        try:
+            msg = message.decode(payload, key)
+        except MessageError:
+            return   # the services count what they reject; the summary only reads
+        summary.add(key.rsplit("/", 1)[-1], msg, t_recv)
+        if live is not None:
+            live.log(key, msg)
+
     interrupted = threading.Event()
     signal.signal(signal.SIGINT, lambda *_: interrupted.set())
     signal.signal(signal.SIGTERM, lambda *_: interrupted.set())
@@ -221,12 +241,7 @@ def run(args: argparse.Namespace) -> int:
             except queue.Empty:
                 key = None
             if key is not None:
-                message = message_for_key(key)
-                if message is not None:
-                    try:
-                        summary.add(key.rsplit("/", 1)[-1], message.decode(payload, key), t_recv)
-                    except MessageError:
-                        pass   # the services count what they reject; the summary only reads
+                take(key, payload, t_recv)
             gone = launcher.exited()
             if gone:
                 if gone.get("sim") == 0:
@@ -237,10 +252,14 @@ def run(args: argparse.Namespace) -> int:
     except ComposeError as exc:
         failure = str(exc)
     finally:
-        watch.undeclare()
         codes = launcher.stop_all()
+        watch.undeclare()   # only now: the answers to the sim's last scan come as it stops
         session.close()
         shutil.rmtree(sock_dir, ignore_errors=True)
+    while not inbox.empty():
+        take(*inbox.get())
+    if live is not None:
+        live.close()
     if failure:
         print(f"wary up: error: {failure}", file=sys.stderr)
     recordings = sorted(run_dir.glob("*.mcap"))
