@@ -1,5 +1,5 @@
-"""End to end: record a real lockstep run, replay its scans into a fresh safety service, and
-turn the recording into a rerun file."""
+"""End to end: record a real lockstep run, replay its scans into fresh services, and turn the
+recording into a rerun file."""
 from __future__ import annotations
 
 import os
@@ -9,6 +9,7 @@ import sys
 from common.recording import read_messages
 from tests.conftest import ROOT
 from tests.test_replay import rrd_rows
+from tests.test_up import only_run, wary_up
 
 
 def test_recorded_lockstep_run_replays_into_a_fresh_stack(bus, robot, start_service, tmp_path):
@@ -51,3 +52,36 @@ def test_recorded_lockstep_run_replays_into_a_fresh_stack(bus, robot, start_serv
     assert rows[f"/world/{robot}/scan"] == len(scans)
     assert rows[f"/plots/risk/{robot}/R"] == len(recorded)
     assert rows[f"/plots/v/{robot}/expert"] == len(list(read_messages(run, keys=f"nav/{robot}/expert")))
+
+
+def test_replayed_scans_reproduce_the_recorded_commands_exactly(bus, robot, start_service, tmp_path):
+    """The regression test of the stack on a real recording: a lockstep run of the whole stack,
+    its scans replayed into a fresh policy (same dropout seed) + safety + arbiter, gives the
+    same cmd_vel stream, message for message, field for field."""
+    # A generous arbiter deadline both times: a stale stop on a busy machine is a timing fact,
+    # not a property of the recording, and would make the two streams differ.
+    policy, arbiter = "-m services.policy --seed 7", "-m services.arbiter --mode full --deadline 2"
+    done = wary_up(tmp_path / "runs", "--lockstep", "--duration", "10", "--robot", robot,
+                   "--replace", f"policy={sys.executable} {policy}",
+                   "--replace", f"arbiter={sys.executable} {arbiter}")
+    assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
+    run = only_run(tmp_path / "runs") / "run.mcap"
+    recorded = [r.decode() for r in read_messages(run, keys=f"nav/{robot}/cmd_vel")]
+    scans = [r.decode()["seq"] for r in read_messages(run, keys=f"nav/{robot}/scan")]
+    assert len(scans) >= 50 and [c["seq"] for c in recorded] == scans
+    assert len({(c["v"], c["w"]) for c in recorded}) > 10, "the policy drove, it did not just stop"
+
+    commands = bus.listen(f"nav/{robot}/cmd_vel")
+    start_service("policy", *policy.split()[2:])
+    start_service("safety")
+    start_service("arbiter", *arbiter.split()[2:])
+    for name in ("policy", "safety", "arbiter"):
+        assert bus.alive(f"nav/{robot}/alive/{name}"), name
+    proc = subprocess.run([sys.executable, "-m", "wary.cli", "replay", str(run), "--into-stack",
+                           "--keys", f"nav/{robot}/scan", "--speed", "0", "--connect", bus.endpoint],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and "not answered" not in proc.stderr, proc.stderr
+    replayed = []
+    while not commands.empty():
+        replayed.append(commands.get_nowait()[1])
+    assert replayed == recorded
