@@ -103,7 +103,8 @@ def test_checker_wall_slows_and_turns_without_a_dead_stop():
 
 def test_slows_as_a_wall_ahead_comes_closer():
     speeds = [command(scan_of([wall_ahead(d)]))[0] for d in (2.0, 1.0, 0.6, 0.4, 0.25, 0.18)]
-    assert speeds == sorted(speeds, reverse=True)
+    # Never faster when closer (to 1e-6 m/s: the bend slowdown moves v by ~1e-8 far away).
+    assert all(nearer <= farther + 1e-6 for farther, nearer in zip(speeds, speeds[1:]))
     assert speeds[0] == pytest.approx(PARAMS.cruise_speed, abs=1e-3)
     assert speeds[-1] < 0.02
 
