@@ -1,0 +1,338 @@
+"""Training arrays from recordings: each scan paired with the expert's (v, w) for it.
+
+    from common.dataset import ExtractOptions, load
+
+    data = load(["runs/phase1", "extra.npz"], ExtractOptions(join="seq"))
+    data.x, data.y          # (N, 360) network inputs, (N, 2) labels, float32
+    data.report             # scans seen, kept, dropped by reason
+
+Pairing (`ExtractOptions.join`):
+- `seq`: the expert message with the scan's own seq. The expert answers every scan with its
+  seq, so in a recording of the stack this is exact.
+- `stamp` / `log`: the expert message nearest in time (its `stamp`, or its receipt time)
+  within `tolerance` seconds, as the seed paired keyboard teleop with scans. For command
+  streams that are not seq-aligned (other rates, other publishers).
+
+Pairs never cross robots or episodes: seq restarts with every sim run, so an `episode`
+start message opens a new pairing scope. Each scan also carries the policy's `u` for its seq
+when the recording has one (NaN otherwise): DAgger's gate reads it.
+
+Inputs are the policy's own `preprocess` with the given `Preprocessing`, so training sees
+what inference sees. One recording's arrays are cached in an npz named by the sha256 of the
+file and of the options, so re-reading a recording costs a file hash. Datasets (`.npz`, as
+`Dataset.save` writes) load as they are, after a check that their preprocessing matches.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from collections import Counter
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from common import keys
+from common.messages import MessageError, scan_ranges
+from common.recording import RecordingError, read_messages
+from services.policy.modelfile import file_sha256
+from services.policy.network import Preprocessing, preprocess
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_CACHE = ROOT / "data" / "cache"   # git ignores data/
+FORMAT = "wary-dataset/1"
+JOINS = ("seq", "stamp", "log")
+# Why a scan did not become a sample; the report counts each.
+DROP_REASONS = ("no expert label", "beyond tolerance", "bad beam count", "invalid scan",
+                "duplicate seq")
+
+
+class DatasetError(ValueError):
+    """Inputs that give no training data: the message names the path and what was wrong."""
+
+
+@dataclass(frozen=True)
+class ExtractOptions:
+    join: str = "seq"          # seq | stamp | log, see the module docstring
+    tolerance: float = 0.1     # s, the most a label may lie from its scan (stamp/log joins)
+    beams: int = 360           # scans with another beam count are dropped
+
+    def __post_init__(self):
+        if self.join not in JOINS:
+            raise ValueError(f"join must be one of {', '.join(JOINS)}, not {self.join!r}")
+        if not (isinstance(self.tolerance, (int, float)) and 0 < self.tolerance < float("inf")):
+            raise ValueError(f"tolerance must be a positive number of seconds, not {self.tolerance!r}")
+        if not (isinstance(self.beams, int) and self.beams > 0):
+            raise ValueError(f"beams must be a positive int, not {self.beams!r}")
+
+
+@dataclass
+class Report:
+    scans: int = 0
+    kept: int = 0
+    dropped: Counter = field(default_factory=Counter)   # reason -> scans
+    invalid_labels: int = 0
+    unused_labels: int = 0
+
+    def add(self, other: "Report") -> None:
+        self.scans += other.scans
+        self.kept += other.kept
+        self.dropped.update(other.dropped)
+        self.invalid_labels += other.invalid_labels
+        self.unused_labels += other.unused_labels
+
+    def as_dict(self) -> dict:
+        return {"scans": self.scans, "kept": self.kept, "dropped": dict(self.dropped),
+                "invalid_labels": self.invalid_labels, "unused_labels": self.unused_labels}
+
+    def line(self) -> str:
+        drops = ", ".join(f"{n} {why}" for why, n in sorted(self.dropped.items())) or "none"
+        return (f"{self.kept} of {self.scans} scans kept; dropped: {drops}; labels invalid "
+                f"{self.invalid_labels}, unused {self.unused_labels}")
+
+
+@dataclass
+class Dataset:
+    x: np.ndarray        # (N, beams) float32, preprocessed scans
+    y: np.ndarray        # (N, 2) float32, the expert's (v, w)
+    u: np.ndarray        # (N,) float32, the policy's u for that scan, NaN when none
+    seq: np.ndarray      # (N,) int64
+    stamp: np.ndarray    # (N,) float64, sim time of the scan
+    origin: np.ndarray   # (N,) int32, index into sources
+    sources: list[dict]  # one per input: path, sha256, bytes, samples
+    prep: Preprocessing
+    report: Report = field(default_factory=Report)
+
+    def __len__(self) -> int:
+        return len(self.y)
+
+    def sha256(self) -> str:
+        """Of the arrays trained on (inputs and labels): equal for equal data from any files."""
+        return hashlib.sha256(np.ascontiguousarray(self.x).tobytes()
+                              + np.ascontiguousarray(self.y).tobytes()).hexdigest()
+
+    def subset(self, index) -> "Dataset":
+        """The samples at `index`; each source's `samples` counts what is left of it."""
+        index = np.asarray(index, dtype=np.int64)
+        origin = self.origin[index]
+        sources = [{**s, "samples": int((origin == i).sum())} for i, s in enumerate(self.sources)]
+        return Dataset(self.x[index], self.y[index], self.u[index], self.seq[index], self.stamp[index],
+                       origin, sources, self.prep, self.report)
+
+    def save(self, path: str | os.PathLike) -> str:
+        """Write an npz (atomically) that `load` reads back; returns its sha256."""
+        meta = {"format": FORMAT, "sources": self.sources, "prep": asdict(self.prep),
+                "report": self.report.as_dict()}
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                np.savez(f, x=self.x, y=self.y, u=self.u, seq=self.seq, stamp=self.stamp,
+                         origin=self.origin, meta=np.array(json.dumps(meta)))
+            os.chmod(tmp, 0o644)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+        return file_sha256(path)
+
+
+def _read_npz(path: Path) -> Dataset:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            if meta.get("format") != FORMAT:
+                raise DatasetError(f"{path}: not a {FORMAT} dataset")
+            report = Report(**{**meta["report"], "dropped": Counter(meta["report"]["dropped"])})
+            return Dataset(z["x"], z["y"], z["u"], z["seq"], z["stamp"], z["origin"], meta["sources"],
+                           Preprocessing(**meta["prep"]), report)
+    except DatasetError:
+        raise
+    except Exception as exc:   # numpy and zipfile raise many types for a bad file
+        raise DatasetError(f"{path}: not a readable dataset ({type(exc).__name__}: {exc})") from None
+
+
+def _options_digest(options: ExtractOptions, prep: Preprocessing) -> str:
+    text = json.dumps({"format": FORMAT, "options": asdict(options), "prep": asdict(prep)}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class _Scope:
+    """Scans, labels and u of one (robot, episode): pairs never leave it."""
+
+    def __init__(self):
+        self.scans: list[tuple] = []           # (seq, stamp, log_s, ranges, range_min)
+        self.labels: dict[int, tuple] = {}     # seq -> (stamp, log_s, v, w)
+        self.u: dict[int, float] = {}
+
+
+def _scopes(path: Path, options: ExtractOptions, report: Report) -> list[_Scope]:
+    wanted = [keys.topic("*", t) for t in ("scan", "expert", "policy", "episode")]
+    scopes: dict[tuple, _Scope] = {}
+    episode: Counter = Counter()
+    order: list[_Scope] = []
+
+    def scope(robot: str) -> _Scope:
+        k = (robot, episode[robot])
+        if k not in scopes:
+            scopes[k] = _Scope()
+            order.append(scopes[k])
+        return scopes[k]
+
+    for rec in read_messages(path, keys=wanted):
+        robot, topic = keys.robot_of(rec.key), rec.key.rsplit("/", 1)[-1]
+        try:
+            msg = rec.decode()
+        except MessageError:
+            if topic == "scan":
+                report.scans += 1
+                report.dropped["invalid scan"] += 1
+            elif topic == "expert":
+                report.invalid_labels += 1
+            continue
+        if topic == "episode":
+            if msg["event"] == "start":
+                episode[robot] += 1
+        elif topic == "scan":
+            report.scans += 1
+            ranges = scan_ranges(msg)
+            if len(ranges) != options.beams:
+                report.dropped["bad beam count"] += 1
+                continue
+            scope(robot).scans.append((msg["seq"], msg["stamp"], rec.log_time / 1e9, ranges, msg["range_min"]))
+        elif topic == "expert":
+            scope(robot).labels.setdefault(msg["seq"], (msg["stamp"], rec.log_time / 1e9, msg["v"], msg["w"]))
+        elif msg["u"] is not None:
+            scope(robot).u.setdefault(msg["seq"], msg["u"])
+    return order
+
+
+def _pair(scope: _Scope, options: ExtractOptions, report: Report) -> list[tuple]:
+    """(scan, label) pairs of one scope, in scan order; counts the drops."""
+    pairs, seen, used = [], set(), set()
+    if options.join != "seq":
+        by_time = sorted(scope.labels.items(), key=lambda kv: kv[1][0 if options.join == "stamp" else 1])
+        times = np.array([lab[0 if options.join == "stamp" else 1] for _, lab in by_time])
+    for scan in scope.scans:
+        seq = scan[0]
+        if seq in seen:
+            report.dropped["duplicate seq"] += 1
+            continue
+        seen.add(seq)
+        if options.join == "seq":
+            label_seq = seq if seq in scope.labels else None
+            if label_seq is None:
+                report.dropped["no expert label"] += 1
+                continue
+        else:
+            if not len(times):
+                report.dropped["no expert label"] += 1
+                continue
+            t = scan[1] if options.join == "stamp" else scan[2]
+            i = int(np.searchsorted(times, t))
+            best = min((j for j in (i - 1, i) if 0 <= j < len(times)), key=lambda j: abs(times[j] - t))
+            if abs(times[best] - t) > options.tolerance:
+                report.dropped["beyond tolerance"] += 1
+                continue
+            label_seq = by_time[best][0]
+        used.add(label_seq)
+        pairs.append((scan, scope.labels[label_seq], scope.u.get(seq, np.nan)))
+    report.unused_labels += len(scope.labels) - len(used)
+    return pairs
+
+
+def extract(path: str | os.PathLike, options: ExtractOptions = ExtractOptions(),
+            prep: Preprocessing = Preprocessing(), cache: str | os.PathLike | None = DEFAULT_CACHE) -> Dataset:
+    """One recording's samples; from the cache when this file was extracted with these options."""
+    path = Path(path)
+    try:
+        size, digest = path.stat().st_size, file_sha256(path)
+    except OSError as exc:
+        raise DatasetError(f"{path}: cannot read ({exc.strerror})") from None
+    cached = Path(cache) / f"{digest[:20]}-{_options_digest(options, prep)[:12]}.npz" if cache else None
+    if cached is not None and cached.exists():
+        data = _read_npz(cached)
+        data.sources = [{**data.sources[0], "path": str(path)}]
+        return data
+    report = Report()
+    try:
+        pairs = [p for s in _scopes(path, options, report) for p in _pair(s, options, report)]
+    except RecordingError as exc:
+        raise DatasetError(str(exc)) from None
+    report.kept = len(pairs)
+    n, beams = len(pairs), options.beams
+    ranges = np.stack([p[0][3] for p in pairs]) if n else np.zeros((0, beams), np.float32)
+    data = Dataset(
+        x=preprocess(ranges, np.array([p[0][4] for p in pairs], np.float32), prep),
+        y=np.array([(p[1][2], p[1][3]) for p in pairs], np.float32).reshape(n, 2),
+        u=np.array([p[2] for p in pairs], np.float32),
+        seq=np.array([p[0][0] for p in pairs], np.int64),
+        stamp=np.array([p[0][1] for p in pairs], np.float64),
+        origin=np.zeros(n, np.int32),
+        sources=[{"path": str(path), "sha256": digest, "bytes": size, "samples": n}],
+        prep=prep, report=report)
+    if cached is not None:
+        data.save(cached)
+    return data
+
+
+def concat(parts: list[Dataset]) -> Dataset:
+    """One dataset from several; `origin` re-indexed into the joined list of sources."""
+    if not parts:
+        raise DatasetError("no inputs given")
+    prep = parts[0].prep
+    for p in parts[1:]:
+        if p.prep != prep:
+            raise DatasetError(f"{p.sources[0]['path']}: preprocessing {p.prep} differs from {prep}")
+    sources, origins, report = [], [], Report()
+    for p in parts:
+        origins.append(p.origin + len(sources))
+        sources += p.sources
+        report.add(p.report)
+    cat = lambda name: np.concatenate([getattr(p, name) for p in parts])  # noqa: E731
+    return Dataset(cat("x"), cat("y"), cat("u"), cat("seq"), cat("stamp"), np.concatenate(origins),
+                   sources, prep, report)
+
+
+def expand(paths: list[str | os.PathLike]) -> list[Path]:
+    """Recordings and datasets named by `paths`; a folder stands for the .mcap files under it."""
+    out = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            found = sorted(p.rglob("*.mcap"))
+            if not found:
+                raise DatasetError(f"{p}: folder holds no .mcap recording")
+            out += found
+        elif p.exists():
+            out.append(p)
+        else:
+            raise DatasetError(f"{p}: no such file or folder")
+    return out
+
+
+def load(paths: list[str | os.PathLike], options: ExtractOptions = ExtractOptions(),
+         prep: Preprocessing = Preprocessing(), cache: str | os.PathLike | None = DEFAULT_CACHE) -> Dataset:
+    """All samples of recordings (.mcap), folders of them and datasets (.npz), joined in order."""
+    parts = []
+    for path in expand(paths):
+        if path.suffix == ".npz":
+            part = _read_npz(path)
+            part.sources = [{**s, "via": str(path)} for s in part.sources]
+        else:
+            part = extract(path, options, prep, cache)
+        parts.append(part)
+    data = concat(parts)
+    if data.prep != prep:
+        raise DatasetError(f"datasets were preprocessed with {data.prep}, the network takes {prep}")
+    if len(data) == 0:
+        raise DatasetError(f"no samples in {', '.join(map(str, paths))}: {data.report.line()}")
+    return data
+
+
+def options_from(mapping: dict) -> ExtractOptions:
+    """ExtractOptions from the fields of `mapping` it names (others ignored); ValueError if bad."""
+    names = {f.name for f in fields(ExtractOptions)}
+    return ExtractOptions(**{k: v for k, v in mapping.items() if k in names})
