@@ -75,6 +75,17 @@ services:
     stop_grace_period: 10s
     healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "recorder"]}
 
+  # Training jobs on request (nav/tb3/trainer/train); each model is written to runs/models/
+  # and announced on nav/model. A policy container swaps to it only where it sees the same
+  # path: give it this volume too.
+  trainer:
+    <<: *service
+    command: ["python", "-m", "services.trainer", "--out", "runs/models"]
+    volumes:
+      - ./runs/models:/app/runs/models
+      - ./data:/app/data
+    healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "trainer"]}
+
   # The robot and its world; it starts ticking once everyone who consumes its scans is up.
   sim:
     <<: *service

@@ -1,0 +1,225 @@
+"""The trainer service: training jobs on request, each model announced on nav/model.
+
+    python -m services.trainer --out DIR [bus options]
+
+Queryable nav/<r>/trainer/train takes a msgpack map (README.md beside this file):
+
+    {"recordings": [...], "datasets": [...], "name": "...", "options": {"epochs": 100, ...}}
+
+and answers at once: {"id": "..."} once the inputs are read and the options checked, or an
+error reply {"error": "..."} naming what was wrong (missing file, no samples, bad option).
+Jobs run one at a time on the main thread, in arrival order; nav/<r>/trainer/status shows
+their state, epoch and losses. A finished job's model is written to DIR/<name>.pt and
+announced on nav/model (model, path, sha256, metrics), which the policy swaps to.
+
+Threads: Zenoh's thread only queues the query (a FifoChannel); the request thread reads it,
+checks it, extracts the data and replies; the main thread trains. A request never waits
+for a training in progress, and SIGTERM stops a training between two batches.
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import queue
+import re
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import zenoh
+
+from common import dataset, keys
+from common.bus import add_bus_args, open_session
+from common.messages import MODEL, MessageError, pack_map, unpack_map
+from common.runtime import ServiceRuntime
+from services.policy.modelfile import save_model
+from services.trainer.train import Cancelled, Epoch, TrainConfig, model_card, train
+
+REQUEST_FIELDS = ("recordings", "datasets", "name", "options")
+OPTION_FIELDS = tuple(TrainConfig.__dataclass_fields__) + tuple(dataset.ExtractOptions.__dataclass_fields__)
+NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
+KEEP_JOBS = 20        # finished jobs listed in status
+
+
+def train_key(robot: str) -> str:
+    return f"nav/{robot}/trainer/train"
+
+
+class RequestError(ValueError):
+    pass
+
+
+@dataclass
+class Job:
+    id: str
+    name: str
+    data: dataset.Dataset | None     # released once the job has run
+    samples: int
+    config: TrainConfig
+    request: dict
+    state: str = "queued"            # queued, running, done, failed, cancelled
+    epoch: int = 0
+    train_mse: float | None = None
+    test_mse: float | None = None
+    error: str | None = None
+    model_path: str | None = None
+    sha256: str | None = None
+    metrics: dict = field(default_factory=dict)
+    submitted: float = field(default_factory=time.time)
+
+    def status(self) -> dict:
+        return {"id": self.id, "name": self.name, "state": self.state, "epoch": self.epoch,
+                "epochs": self.config.epochs, "train_mse": self.train_mse, "test_mse": self.test_mse,
+                "samples": self.samples, "error": self.error, "path": self.model_path, "sha256": self.sha256}
+
+
+def parse_request(payload: bytes, key: str, cache) -> tuple[dict, dataset.Dataset, TrainConfig]:
+    """(request, data, config) from a request's bytes; RequestError says what was wrong."""
+    try:
+        req = unpack_map(payload, key)
+    except MessageError as exc:
+        raise RequestError(str(exc)) from None
+    unknown = sorted(set(map(str, req)) - set(REQUEST_FIELDS))
+    if unknown:
+        raise RequestError(f"unknown field(s) {', '.join(unknown)}; a request has {', '.join(REQUEST_FIELDS)}")
+    paths = []
+    for f in ("recordings", "datasets"):
+        value = req.get(f, [])
+        if not isinstance(value, list) or not all(isinstance(p, str) and p for p in value):
+            raise RequestError(f"'{f}' must be a list of paths")
+        paths += value
+    if not paths:
+        raise RequestError("nothing to train on: give 'recordings' and/or 'datasets'")
+    name = req.get("name")
+    if name is not None and (not isinstance(name, str) or not NAME.fullmatch(name)):
+        raise RequestError(f"'name' must be letters, digits, '.', '_' or '-' (a file name), not {name!r}")
+    options = req.get("options", {})
+    if not isinstance(options, dict):
+        raise RequestError("'options' must be a map")
+    unknown = sorted(set(map(str, options)) - set(OPTION_FIELDS))
+    if unknown:
+        raise RequestError(f"unknown option(s) {', '.join(unknown)}; options are {', '.join(OPTION_FIELDS)}")
+    try:
+        config = TrainConfig.from_options(options)
+        extraction = dataset.options_from(options)
+    except (TypeError, ValueError) as exc:
+        raise RequestError(f"bad option: {exc}") from None
+    try:
+        data = dataset.load(paths, extraction, cache=cache)
+    except dataset.DatasetError as exc:
+        raise RequestError(str(exc)) from None
+    return req, data, config
+
+
+class Trainer:
+    def __init__(self, args: argparse.Namespace):
+        self.args = args
+        self.out = Path(args.out).resolve()
+        self.jobs: dict[str, Job] = {}
+        self.pending: queue.Queue[Job] = queue.Queue()
+        self.current: Job | None = None
+        self._ids = itertools.count(1)
+        self._start = time.strftime("%Y%m%d-%H%M%S")
+        self._lock = threading.Lock()
+
+    def status_extra(self) -> dict:
+        with self._lock:
+            jobs = list(self.jobs.values())[-KEEP_JOBS:]
+            return {"out": str(self.out), "current": self.current.id if self.current else None,
+                    "queued": self.pending.qsize(), "jobs": [j.status() for j in jobs]}
+
+    def serve_requests(self, queryable, rt: ServiceRuntime) -> None:
+        """The request thread: every query answered, none ever raising out of here."""
+        key = train_key(rt.robot)
+        try:
+            for query in queryable.handler:
+                try:
+                    rt.received += 1
+                    payload = query.payload.to_bytes() if query.payload is not None else b""
+                    try:
+                        job = self.submit(payload, key)
+                    except RequestError as exc:
+                        rt.rejected += 1
+                        rt.log.warning("rejected request: %s", exc)
+                        query.reply_err(pack_map({"error": str(exc)}))
+                    else:
+                        query.reply(key, pack_map({"id": job.id, "name": job.name, "samples": job.samples}))
+                except Exception as exc:   # a reply that fails must not end the thread
+                    rt.log.warning("request failed: %s", exc)
+                finally:
+                    query.drop()
+        except Exception:
+            pass   # the session closed: the service is stopping
+
+    def submit(self, payload: bytes, key: str) -> Job:
+        request, data, config = parse_request(payload, key, self.args.cache or dataset.DEFAULT_CACHE)
+        n = next(self._ids)
+        job = Job(f"{self._start}-{n}", request.get("name") or f"bc-{self._start}-{n}", data, len(data),
+                  config, request)
+        with self._lock:
+            self.jobs[job.id] = job
+        self.pending.put(job)
+        return job
+
+    def run(self, job: Job, rt: ServiceRuntime, announce) -> None:
+        """One job on the main thread: train, write, announce."""
+        def progress(e: Epoch) -> None:
+            job.epoch, job.train_mse, job.test_mse = e.epoch, e.train_mse, e.test_mse
+
+        with self._lock:
+            self.current, job.state = job, "running"
+        rt.log.info("job %s: %s on %d samples, %d epochs", job.id, job.name, job.samples, job.config.epochs)
+        try:
+            result = train(job.data, job.config, on_epoch=progress, should_stop=lambda: not rt.running)
+            path = self.out / f"{job.name}.pt"
+            command = f"{train_key(rt.robot)} request {json.dumps(job.request, sort_keys=True)}"
+            job.sha256 = save_model(path, result.net, model_card(result, job.data, job.config, job.name, command))
+            job.model_path, job.metrics = str(path), {**result.metrics, "wall_s": result.wall_s,
+                                                       "samples": job.samples, "epochs": job.config.epochs}
+            announce.put(MODEL.encode({"model": job.name, "path": job.model_path, "sha256": job.sha256,
+                                       "metrics": job.metrics}))
+            job.state = "done"
+            rt.log.info("job %s: wrote %s (test mse %.5f), announced on %s", job.id, path,
+                        result.metrics["test_mse"], keys.MODEL)
+        except Cancelled as exc:
+            job.state, job.error = "cancelled", str(exc)
+        except Exception as exc:   # one job's failure (disk full, ...) is reported, not fatal
+            job.state, job.error = "failed", f"{type(exc).__name__}: {exc}"
+            rt.log.warning("job %s failed: %s", job.id, job.error)
+        finally:
+            with self._lock:
+                self.current = None
+            job.data = None
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="python -m services.trainer", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", required=True, help="folder the models are written into (created)")
+    ap.add_argument("--cache", default=None, help="extraction cache (default data/cache)")
+    add_bus_args(ap)
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    trainer = Trainer(args)
+    try:
+        trainer.out.mkdir(parents=True, exist_ok=True)   # before Zenoh: a bad --out is a plain error
+    except OSError as exc:
+        raise SystemExit(f"error: --out {args.out}: {exc.strerror}") from None
+    with open_session(args) as session, \
+            ServiceRuntime("trainer", args.robot, session, trainer.status_extra) as rt:
+        announce = rt.publisher(keys.MODEL)
+        queryable = session.declare_queryable(train_key(args.robot), zenoh.handlers.FifoChannel(16))
+        threading.Thread(target=trainer.serve_requests, args=(queryable, rt), name="requests", daemon=True).start()
+        rt.set_ready()
+        while rt.running:
+            try:
+                job = trainer.pending.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            trainer.run(job, rt, announce)
+        queryable.undeclare()
