@@ -13,6 +13,9 @@ import sys
 COMMANDS = {
     "up": ("wary.up", "run the stack from compose.yaml as local processes"),
     "replay": ("wary.replay", "a recording into rerun (--save/--spawn/--serve-web) or back onto the bus"),
+    "collect": ("wary.collect", "record the scripted expert driving (demonstrations to train on)"),
+    "train": ("wary.train", "train the policy on recordings or datasets (the seed's recipe)"),
+    "dagger": ("wary.dagger", "DAgger rounds: deploy, let the expert label, gate, aggregate, retrain"),
 }
 
 

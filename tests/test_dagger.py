@@ -1,0 +1,42 @@
+"""wary dagger: the gate, and one short round end to end in the real stack."""
+import json
+
+import numpy as np
+
+from common.dataset import load
+from services.policy.modelfile import load_model
+from wary import cli
+from wary.dagger import gate
+
+
+def test_gates_keep_uncertain_states_a_same_size_random_subset_or_all_capped_by_the_budget():
+    u = np.array([0.1, 0.3, np.nan, 0.25, 0.5, 0.05], np.float32)
+    keep, uncertain = gate(u, "uncertainty", 0.2, budget=10, rng=np.random.default_rng(0))
+    assert keep.tolist() == [1, 3, 4] and uncertain.tolist() == [1, 3, 4]
+    keep, _ = gate(u, "uncertainty", 0.2, budget=2, rng=np.random.default_rng(0))
+    assert keep.tolist() == [1, 4]   # the most uncertain first
+    keep, _ = gate(u, "uniform", 0.2, budget=10, rng=np.random.default_rng(0))
+    assert len(keep) == 3 and len(set(keep.tolist())) == 3
+    assert gate(u, "all", 0.2, budget=10, rng=np.random.default_rng(0))[0].tolist() == list(range(6))
+    assert len(gate(u, "all", 0.2, budget=4, rng=np.random.default_rng(0))[0]) == 4
+
+
+def test_one_round_end_to_end(tmp_path):
+    assert cli.main(["collect", "--duration", "3", "--out", str(tmp_path / "p1")]) == 0
+    out = tmp_path / "dagger"
+    assert cli.main(["dagger", "--data", str(tmp_path / "p1"), "--rounds", "1", "--duration", "3",
+                     "--gate", "all", "--budget", "5", "--epochs", "2", "--out", str(out),
+                     "--cache", str(tmp_path / "cache"), "--final", str(tmp_path / "final.pt")]) == 0
+    r = json.loads((out / "round-1" / "round.json").read_text())
+    # The stack waits for the learner's command, not the expert's: an expert that falls behind
+    # on a busy machine loses a label, which the extraction counts.
+    assert r["visited"] + r["extraction"]["dropped"].get("no expert label", 0) == 16
+    assert r["labels"] == 5 and r["aggregate_samples"] == 16 + 5
+    rows = r["states"]["rows"]
+    assert len(rows) == r["visited"] and sum(row[5] for row in rows) == 5 and all(row[3] is not None for row in rows)
+    assert r["u"]["above_threshold"] == sum(row[4] for row in rows)
+    labels = load([out / "round-1" / "labels.npz"], cache=None)
+    assert len(labels) == 5 and labels.y.shape == (5, 2)
+    model = load_model(tmp_path / "final.pt", r["model"]["sha256"])
+    assert model.card["data"]["samples"] == 21 and model.card["command"].startswith("wary dagger")
+    assert load_model(out / "round-0" / "model.pt").card["data"]["samples"] == 16

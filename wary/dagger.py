@@ -1,0 +1,175 @@
+"""DAgger: the learner drives, the expert labels what it saw, the worthwhile labels are kept.
+
+Each round: deploy the current model in the full stack (`wary up --lockstep`, sim driven by
+cmd_vel, policy with that --model and a seeded MC dropout), the expert labelling every scan
+(nav/<r>/expert, the stack's own), the recorder recording. From the recording every visited
+scan is paired with its expert label and the policy's u (common.dataset). The gate keeps:
+
+  uncertainty  scans with u > --u-threshold (the seed's Phase 2.5), the most uncertain first
+  uniform      as many scans as `uncertainty` would keep, drawn at random (the control)
+  all          every visited scan (classic DAgger)
+
+at most --budget per round. The kept labels join all earlier data and the model is
+retrained from scratch (the seed's recipe), as the seed did. Without --model, round 0
+trains the first model on --data alone.
+
+    OUT/round-0/model.pt            (only without --model)
+    OUT/round-K/run/                the `wary up` run folder (run.mcap, logs, summary.json)
+    OUT/round-K/labels.npz          the labels kept this round (a dataset `wary train` reads)
+    OUT/round-K/model.pt            the model retrained on everything so far
+    OUT/round-K/round.json          u of every visited state, which were uncertain, kept, the card
+    OUT/dagger.json                 all rounds, the command line
+
+Round K's runs start like `wary collect`'s with seed `--seed + 1000 K` (run 0 at --spawn or the
+world's own spawn). Same arguments, same rounds, on the same machine: the stack runs in
+lockstep and every random choice is seeded (a command the arbiter gives up on as stale
+would break that; round.json counts them).
+
+example (the shipped model, models/README.md):
+  wary dagger --world turtlebot3_world --data data/phase1 --rounds 1 --duration 197 \\
+      --gate uncertainty --u-threshold 0.20 --budget 1000 --out data/dagger --final models/default.pt
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+from wary.collect import launch, sim_argv, spawn_plan
+from wary.train import add_training_arguments, command_line, configs
+
+GATES = ("uncertainty", "uniform", "all")
+ROUND_SEED_STRIDE = 1000   # round K's spawns and LiDAR noise use seed + 1000 K
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--world", default="turtlebot3_world", help="empty, house, turtlebot3_world or an MJCF file")
+    p.add_argument("--data", nargs="+", required=True, metavar="PATH",
+                   help="the initial data: recordings, folders of them, datasets (e.g. wary collect's output)")
+    p.add_argument("--model", help="the model of round 1 (default: round 0 trains one on --data)")
+    p.add_argument("--rounds", type=int, default=1, help="DAgger rounds (default 1)")
+    p.add_argument("--duration", type=float, default=197.0, help="simulated seconds per run (default 197)")
+    p.add_argument("--spawns", type=int, default=1, help="runs per round, from seeded spawns (default 1)")
+    p.add_argument("--spawn", metavar="X,Y,YAW", help="first run's pose each round; write --spawn=X,Y,YAW")
+    p.add_argument("--gate", choices=GATES, default="uncertainty", help="which labels to keep (default uncertainty)")
+    p.add_argument("--u-threshold", type=float, default=0.20, help="uncertainty gate: keep u > this (default 0.20, the seed's)")
+    p.add_argument("--budget", type=int, default=1000, help="most labels kept per round (default 1000)")
+    p.add_argument("--out", required=True, help="folder of the rounds (created)")
+    p.add_argument("--final", help="also write the last round's model here (e.g. models/default.pt)")
+    p.add_argument("--name", default="dagger", help="model names: NAME-rK (default dagger)")
+    p.add_argument("--robot", default="tb3", help="robot name (default tb3)")
+    add_training_arguments(p)
+
+
+def gate(u, kind: str, threshold: float, budget: int, rng) -> tuple:
+    """Indices of the visited states to label, and those with u above the threshold."""
+    import numpy as np
+
+    uncertain = np.flatnonzero(u > threshold)          # NaN (no u) is never above
+    by_u = uncertain[np.argsort(-u[uncertain], kind="stable")][:budget]
+    if kind == "uncertainty":
+        keep = by_u
+    elif kind == "uniform":
+        keep = rng.choice(len(u), size=len(by_u), replace=False)
+    else:
+        keep = rng.permutation(len(u))[:budget] if len(u) > budget else np.arange(len(u))
+    return np.sort(keep), uncertain
+
+
+def train_round(folder: Path, data, config, name: str, command: str) -> dict:
+    from services.policy.modelfile import save_model
+    from services.trainer.train import ConsoleProgress, model_card, summary_line, train
+
+    print(f"\nwary dagger: training {name} on {len(data)} samples", flush=True)
+    result = train(data, config, on_epoch=ConsoleProgress(config.epochs, label=name))
+    card = model_card(result, data, config, name, command)
+    sha = save_model(folder / "model.pt", result.net, card)
+    print(f"wary dagger: {summary_line(result)}", flush=True)
+    return {"path": str(folder / "model.pt"), "sha256": sha, "name": name, "metrics": card["metrics"],
+            "wall_s": card["training"]["wall_s"], "weights_sha256": result.weights_sha256}
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from common import dataset
+
+    try:
+        config, options = configs(args)
+        if args.rounds < 1 or args.budget < 1 or args.spawns < 1 or not args.duration > 0:
+            raise ValueError("--rounds, --budget and --spawns must be >= 1 and --duration > 0")
+        data = dataset.load(args.data, options, cache=args.cache or dataset.DEFAULT_CACHE)
+    except (ValueError, dataset.DatasetError) as exc:
+        print(f"wary dagger: error: {exc}", file=sys.stderr)
+        return 2
+    out, command = Path(args.out), command_line()
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"wary dagger: initial data {len(data)} samples ({data.report.line()})")
+    record = {"command": command, "initial_samples": len(data), "rounds": []}
+    if args.model:
+        model = {"path": str(Path(args.model).resolve())}
+    else:
+        (out / "round-0").mkdir(exist_ok=True)
+        model = train_round(out / "round-0", data, config, f"{args.name}-r0", command)
+        record["round_0"] = model
+    rng = np.random.default_rng(args.seed)
+    for k in range(1, args.rounds + 1):
+        folder = out / f"round-{k}"
+        folder.mkdir(exist_ok=True)
+        seed = args.seed + ROUND_SEED_STRIDE * k
+        visited = []
+        runs = []
+        for j, planned in enumerate(spawn_plan(args.world, args.spawns, seed, args.spawn)):
+            print(f"\nwary dagger: round {k}/{args.rounds}, run {j + 1}/{args.spawns}: {model['path']} drives, "
+                  f"spawn {planned['spawn'] or 'the world default'}", flush=True)
+            try:
+                run_dir = launch(folder, f"run-{j:02d}", [
+                    "--only", "sim,policy,safety,arbiter,expert,recorder",
+                    "--replace", f"policy=python -m services.policy --seed {planned['sim_seed']}",
+                    "--model", model["path"]] + sim_argv(args.world, args.duration, planned, args.robot))
+                visited.append(dataset.extract(run_dir / "run.mcap", options, data.prep, cache=None))
+            except (RuntimeError, dataset.DatasetError) as exc:
+                print(f"wary dagger: error: {exc}", file=sys.stderr)
+                return 1
+            figures = json.loads((run_dir / "summary.json").read_text())["figures"]
+            runs.append({**planned, "recording": str(run_dir / "run.mcap"), "visited": len(visited[-1]),
+                         "figures": figures})
+        seen = dataset.concat(visited)
+        keep, uncertain = gate(seen.u, args.gate, args.u_threshold, args.budget, rng)
+        labels = seen.subset(keep)
+        labels_sha = labels.save(folder / "labels.npz")
+        data = dataset.concat([data, labels])
+        model = train_round(folder, data, config, f"{args.name}-r{k}", command)
+        u = seen.u[np.isfinite(seen.u)]
+        kept = set(keep.tolist())
+        summary = {
+            "round": k, "gate": args.gate, "u_threshold": args.u_threshold, "budget": args.budget,
+            "runs": runs, "visited": len(seen), "extraction": seen.report.as_dict(),
+            "u": {"median": float(np.median(u)), "p90": float(np.quantile(u, 0.9)), "max": float(u.max()),
+                  "above_threshold": len(uncertain)} if len(u) else None,
+            "labels": len(labels), "labels_file": str(folder / "labels.npz"), "labels_sha256": labels_sha,
+            "aggregate_samples": len(data), "model": model,
+            "states": {"columns": ["run", "seq", "stamp", "u", "uncertain", "kept"],
+                       "rows": [[int(seen.origin[i]), int(seen.seq[i]), float(seen.stamp[i]),
+                                 None if np.isnan(seen.u[i]) else float(seen.u[i]),
+                                 bool(seen.u[i] > args.u_threshold), i in kept]
+                                for i in range(len(seen))]},
+        }
+        (folder / "round.json").write_text(json.dumps(summary, indent=1))
+        record["rounds"].append({key: summary[key] for key in summary if key != "states"})
+        print(f"wary dagger: round {k}: {len(seen)} states visited, {len(uncertain)} with u > "
+              f"{args.u_threshold}, {len(labels)} labels kept ({args.gate}), {len(data)} samples in all; "
+              f"collisions {[r['figures'].get('collisions') for r in runs]}; test mse "
+              f"{model['metrics']['test_mse']:.5f}", flush=True)
+    (out / "dagger.json").write_text(json.dumps(record, indent=1))
+    if args.final:
+        final = Path(args.final)
+        final.parent.mkdir(parents=True, exist_ok=True)
+        # Copied then renamed: a policy watching the file never loads half of it.
+        shutil.copyfile(model["path"], final.with_name(f".{final.name}.tmp"))
+        final.with_name(f".{final.name}.tmp").replace(final)
+        print(f"wary dagger: wrote {args.final} (sha256 {model['sha256']})")
+    print(f"wary dagger: {args.rounds} round(s) in {out}; last model {model['path']}")
+    return 0

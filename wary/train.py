@@ -1,0 +1,78 @@
+"""Train the behaviour-cloning policy on recordings or datasets, in this process.
+
+The same trainer as the trainer service (services/trainer/train.py): the seed's recipe by
+default (MSE, Adam lr 1e-3, batch 32, 100 epochs, seeded 80/20 split), deterministic on the
+CPU. Inputs: recordings (.mcap), folders of them (e.g. a `wary collect` output) and datasets
+(.npz, e.g. a DAgger round's labels). Writes the model and its card (services/policy/modelfile).
+
+examples:
+  wary train data/phase1 --out models/phase1.pt
+  wary train data/phase1 data/dagger/round-1/labels.npz --out models/mine.pt --epochs 50
+  wary train teleop.mcap --join stamp --tolerance 0.1 --out models/teleop.pt
+"""
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from dataclasses import fields
+from pathlib import Path
+
+
+def command_line() -> str:
+    """The command as typed, for model cards and records."""
+    return "wary " + shlex.join(sys.argv[1:])
+
+
+def add_training_arguments(p: argparse.ArgumentParser) -> None:
+    """One option per TrainConfig and ExtractOptions field (wary dagger shares them)."""
+    from common.dataset import ExtractOptions, JOINS
+    from services.trainer.train import LOADERS, TrainConfig
+
+    g = p.add_argument_group("training (defaults: the seed's recipe)")
+    for f in fields(TrainConfig):
+        kind = {"int": int, "float": float, "str": str}[f.type]
+        extra = {"choices": LOADERS} if f.name == "loader" else {}
+        g.add_argument("--" + f.name.replace("_", "-"), type=kind, default=f.default,
+                       help=f"(default {f.default})", **extra)
+    g = p.add_argument_group("extraction of recordings")
+    g.add_argument("--join", choices=JOINS, default=ExtractOptions.join,
+                   help="pair scans with labels of the same seq, or nearest in stamp/receipt time (default seq)")
+    g.add_argument("--tolerance", type=float, default=ExtractOptions.tolerance,
+                   help="seconds a nearest-time label may lie from its scan (default 0.1)")
+    g.add_argument("--cache", default=None, help="where extracted arrays are cached (default data/cache)")
+
+
+def configs(args: argparse.Namespace):
+    """(TrainConfig, ExtractOptions) from parsed options; ValueError names a bad one."""
+    from common.dataset import ExtractOptions
+    from services.trainer.train import TrainConfig
+
+    return (TrainConfig.from_options(vars(args)),
+            ExtractOptions(join=args.join, tolerance=args.tolerance))
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("inputs", nargs="+", metavar="RECORDING", help=".mcap files, folders of them, or .npz datasets")
+    p.add_argument("--out", required=True, help="the model file to write, e.g. models/NAME.pt")
+    p.add_argument("--name", help="the model's name, published as policy.model (default: the file's stem)")
+    add_training_arguments(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    from common import dataset
+    from services.policy.modelfile import save_model
+    from services.trainer.train import ConsoleProgress, model_card, summary_line, train
+
+    try:
+        config, options = configs(args)
+        data = dataset.load(args.inputs, options, cache=args.cache or dataset.DEFAULT_CACHE)
+    except (ValueError, dataset.DatasetError) as exc:
+        print(f"wary train: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wary train: {len(data)} samples from {len(data.sources)} file(s): {data.report.line()}")
+    result = train(data, config, on_epoch=ConsoleProgress(config.epochs))
+    name = args.name or Path(args.out).stem
+    sha = save_model(args.out, result.net, model_card(result, data, config, name, command_line()))
+    print(f"wary train: {summary_line(result)}\nwary train: wrote {args.out} ({name}, sha256 {sha})")
+    return 0
