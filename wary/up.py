@@ -32,6 +32,7 @@ from wary.compose import COMPOSE_FILE, ROOT, ComposeError, ServiceSpec, stack_se
 
 READY_TIMEOUT_S = 60.0     # torch and mujoco imports take a few seconds on a busy machine
 STOP_TIMEOUT_S = 5.0
+RECORDS_TO_THE_END = ("recorder",)   # stopped after every other service
 
 # wary up's options that belong to one service, appended to that service's compose command
 # (argparse keeps the last value, so they override compose's defaults).
@@ -156,9 +157,11 @@ class Launcher:
         return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
 
     def stop_all(self) -> dict[str, int | None]:
-        """SIGTERM in reverse start order (the sim first, so nothing ticks on half a stack)."""
+        """SIGTERM in reverse start order (the sim first, so nothing ticks on half a stack),
+        except that the recorder goes last, so it keeps the answers to the sim's last scan."""
         codes: dict[str, int | None] = {}
-        for name, proc in reversed(list(self.procs.items())):
+        order = sorted(reversed(list(self.procs.items())), key=lambda item: item[0] in RECORDS_TO_THE_END)
+        for name, proc in order:
             if proc.poll() is None:
                 proc.send_signal(signal.SIGTERM)
                 try:
