@@ -16,6 +16,10 @@ U_HIGH = 0.15   # the seed's tau_h: "% of ticks with u > 0.15"
 
 @dataclass
 class RunSummary:
+    # Scan-to-command latency is read off the watcher's receipt times, which only mean
+    # something on the wall clock: in lockstep the next scan follows each command at once
+    # and the watcher's callbacks queue behind its own work, so it is left out there.
+    measure_latency: bool = True
     odom: list[tuple[float, float, float, float]] = field(default_factory=list)  # stamp, x, y, v
     collisions: list[dict] = field(default_factory=list)
     scans_received_at: dict[int, float] = field(default_factory=dict)
@@ -36,7 +40,7 @@ class RunSummary:
         elif topic == "cmd_vel":
             self.commands.append(msg)
             t_scan = self.scans_received_at.pop(msg["seq"], None)
-            if t_scan is not None:
+            if t_scan is not None and self.measure_latency:
                 self.latencies_ms.append((t_recv - t_scan) * 1e3)
         elif topic == "policy":
             self.policy.append(msg)
@@ -103,7 +107,7 @@ class RunSummary:
         if "mean_risk" in f:
             rows.append(("mean R", f"{f['mean_risk']:.3f}"))
         if "latency_p50_ms" in f:
-            rows.append(("scan-to-command p50 / p99", f"{f['latency_p50_ms']:.2f} / {f['latency_p99_ms']:.2f} ms"))
+            rows.append(("scan-to-command p50 / p99 (as seen by wary up)", f"{f['latency_p50_ms']:.2f} / {f['latency_p99_ms']:.2f} ms"))
         width = max(len(k) for k, _ in rows)
         return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 

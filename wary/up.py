@@ -210,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
     watch = session.declare_subscriber(
         f"nav/{args.robot}/**", lambda s: inbox.put((str(s.key_expr), s.payload.to_bytes(), time.monotonic())))
     launcher = Launcher(args.robot, session, run_dir)
-    summary = RunSummary()
+    summary = RunSummary(measure_latency=not args.lockstep)
 
     def take(key: str, payload: bytes, t_recv: float) -> None:
         message = message_for_key(key)

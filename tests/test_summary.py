@@ -1,0 +1,41 @@
+"""wary.summary: the run figures from a stream of decoded messages."""
+import pytest
+
+from wary.summary import RunSummary
+
+
+def feed(summary, ticks):
+    for seq, (x, v_policy, alpha, u, reason) in enumerate(ticks):
+        t = seq * 0.2
+        summary.add("scan", {"seq": seq}, t)
+        summary.add("odom", {"stamp": t, "x": x, "y": 0.0, "v": v_policy * alpha}, t)
+        summary.add("policy", {"v": v_policy, "u": u}, t + 0.001)
+        summary.add("risk", {"risk": 0.5 if reason == "ok" else 0.0}, t + 0.001)
+        summary.add("cmd_vel", {"seq": seq, "v": v_policy * alpha, "reason": reason}, t + 0.004)
+
+
+def test_figures_of_a_known_run():
+    s = RunSummary()
+    feed(s, [(0.0, 0.2, 1.0, 0.05, "ok"), (0.1, 0.2, 0.5, 0.20, "ok"), (0.3, 0.2, 0.0, None, "stale")])
+    s.add("collision", {"seq": 2, "other": "wall"}, 0.5)
+    f = s.figures()
+    assert f["ticks"] == 3 and f["collisions"] == 1
+    assert f["distance_m"] == pytest.approx(0.3) and f["sim_time_s"] == pytest.approx(0.4)
+    assert f["mean_policy_speed"] == pytest.approx(0.2)
+    assert f["mean_final_speed"] == pytest.approx(0.1)
+    assert f["speed_reduction_pct"] == pytest.approx(50.0)
+    assert (f["u_min"], f["u_max"]) == (0.05, 0.20)          # nil u (deterministic) left out
+    assert f["u_high_pct"] == pytest.approx(50.0)
+    assert f["on_time_pct"] == pytest.approx(100 * 2 / 3) and f["stops"] == {"stale": 1, "invalid": 0}
+    assert f["latency_p50_ms"] == pytest.approx(4.0)
+    assert "collisions" in s.table() and "n/a" not in s.table()
+
+
+def test_lockstep_summary_leaves_latency_out():
+    s = RunSummary(measure_latency=False)
+    feed(s, [(0.0, 0.2, 1.0, 0.05, "ok")])
+    assert "latency_p50_ms" not in s.figures()
+
+
+def test_an_empty_run_still_tabulates():
+    assert "n/a" in RunSummary().table()
