@@ -192,4 +192,4 @@ def test_the_shipped_model_loads_with_a_full_card():
     assert card["parameters"] == 187_202 and card["architecture"] == {**vars(NetConfig())}
     assert card["preprocessing"] == {**vars(Preprocessing())}
     assert {"test_mse", "r2_v", "r2_w"} <= set(card["metrics"]) and len(card["data"]["sha256"]) == 64
-    assert card["command"].startswith("python scripts/train_placeholder_model.py")
+    assert card["command"].startswith("wary dagger ")
