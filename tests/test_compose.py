@@ -77,6 +77,11 @@ def test_plan_appends_sim_options_and_uses_this_python():
     assert sim[-4:] == ["--world=house", "--spawn=-3,1,0", "--duration=5.0", "--lockstep"]
 
 
+def test_plan_passes_a_zero_seed_but_not_a_zero_duration():
+    sim = next(s for s in up.plan_services(_args("--seed", "0", "--duration", "0")) if s.name == "sim").command
+    assert "--seed=0" in sim and not any(a.startswith("--duration") for a in sim)
+
+
 def test_plan_only_skip_and_replace():
     plan = up.plan_services(_args("--skip", "sim", "--replace", "expert=python my_expert.py --fast"))
     assert "sim" not in [s.name for s in plan]

@@ -1,8 +1,7 @@
 """`wary`: one console script for every user-facing command.
 
 Each command lives in its own module under `wary/` that defines `add_arguments(parser)` and
-`run(args) -> int`, and keeps heavy imports (torch, mujoco, rerun) inside `run` so that
-`wary --help` stays fast. This file only names them.
+`run(args) -> int`; only the command being run is imported. This file only names them.
 """
 from __future__ import annotations
 
@@ -19,12 +18,17 @@ COMMANDS = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only `command`'s module is imported and given its options, so that
+    `wary --help` and each command's start-up never pay for the others' imports."""
     parser = argparse.ArgumentParser(
         prog="wary", description="wary: uncertainty-aware imitation learning for safe indoor "
                                  "navigation, as Zenoh services over MuJoCo.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (module_name, help_text) in COMMANDS.items():
+        if name != command:
+            sub.add_parser(name, help=help_text)
+            continue
         module = importlib.import_module(module_name)
         p = sub.add_parser(name, help=help_text, description=module.__doc__,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -34,7 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    command = next((a for a in argv if not a.startswith("-")), None)
+    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
     return args._run(args) or 0
 
 

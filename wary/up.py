@@ -99,7 +99,7 @@ def plan_services(args: argparse.Namespace, run_dir: Path | None = None) -> list
             value = run_dir if option == "run_dir" else getattr(args, option, None)
             if value is True:
                 spec.command.append(flag)
-            elif value not in (None, False) and not (option == "duration" and value == 0):
+            elif value is not None and value is not False and not (option == "duration" and value == 0):
                 spec.command.append(f"{flag}={value}")
         if spec.command[0] == "python":
             spec.command[0] = sys.executable
