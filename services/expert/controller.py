@@ -21,7 +21,7 @@ the sensor):
 4. The speed is a smooth step of the free distance along the arc the robot is about to
    take (the heading it will reach after `lookahead_s` at its turn rate) and of the
    clearance all round, so it slows when anything is close and stops before contact, and
-   it slows in bends (quadratically in the turn rate), as a person driving would.
+   it slows in bends (to half at `bend_rate`), as a person driving would.
 5. Where the free space is perfectly symmetric about the heading (a wall straight ahead,
    open on both sides) the gap term is zero; a small constant counter-clockwise bias,
    scaled by how blocked the way ahead is, breaks the tie the same way every time.
@@ -54,7 +54,7 @@ class ExpertParams:
     lookahead_s: float = 0.6          # s, the arc used for the speed is the heading reached after this
     near_clearance: float = 0.20      # m, clearance all round below which the robot slows further
     near_slowdown: float = 0.5        # fraction of speed kept when something touches the hull
-    turn_slowdown: float = 0.5        # fraction of speed kept at the turn limit, as a driver slows in a bend
+    bend_rate: float = 0.5            # rad/s of turn at which a bend halves the speed, as a driver slows
     min_valid_fraction: float = 0.5   # of beams; below it the robot is blind and does not drive
 
 
@@ -154,6 +154,6 @@ def command_from_scan(ranges, angle_min: float, angle_increment: float, range_mi
         v *= p.near_slowdown + (1.0 - p.near_slowdown) * float(smoothstep(nearest / p.near_clearance))
     # Slowing in bends ties v to w the way a teleoperator's hands do; without it v is the
     # cruise speed almost everywhere and carries no signal for the policy to learn.
-    v *= 1.0 - (1.0 - p.turn_slowdown) * (w / p.turn_limit) ** 2
+    v /= 1.0 + (w / p.bend_rate) ** 2
     v *= float(smoothstep((valid_fraction - p.min_valid_fraction) / (1.0 - p.min_valid_fraction)))
     return float(np.clip(v, -MAX_V, MAX_V)), float(np.clip(w, -MAX_W, MAX_W))
