@@ -104,24 +104,55 @@ def parameter_count(net: nn.Module) -> int:
     return sum(p.numel() for p in net.parameters())
 
 
-def _dropout(h: torch.Tensor, p: float, generator: torch.Generator) -> torch.Tensor:
-    """Inverted dropout with an independent mask per element (and so per MC sample).
-    Comparing uniforms gives the same Bernoulli(1 - p) mask as bernoulli_, in half the time."""
-    keep = torch.rand(h.shape, generator=generator, dtype=h.dtype) >= p
-    return h * keep * (1.0 / (1.0 - p))
+# Dropout masks come from 32-bit uniform integers, two from each int64 the generator draws:
+# half the cost of torch.rand and exact to 2**-32 in the rate (rand's floats have 24 bits).
+_INT64 = (-2**63, 2**63 - 1)
+# Robots per pass in mc_forward_batch: 8 x T=20 rows keep the activations (~2 MB) in L2;
+# at 1,000 rows the second convolution ran 3x slower per row (docs/performance.md).
+CHUNK_ROBOTS = 8
 
 
-@torch.no_grad()
+def _keep_masks(n: int, p: float, generator: torch.Generator) -> torch.Tensor:
+    """n independent Bernoulli(1 - p) keep flags (uint8 0/1; a float tensor multiplied by
+    uint8 takes a faster kernel than by bool)."""
+    bits = torch.randint(*_INT64, ((n + 1) // 2,), generator=generator, dtype=torch.int64)
+    return (bits.view(torch.int32)[:n] >= round(p * 2**32) - 2**31).view(torch.uint8)
+
+
+@torch.inference_mode()
+def mc_forward_batch(net: PolicyNet, xs: torch.Tensor, samples: int, generator: torch.Generator) -> torch.Tensor:
+    """`samples` MC-dropout outputs for each of B preprocessed scans xs (B, beams): (B, samples, 2).
+
+    Each row is an exact sample of the network with dropout on: every mask element is drawn
+    independently per scan and per sample. The first conv block comes before any mask, so it
+    runs once per scan and is broadcast. Inverted dropout's 1/(1 - p) is folded into what
+    is cheapest to scale: the shared first-block output, the second conv's weights (ReLU and
+    max-pool commute with a positive factor) and the head's weights."""
+    c = net.config
+    p = c.dropout
+    s = 1.0 / (1.0 - p)
+    w2, b2, w_head = net.conv2.weight * s, net.conv2.bias * s, net.head.weight * s
+    outs = []
+    for chunk in xs.split(CHUNK_ROBOTS):
+        b = len(chunk)
+        h1 = net.block1(chunk) * s                                  # (b, filters, length)
+        rows = b * samples
+        # One draw for the three layers, cut into contiguous per-layer masks.
+        k1, k2, k3 = _keep_masks(rows * (h1[0].numel() + c.conv2_filters * c.flat_length() + c.hidden),
+                                 p, generator).split([rows * h1[0].numel(), rows * c.conv2_filters * c.flat_length(),
+                                                      rows * c.hidden])
+        h = (h1.unsqueeze(1) * k1.view(b, samples, *h1.shape[1:])).flatten(0, 1)
+        # _conv_forward: the layer's own padding (circular, zeros or none) with scaled weights.
+        h = F.max_pool1d(net.conv2._conv_forward(h, w2, b2), 2).relu_()
+        h = F.relu(net.fc(h.flatten(1).mul_(k2.view(rows, -1))))
+        outs.append(F.linear(h.mul_(k3.view(rows, -1)), w_head, net.head.bias).view(b, samples, -1))
+    return torch.cat(outs) if len(outs) > 1 else outs[0]
+
+
 def mc_forward(net: PolicyNet, x: torch.Tensor, samples: int, generator: torch.Generator) -> torch.Tensor:
     """`samples` MC-dropout outputs (samples, 2) for one preprocessed scan x (beams,), in one
-    batched pass. The first conv block comes before any mask, so it is computed once and
-    broadcast; every later mask is drawn independently per sample, so each row is an exact
-    sample of the network with dropout on."""
-    p = net.config.dropout
-    h = net.block1(x.reshape(1, -1)).expand(samples, -1, -1)
-    h = net.block2(_dropout(h, p, generator))
-    h = net.hidden(_dropout(h, p, generator))
-    return net.head(_dropout(h, p, generator))
+    batched pass (mc_forward_batch with one scan)."""
+    return mc_forward_batch(net, x.reshape(1, -1), samples, generator)[0]
 
 
 @torch.no_grad()
@@ -138,8 +169,9 @@ def mc_forward_plain(net: PolicyNet, x: torch.Tensor, samples: int) -> torch.Ten
 
 @torch.no_grad()
 def deterministic_forward(net: PolicyNet, x: torch.Tensor) -> torch.Tensor:
-    """The network with dropout off (inverted dropout needs no rescaling here): (1, 2)."""
-    return net.head(net.hidden(net.block2(net.block1(x.reshape(1, -1)))))
+    """The network with dropout off (inverted dropout needs no rescaling here): (B, 2) for
+    one scan (beams,) (B = 1) or B scans (B, beams)."""
+    return net.head(net.hidden(net.block2(net.block1(x.reshape(-1, net.config.beams)))))
 
 
 def summarize(out: torch.Tensor) -> tuple[float, float, float, float, float]:
