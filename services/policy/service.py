@@ -1,9 +1,10 @@
 """The policy service: one MC-dropout velocity command and its uncertainty per scan.
 
-    python -m services.policy [--model PATH] [--samples T] [--deterministic] [--seed N]
+    python -m services.policy [--model PATH] [--samples T] [--deterministic] [--seed N] [--fleet]
 
 Subscribes nav/<r>/scan and nav/model, publishes nav/<r>/policy with the scan's seq and
-stamp. Models are swapped without a pause: a new one (announced on nav/model, or the
+stamp. With --fleet it serves every robot: it subscribes nav/*/scan, takes all the scans
+waiting at once into one batched forward pass and answers each on its own robot's key. Models are swapped without a pause: a new one (announced on nav/model, or the
 active model's file changing on disk) is loaded and checked on a background thread, and the
 worker installs it between two scans.
 """
@@ -18,19 +19,24 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from common import keys
 from common.bus import add_bus_args, open_session
 from common.messages import MODEL, POLICY, SCAN, MessageError, scan_ranges
-from common.runtime import ServiceRuntime, setup_logging
+from common.runtime import Publisher, Sample, ServiceRuntime, setup_logging
 from services.policy.modelfile import Model, ModelError, load_model
-from services.policy.network import deterministic_forward, mc_forward, preprocess, summarize
+from services.policy.network import deterministic_forward, mc_forward_batch, preprocess, summarize
 
 DEFAULT_MODEL = Path(__file__).resolve().parents[2] / "models" / "default.pt"
 # A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
 # burst (the contract checker sends 6 malformed payloads at once) at 1-2 ms each.
 SCAN_CAPACITY = 8
+# --fleet: one ring for all robots' scans. Only the newest scan of each robot is answered
+# (an older one waiting beside it is superseded), so this bounds a burst, not staleness:
+# 4,096 is 20 scans each for 200 robots.
+FLEET_CAPACITY = 4096
 POLL_S = 1.0          # how often the active model's file is checked for a change
 # Beam geometry the network was trained on: beam 0 straight ahead, counter-clockwise, evenly
 # over a full turn. A scan laid out otherwise would be silently misread, so it is rejected.
@@ -46,6 +52,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--deterministic", action="store_true",
                     help="dropout off at inference: one pass, u published as nil")
     ap.add_argument("--seed", type=int, default=None, help="seed of the dropout masks (default: random)")
+    ap.add_argument("--fleet", action="store_true",
+                    help="serve every robot: nav/*/scan in, each robot's nav/<robot>/policy out, the scans "
+                         "waiting at once in one batched pass; status and liveliness stay under --robot")
     add_bus_args(ap)
     args = ap.parse_args(argv)
     if args.samples < 1:
@@ -90,6 +99,8 @@ class Policy:
         seed = args.seed if args.seed is not None else secrets.randbits(63)
         self.generator = torch.Generator().manual_seed(seed)
         self.swaps = self.model_rejected = 0
+        self.batches = self.largest_batch = self.superseded = 0
+        self.outs: dict[str, Publisher] = {}   # robot -> its nav/<robot>/policy publisher
         self.last_model_error: str | None = None
         self.loader = ModelLoader()
         self.watch_path, self.watch_sig = model.path, _signature(model.path)
@@ -99,7 +110,9 @@ class Policy:
         m = self.model
         return {"model": m.name, "sha256": m.sha256, "model_path": m.path, "samples": self.samples,
                 "deterministic": self.args.deterministic, "swaps": self.swaps,
-                "model_rejected": self.model_rejected, "last_model_error": self.last_model_error}
+                "model_rejected": self.model_rejected, "last_model_error": self.last_model_error,
+                "fleet": self.args.fleet, "robots": len(self.outs), "batches": self.batches,
+                "largest_batch": self.largest_batch, "superseded": self.superseded}
 
     # -- model swaps (worker thread, between scans) --------------------------------------
     def maintain(self) -> None:
@@ -134,16 +147,15 @@ class Policy:
         if msg["sha256"].lower() != self.model.sha256:
             self.loader.request(msg["path"], msg["sha256"], f"announced {msg['model']}")
 
-    # -- one scan ------------------------------------------------------------------------
-    def answer(self, payload: bytes, key: str, rt: ServiceRuntime):
-        """The policy message for a scan payload, or None after rejecting it."""
+    # -- scans -------------------------------------------------------------------------
+    def _check(self, payload: bytes, key: str, rt: ServiceRuntime):
+        """(scan, ranges) for a scan payload the model can take, or None after rejecting it."""
         try:
             scan = SCAN.decode(payload, key)
         except MessageError as exc:
             rt.reject(exc)
             return None
-        net = self.model.net
-        beams = net.config.beams
+        beams = self.model.net.config.beams
         ranges = scan_ranges(scan)
         if len(ranges) != beams:
             rt.reject(f"{key}: {len(ranges)} beams, model {self.model.name} takes {beams}")
@@ -153,20 +165,52 @@ class Policy:
             rt.reject(f"{key}: beams from {scan['angle_min']} rad every {scan['angle_increment']} rad; "
                       f"model {self.model.name} takes beam 0 ahead, counter-clockwise over a full turn")
             return None
+        return scan, ranges
+
+    def answer(self, samples: list[Sample], rt: ServiceRuntime) -> list[tuple[str, dict]]:
+        """(scan key, policy message) for each scan sample the model can take, all computed in
+        one batched forward pass; the others are rejected."""
+        checked = [(s.key, c) for s in samples if (c := self._check(s.payload, s.key, rt)) is not None]
+        if not checked:
+            return []
+        net = self.model.net
         t0 = time.perf_counter()
-        x = torch.from_numpy(preprocess(ranges, scan["range_min"], net.prep))
+        x = torch.from_numpy(preprocess(np.stack([r for _, (_, r) in checked]),
+                                        [scan["range_min"] for _, (scan, _) in checked], net.prep))
         if self.args.deterministic:
-            v, w = (float(a) for a in deterministic_forward(net, x)[0])
-            sv = sw = 0.0
-            u = None
+            results = [(float(v), float(w), 0.0, 0.0, None) for v, w in deterministic_forward(net, x).tolist()]
         else:
-            v, w, sv, sw, u = summarize(mc_forward(net, x, self.samples, self.generator))
+            results = [summarize(out) for out in mc_forward_batch(net, x, self.samples, self.generator)]
         infer_ms = (time.perf_counter() - t0) * 1e3
-        if not all(math.isfinite(a) for a in (v, w, sv, sw)):
-            rt.reject(f"{key}: model {self.model.name} gave a non-finite output for seq {scan['seq']}")
-            return None
-        return {"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w, "sigma_v": sv, "sigma_w": sw,
-                "u": u, "samples": self.samples, "model": self.model.name, "infer_ms": infer_ms}
+        self.batches += 1
+        self.largest_batch = max(self.largest_batch, len(checked))
+        answers = []
+        for (key, (scan, _)), (v, w, sv, sw, u) in zip(checked, results):
+            if not all(math.isfinite(a) for a in (v, w, sv, sw)):
+                rt.reject(f"{key}: model {self.model.name} gave a non-finite output for seq {scan['seq']}")
+                continue
+            answers.append((key, {"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w, "sigma_v": sv,
+                                  "sigma_w": sw, "u": u, "samples": self.samples, "model": self.model.name,
+                                  "infer_ms": infer_ms, "batch": len(checked)}))
+        return answers
+
+    def newest_per_robot(self, samples: list[Sample]) -> list[Sample]:
+        """--fleet: of the scans taken at once, each robot's newest; the older ones are counted
+        as superseded, since a command from an old scan is worse than none."""
+        newest: dict[str, Sample] = {}
+        for sample in samples:
+            if sample.key in newest:
+                self.superseded += 1
+            newest[sample.key] = sample
+        return list(newest.values())
+
+    def publish(self, key: str, msg: dict, rt: ServiceRuntime) -> None:
+        """The answer to the scan that came on `key`, on that robot's policy key."""
+        robot = keys.robot_of(key)
+        if robot not in self.outs:
+            self.outs[robot] = rt.publisher(keys.topic(robot, "policy"))
+        rt.last_seq = msg["seq"]   # before the put: a status query never lags the answer
+        self.outs[robot].put(POLICY.encode(msg))
 
 
 def main(argv=None) -> None:
@@ -182,9 +226,12 @@ def main(argv=None) -> None:
              "deterministic" if args.deterministic else f"MC dropout T={policy.samples}")
     with open_session(args) as session, \
             ServiceRuntime("policy", args.robot, session, policy.status_extra) as rt:
-        rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_CAPACITY)
+        if args.fleet:
+            rt.subscribe(keys.topic("*", "scan"), capacity=FLEET_CAPACITY)
+        else:
+            rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_CAPACITY)
+            policy.outs[args.robot] = rt.publisher(keys.topic(args.robot, "policy"))
         announcements = rt.subscribe(keys.MODEL, capacity=4, name="model")
-        out = rt.publisher(keys.topic(args.robot, "policy"))
         rt.set_ready()
         for sample in rt.samples(timeout=POLL_S):
             policy.maintain()
@@ -193,7 +240,13 @@ def main(argv=None) -> None:
             if sample.input == announcements:
                 policy.on_announcement(sample.payload, rt)
                 continue
-            msg = policy.answer(sample.payload, sample.key, rt)
-            if msg is not None:
-                rt.last_seq = msg["seq"]   # before the put: a status query never lags the answer
-                out.put(POLICY.encode(msg))
+            batch = [sample]
+            while args.fleet and (more := rt.next_sample(0, after_stop=True)) is not None:
+                if more.input == announcements:
+                    policy.on_announcement(more.payload, rt)
+                else:
+                    batch.append(more)
+            if args.fleet:
+                batch = policy.newest_per_robot(batch)
+            for key, msg in policy.answer(batch, rt):
+                policy.publish(key, msg, rt)

@@ -1,0 +1,55 @@
+"""The policy's fleet mode: many robots' scans in one batched MC-dropout pass, each answered
+on its own key with its own seq and stamp; the batched samples are the plain loop's in
+distribution, robot by robot."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+from conftest import take
+from test_policy_network import _same_mc_distribution, make_net
+from test_policy_service import model_file, scan, status, wall_ahead
+
+from services.policy.network import CHUNK_ROBOTS, mc_forward_batch, mc_forward_plain, preprocess
+
+
+def test_batched_robots_match_the_plain_loop_each_and_share_no_masks():
+    net, T, calls = make_net(), 20, 150
+    rng = np.random.default_rng(3)
+    robots = CHUNK_ROBOTS + 3          # across a chunk boundary
+    scans = np.stack([preprocess(rng.uniform(0.2, 3.5, 360), 0.12, net.prep) for _ in range(robots)])
+    scans[1] = scans[0]                # two robots see the same scan
+    x = torch.from_numpy(scans)
+    g = torch.Generator().manual_seed(21)
+    fast = np.stack([mc_forward_batch(net, x, T, g).numpy() for _ in range(calls)])   # (calls, robots, T, 2)
+    assert fast.shape == (calls, robots, T, 2)
+    assert not np.array_equal(fast[:, 0], fast[:, 1]), "the same scan on two robots must get its own masks"
+    torch.manual_seed(22)
+    for r in (0, 1, CHUNK_ROBOTS, robots - 1):
+        plain = np.stack([mc_forward_plain(net, x[r], T).numpy() for _ in range(calls)])
+        assert _same_mc_distribution(fast[:, r], plain), f"robot {r}"
+
+
+def test_robots_scanning_in_one_instant_each_get_their_own_answer(bus, robot, start_service, tmp_path):
+    fleet = [f"{robot}f{i}" for i in range(6)]
+    outs = {r: bus.listen(f"nav/{r}/policy") for r in fleet}
+    svc = start_service("policy", "--fleet", "--model", model_file(tmp_path / "a.pt", "model-a"), "--seed", "1")
+    assert bus.alive(f"nav/{robot}/alive/policy", 60), svc.output()
+    for tick in range(3):
+        for i, r in enumerate(fleet):
+            ranges = wall_ahead() if i % 2 else None
+            bus.put(f"nav/{r}/scan", {**scan(10 * tick + i, ranges), "stamp": 100.0 * i + tick})
+        if tick == 1:
+            bus.put(f"nav/{fleet[0]}/scan", b"\xc1")    # a bad payload among good ones
+        for i, r in enumerate(fleet):
+            m = take(outs[r], lambda m, s=10 * tick + i: m.get("seq") == s, timeout=10)
+            assert m is not None, (r, tick, svc.output())
+            assert m["stamp"] == 100.0 * i + tick and m["samples"] == 20 and m["model"] == "model-a"
+            assert m["u"] == math.hypot(m["sigma_v"], m["sigma_w"]) and 1 <= m["batch"] <= len(fleet)
+    for r in fleet:    # nothing answered twice or on another robot's key
+        assert take(outs[r], timeout=0.3) is None
+    st = status(bus, robot)
+    assert st["fleet"] is True and st["robots"] == len(fleet) and st["rejected"] == 1
+    assert st["published"] == 3 * len(fleet) and st["largest_batch"] > 1 and st["batches"] < 3 * len(fleet)
+    assert svc.stop() == 0
