@@ -15,6 +15,7 @@ COMMANDS = {
     "collect": ("wary.collect", "record the scripted expert driving (demonstrations to train on)"),
     "train": ("wary.train", "train the policy on recordings or datasets (the seed's recipe)"),
     "dagger": ("wary.dagger", "DAgger rounds: deploy, let the expert label, gate, aggregate, retrain"),
+    "bench": ("wary.bench", "benchmarks against naive baselines and the transport floor (JSON + table)"),
     "reproduce": ("wary.reproduce", "the seed's whole study and its open questions, into a report"),
 }
 
