@@ -25,9 +25,9 @@ from services.sim.world import WORLDS, WorldError
 
 # Commands queue up only if the worker stalls; the newest ones are the ones that matter.
 DRIVE_RING = 16
-# Before its first scan the sim waits this long for a subscriber to the scan key to match,
-# so a consumer that starts alongside it does not miss scan 0 (then it goes on regardless).
-SETTLE_S = 1.0
+# Before its first scan the sim waits at most this long for its consumers to be linked
+# (see Sim.settle), then goes on regardless.
+SETTLE_S = 3.0
 
 
 def _parse_spawn(text: str) -> tuple[float, float, float]:
@@ -105,9 +105,19 @@ class SimService:
                 "missed": self.missed, "ignored": self.ignored, "collisions": self.collisions}
 
     def settle(self) -> None:
-        probe = self.rt.session.declare_publisher(self.scan_pub.key)
+        """Before scan 0: wait until someone subscribes to scans and this session is linked
+        directly to every service that has declared itself alive. Peers learn each other
+        from the router one by one, and a service not yet linked would miss scan 0 (a
+        recorder would lose it; a seeded policy would drift from a replay of the run)."""
+        session = self.rt.session
+        probe = session.declare_publisher(self.scan_pub.key)
+        alive = keys.alive(self.rt.robot, "*")
         end = time.monotonic() + SETTLE_S
-        while self.rt.running and time.monotonic() < end and not probe.matching_status.matching:
+        while self.rt.running and time.monotonic() < end:
+            if probe.matching_status.matching:
+                services = sum(r.ok is not None for r in session.liveliness().get(alive, timeout=0.2))
+                if len(list(session.info.peers_zid())) >= services - 1:   # less this sim's own token
+                    break
             time.sleep(0.02)
         probe.undeclare()
 
