@@ -237,7 +237,7 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
              f"{mach['cpu']} ({mach['cores']} cores, shared with other work), Python {mach['python']}, "
              f"torch {mach['torch']}. Every run is lockstep MuJoCo with recorded seeds (below) except one "
              f"wall-clock run for latency. Recordings: `runs/NAME/run.mcap` beside this file; every number "
-             f"below is in `metrics.json`. The seed's column gives the value where our copy of the seed has "
+             f"below is in `metrics.json`; `--rrd` (or `wary replay RUN.mcap`) gives each run's rerun recording. The seed's column gives the value where our copy of the seed has "
              f"one and n/a otherwise.\n")
     if quick:
         L.append("**This is a --quick report**: durations of seconds and a handful of training epochs, so the "
@@ -263,8 +263,9 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
                "human; its v barely varies (std "
                f"{c1['metrics']['std_v']:.4f} m/s), so nearly all the error is in w."),
         "Parameters differ by 1,024 because of circular padding (the seed's own layer list gives 181,058 unpadded).",
-        differ(c1["wall_s"], SEED["training_s"], "training time", "a smaller network input pipeline in memory "
-               "(index batches, no DataLoader) on a CPU; the seed's hardware is unknown to us.")]) + "\n")
+        differ(c1["wall_s"], SEED["training_s"], "training time", "we train on index batches of an in-memory "
+               "array on one CPU thread; the seed's hardware and input pipeline are unknown to us, so the "
+               "comparison says little about the method.")]) + "\n")
 
     # Table 2
     def phase_rows(t: dict) -> list[list]:
@@ -300,11 +301,13 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     L.append(table(["quantity", "before", "after", "change"], [r for r in rows]))
     bu, au = mean(p2["table"]["u_mean"]), mean(p25["table"]["u_mean"])
     if bu is not None and au is not None:
+        spread = p2["table"]["u_mean"]["std"] or 0.0
         L.append(f"\nSeed values: n/a (not in our copy of the seed). One DAgger round "
-                 f"{'lowered' if au < bu else 'did not lower'} mean u here ({bu:.4f} -> {au:.4f}); with only "
-                 f"{rnd['labels']} labels added to {rnd['aggregate_samples'] - rnd['labels']} the change is "
-                 f"{'small' if abs(au - bu) < 0.2 * bu else 'large'} and within what a new training seed alone "
-                 f"can move (compare the spread across spawns).\n")
+                 f"{'lowered' if au < bu else 'did not lower'} mean u here ({bu:.4f} -> {au:.4f}, a change of "
+                 f"{au - bu:+.4f} against a spread of {spread:.4f} across the spawns before), from only "
+                 f"{rnd['labels']} labels added to {rnd['aggregate_samples'] - rnd['labels']}. The retrained network "
+                 f"is a new network (retrained from scratch on a new 80/20 split), so part of any change is that of "
+                 f"a fresh training run, not of the labels alone; the spread across seeds in Q1 below shows how much retraining moves.\n")
 
     # Table 4 after 5, 6, 7: assemble below
     env = m["multi_env"]

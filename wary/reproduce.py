@@ -16,7 +16,7 @@ wary.report turns it into report.md, PNG figures and metrics.json.
   Q3   thresholds learned from data vs the seed's fixed 0.10 / 0.15
 
     OUT/report.md, OUT/*.png, OUT/metrics.json    the report
-    OUT/runs/NAME/run.mcap                       every run (logs and summary.json beside it)
+    OUT/runs/NAME/run.mcap                       every run (logs and summary.json beside it; run.rrd with --rrd)
     OUT/models/*.pt, OUT/phase1/, OUT/phase2.5/, OUT/q1/   models, collections, DAgger records
     OUT/logs/*.log                               the output of every step (the console shows progress)
 
@@ -94,6 +94,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="every duration and epoch count shortened: the whole pipeline in minutes")
     p.add_argument("--out", default=None, help="report folder (default reports/full or reports/quick)")
     p.add_argument("--robot", default="tb3", help="robot name (default tb3)")
+    p.add_argument("--rrd", action="store_true",
+                   help="also a rerun recording run.rrd beside each run.mcap (about 5 s and 1 MB a run)")
     p.add_argument("--report-only", action="store_true",
                    help="rewrite report.md and the figures of an existing --out from its metrics.json and "
                         "series.pickle, without running anything (after a change to wary/report.py)")
@@ -231,8 +233,8 @@ def mean_std(values) -> dict:
 # -- the study ----------------------------------------------------------------------------
 
 class Study:
-    def __init__(self, out: Path, plan: Plan, robot: str):
-        self.out, self.plan, self.robot = out, plan, robot
+    def __init__(self, out: Path, plan: Plan, robot: str, rrd: bool = False):
+        self.out, self.plan, self.robot, self.rrd = out, plan, robot, rrd
         self.console = sys.stdout
         self.t0 = time.monotonic()
         self.runs: dict[tuple, dict] = {}          # a configuration run twice is run once
@@ -287,6 +289,8 @@ class Study:
         argv += sim if lockstep else [a for a in sim if a != "--lockstep"]
         with self.quiet(name):
             folder = launch(self.out / "runs", name, argv)
+        if self.rrd:
+            self.command("wary.replay", [str(folder / "run.mcap"), "--save", str(folder / "run.rrd")], f"{name}-rrd")
         figures = json.loads((folder / "summary.json").read_text())["figures"]
         s = series(folder / "run.mcap")
         self.series[name] = s
@@ -589,7 +593,7 @@ def run(args: argparse.Namespace) -> int:
     if out.exists():
         shutil.rmtree(out)     # a report is regenerated whole: no stale runs beside new ones
     out.mkdir(parents=True)
-    study = Study(out, plan, args.robot)
+    study = Study(out, plan, args.robot, args.rrd)
     study.m["command"] = command_line()
     study.m["started"] = time.strftime("%Y-%m-%d %H:%M:%S")
     study.say(f"wary reproduce ({plan.name}) into {out}")
