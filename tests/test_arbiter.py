@@ -190,6 +190,17 @@ def test_the_deadline_closes_an_incomplete_tick():
     assert p.policy(policy(1)) == [] and p.late == 1 and p.early_inputs == 0
 
 
+def test_a_new_episode_forgets_closed_seqs_so_early_inputs_of_a_restarted_sim_count():
+    p = Pairing(0.1)
+    p.scan(0, 0.0, t=1.0)
+    p.expire(1.1)                        # the old episode's tick 0 closes as stale
+    p.new_episode()
+    assert p.policy(policy(0, stamp=0.0)) == [] and p.risk(risk(0, stamp=0.0)) == []
+    assert p.late == 0 and p.early_inputs == 2
+    [tick] = p.scan(0, 0.0, t=2.0)
+    assert tick.complete
+
+
 def test_expiry_closes_in_scan_order():
     p = Pairing(0.1)
     for seq in range(3):

@@ -107,6 +107,12 @@ class Pairing:
             self.dropped_seqs += 1
         return []
 
+    def new_episode(self) -> None:
+        """A sim (re)started: its seqs count from 0 again, so closed seqs mean nothing now.
+        Without this, a policy or risk that beats its scan to the arbiter would be taken
+        for a late answer to the previous episode's tick of the same seq."""
+        self._closed.clear()
+
     def _close(self, seq: int) -> Tick:
         self._remember(seq)
         return self._open.pop(seq)

@@ -14,7 +14,7 @@ import time
 
 from common import keys
 from common.bus import add_bus_args, open_session
-from common.messages import CMD_VEL, POLICY, RISK, SCAN, MessageError
+from common.messages import CMD_VEL, EPISODE, POLICY, RISK, SCAN, MessageError
 from common.runtime import ServiceRuntime
 from services.arbiter.decision import (MATRIX_FILE_HELP, MODES, DecisionMatrix, MatrixError,
                                        command_for, load_matrix)
@@ -71,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
             ServiceRuntime("arbiter", args.robot, session, status_extra) as rt:
         inputs = {rt.subscribe(keys.topic(args.robot, name), capacity=RING): (name, message)
                   for name, message in (("scan", SCAN), ("policy", POLICY), ("risk", RISK))}
+        episodes = rt.subscribe(keys.topic(args.robot, "episode"), capacity=RING)
         publisher = rt.publisher(keys.topic(args.robot, "cmd_vel"))
 
         def publish(ticks: list[Tick]) -> None:
@@ -89,6 +90,13 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             # Judge each input by when it arrived, not when the worker got to it.
             publish(pairing.expire(sample.t_recv))
+            if sample.input == episodes:
+                try:
+                    if EPISODE.decode(sample.payload, sample.input)["event"] == "start":
+                        pairing.new_episode()
+                except MessageError as exc:
+                    rt.reject(exc)
+                continue
             name, message = inputs[sample.input]
             try:
                 msg = message.decode(sample.payload, sample.input)
