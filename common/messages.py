@@ -127,6 +127,9 @@ def _check_scan(msg: dict, key: str) -> None:
         raise MessageError(key, "ranges", f"{n} beams is more than {MAX_BEAMS}")
     if msg["angle_increment"] == 0:
         raise MessageError(key, "angle_increment", "is zero")
+    # Each beam's angle must be finite too, or a receiver's bearing overflows to inf.
+    if not math.isfinite(msg["angle_min"] + n * msg["angle_increment"]):
+        raise MessageError(key, "angle_increment", f"beam angles overflow over {n} beams")
     if not 0 <= msg["range_min"] < msg["range_max"]:
         raise MessageError(key, "range_min", f"need 0 <= range_min < range_max, got "
                                              f"{msg['range_min']} and {msg['range_max']}")
