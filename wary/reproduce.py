@@ -78,7 +78,7 @@ class Plan:
     ensemble: int = 5
     q1_seeds: int = 3
     q1_rounds: int = 3
-    q1_epochs: int = 50           # half the recipe: 27 trainings must fit the hour
+    q1_epochs: int = 30           # under a third of the recipe: 27 trainings must fit the hour
     q1_round_s: float = 60.0
     q1_budget: int = 100          # labels per round, every gate
     q3_spawns: int = 3
@@ -262,19 +262,30 @@ class Study:
                 contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
             yield
 
-    def command(self, module_name: str, argv: list[str], name: str) -> None:
-        """One of wary's own commands, in this process, its output into a log."""
+    def command(self, module_name: str, argv: list[str], name: str, clean: Path | None = None) -> None:
+        """One of wary's own commands, in this process, its output into a log.
+
+        A service of a stack can exit non-zero on its way down after a complete run (the
+        recorder has died in Zenoh's teardown with "FATAL: exception not rethrown"), so a
+        failed command is run once more from scratch (`clean` removed first); every run is
+        lockstep and seeded, so the retry gives the same numbers. Retries are counted."""
         import importlib
 
         module = importlib.import_module(module_name)
         parser = argparse.ArgumentParser(prog=f"wary {module_name.rsplit('.', 1)[-1]}")
         module.add_arguments(parser)
-        args = parser.parse_args(argv)
-        with self.quiet(name):
-            print("$ wary", module_name.rsplit(".", 1)[-1], " ".join(argv), flush=True)
-            code = module.run(args)
-        if code != 0:
-            raise RuntimeError(f"{module_name} {' '.join(argv)} failed with status {code}; see {self.out / 'logs'}")
+        for attempt in (1, 2):
+            with self.quiet(name):
+                print("$ wary", module_name.rsplit(".", 1)[-1], " ".join(argv), flush=True)
+                code = module.run(parser.parse_args(argv))
+            if code == 0:
+                return
+            if attempt == 1:
+                self.m.setdefault("retries", []).append(name)
+                self.say(f"    {name} failed (status {code}); running it again from scratch")
+                if clean is not None:
+                    shutil.rmtree(clean, ignore_errors=True)
+        raise RuntimeError(f"{module_name} {' '.join(argv)} failed twice (status {code}); see {self.out / 'logs'}")
 
     def deploy(self, name: str, world: str, model: Path, run: dict, duration: float, mode: str = "full",
                deterministic: bool = False, matrix: Path | None = None, lockstep: bool = True) -> dict:
@@ -287,8 +298,17 @@ class Study:
             argv += ["--replace", f"arbiter=python -m services.arbiter --matrix {matrix}"]
         sim = sim_argv(world, duration, run, self.robot)
         argv += sim if lockstep else [a for a in sim if a != "--lockstep"]
-        with self.quiet(name):
-            folder = launch(self.out / "runs", name, argv)
+        for attempt in (1, 2):     # once more after a failed stack, as command() does
+            try:
+                with self.quiet(name):
+                    folder = launch(self.out / "runs", name, argv)
+                break
+            except RuntimeError:
+                if attempt == 2:
+                    raise
+                self.m.setdefault("retries", []).append(name)
+                self.say(f"    run {name} failed; running it again")
+                shutil.rmtree(self.out / "runs" / f".{name}", ignore_errors=True)
         if self.rrd:
             self.command("wary.replay", [str(folder / "run.mcap"), "--save", str(folder / "run.rrd")], f"{name}-rrd")
         figures = json.loads((folder / "summary.json").read_text())["figures"]
@@ -315,7 +335,7 @@ class Study:
         data = self.out / "phase1" / "data"
         self.command("wary.collect", ["--world", TB3, "--duration", f"{p.p1_seconds / p.p1_spawns:g}",
                                       "--spawns", str(p.p1_spawns), "--seed", "0", "--out", str(data),
-                                      "--robot", self.robot], "phase1-collect")
+                                      "--robot", self.robot], "phase1-collect", clean=data)
         collect = json.loads((data / "collect.json").read_text())
         for k, r in enumerate(collect["runs"]):
             self.series[f"expert-{k}"] = series(Path(r["recording"]))
@@ -344,7 +364,8 @@ class Study:
                                      "--u-threshold", str(U_GATE), "--budget", "1000", "--seed", "0",
                                      "--name", "phase2.5", "--epochs", str(p.epochs), "--out", str(folder),
                                      "--cache", str(self.out / "cache"), "--robot", self.robot,
-                                     "--final", str(self.out / "models" / "phase2.5.pt")], "phase2.5-dagger")
+                                     "--final", str(self.out / "models" / "phase2.5.pt")], "phase2.5-dagger",
+                     clean=folder)
         rnd = json.loads((folder / "dagger.json").read_text())["rounds"][0]
         self.say(f"    {rnd['visited']} states visited, {rnd['u']['above_threshold'] if rnd['u'] else 0} with u > {U_GATE}, "
                  f"{rnd['labels']} labels; {rnd['aggregate_samples']} samples; test MSE {rnd['model']['metrics']['test_mse']:.5f}")
@@ -431,7 +452,7 @@ class Study:
                     "--duration", f"{duration:g}", "--gate", gate, "--u-threshold", "0",
                     "--budget", str(p.q1_budget), "--seed", str(s), "--name", f"{gate}-s{s}",
                     "--epochs", str(p.q1_epochs), "--out", str(folder), "--cache", str(self.out / "cache"),
-                    "--robot", self.robot], f"q1-{gate}-s{s}")
+                    "--robot", self.robot], f"q1-{gate}-s{s}", clean=folder)
                 record = json.loads((folder / "dagger.json").read_text())
                 curve = []
                 for rnd in record["rounds"]:
