@@ -482,6 +482,9 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     L.append("## Seeds and reproduction\n")
     L.append("\n".join(f"- {k}: {v}" for k, v in m["seeds"].items()))
     L.append(f"\n\nStep wall times (s): {m['step_wall_s']}.\n")
+    retries = m.get("retries", [])
+    L.append(f"Steps run a second time after a stack failed on its way down: {', '.join(retries) if retries else 'none'} "
+             f"(lockstep and seeded, so a retry gives the same numbers).\n")
     L.append("## Figures\n")
     L += [f"![{cap}]({name})\n\n*{cap}*\n" for name, cap in made]
     return "\n".join(L) + "\n"
