@@ -482,6 +482,10 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     L.append("## Seeds and reproduction\n")
     L.append("\n".join(f"- {k}: {v}" for k, v in m["seeds"].items()))
     L.append(f"\n\nStep wall times (s): {m['step_wall_s']}.\n")
+    st = m["stale_or_invalid_stops"]
+    L.append(f"Stale or invalid stops (an input later than the arbiter's 0.1 s wall-clock deadline, which a busy "
+             f"machine can cause and which makes a lockstep run differ from its rerun): {st['total']} over "
+             f"{st['runs']} runs" + (f", in {st['runs_with_any']}." if st["runs_with_any"] else ".") + "\n")
     retries = m.get("retries", [])
     L.append(f"Steps run a second time after a stack failed on its way down: {', '.join(retries) if retries else 'none'} "
              f"(lockstep and seeded, so a retry gives the same numbers).\n")
@@ -499,7 +503,19 @@ def rewrite(out: Path) -> None:
     write(out, json.loads((out / "metrics.json").read_text()), series)
 
 
+def stale_stops(out: Path) -> dict:
+    """Stops for a late or unusable input, per run: the one thing that can make a lockstep run
+    differ from its rerun (the arbiter's deadline is on the wall clock)."""
+    per_run = {}
+    for path in sorted((out / "runs").glob("*/summary.json")):
+        stops = json.loads(path.read_text())["figures"].get("stops", {})
+        per_run[path.parent.name] = stops.get("stale", 0) + stops.get("invalid", 0)
+    return {"total": sum(per_run.values()), "runs": len(per_run),
+            "runs_with_any": {k: v for k, v in per_run.items() if v}}
+
+
 def write(out: Path, m: dict, series: dict) -> None:
+    m["stale_or_invalid_stops"] = stale_stops(out)
     made = figures(out, m, series)
     m["figures"] = [name for name, _ in made]
     (out / "metrics.json").write_text(json.dumps(m, indent=1, default=float))
