@@ -39,13 +39,17 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--deadline", type=float, default=DEFAULT_DEADLINE_S, metavar="S",
                         help="wall seconds after a scan to wait for its policy and risk before a "
                              f"stale stop (default {DEFAULT_DEADLINE_S})")
-    parser.add_argument("--mode", choices=MODES, default="full",
+    # Checked below rather than with argparse's choices, whose error is the whole usage
+    # block: a bad option is one line, as for every other option here.
+    parser.add_argument("--mode", default="full", metavar="|".join(MODES),
                         help="what sets alpha: the full matrix, its uncertainty row, its risk "
                              "column, or 1.0 (default full)")
     parser.add_argument("--matrix", metavar="FILE",
                         help="decision matrix and thresholds, JSON or YAML (default: the seed's)")
     add_bus_args(parser)
     args = parser.parse_args(argv)
+    if args.mode not in MODES:
+        parser.exit(2, f"error: unknown --mode {args.mode!r} (known: {', '.join(MODES)})\n")
     if not (math.isfinite(args.deadline) and args.deadline > 0):
         parser.exit(2, f"error: --deadline must be a positive number of seconds, got {args.deadline}\n")
     try:

@@ -10,6 +10,7 @@ the file (summary and footer) and exits 0. See README.md beside this file.
 from __future__ import annotations
 
 import argparse
+import os
 import queue
 import sys
 import threading
@@ -91,7 +92,15 @@ def main(argv=None) -> int:
         return 2
     log.info("recording %s into %s", args.keys, rec.file.path)
     try:
-        with open_session(args) as session, \
+        session = open_session(args)
+    except SystemExit:
+        # The bus refused the start (e.g. --connect unreachable): leave no empty file behind.
+        rec.close()
+        for path in rec.files:
+            os.remove(path)
+        raise
+    try:
+        with session, \
                 ServiceRuntime("recorder", args.robot, session, status_extra=rec.status) as rt:
             rt.subscribe(args.keys, capacity=CAPACITY, overflow="block", name="bus")
             querier = StatusQuerier(session, log)
