@@ -17,6 +17,7 @@ COMMANDS = {
     "dagger": ("wary.dagger", "DAgger rounds: deploy, let the expert label, gate, aggregate, retrain"),
     "bench": ("wary.bench", "benchmarks against naive baselines and the transport floor (JSON + table)"),
     "reproduce": ("wary.reproduce", "the seed's whole study and its open questions, into a report"),
+    "soak": ("wary.soak", "the full stack in lockstep for hours of simulated time: errors, collisions, memory"),
 }
 
 
