@@ -12,7 +12,7 @@
 # depends_on waits for them, so the sim starts ticking only once its consumers listen.
 #
 # Security (TLS, and an ACL that lets only the arbiter publish nav/*/cmd_vel) is Zenoh
-# configuration, not code: see "Security" in README.md.
+# configuration, not code: see "Security" in docs/reliability.md and the zenoh service below.
 
 x-service: &service
   image: wary:latest
@@ -37,6 +37,14 @@ services:
   zenoh:
     image: eclipse/zenoh:1.10.2
     command: ["--listen", "tcp/0.0.0.0:7447", "--no-multicast-scouting"]
+    # TLS and an ACL (docs/reliability.md, "Security"; the ACL is what tests/test_acl.py
+    # runs): give the router a config file instead of the flags above, and every service
+    # NAV_CONNECT: tls/zenoh:7447.
+    #   command: ["--config", "/etc/zenoh/router.json5"]
+    #   volumes:
+    #     - ./deploy/router.json5:/etc/zenoh/router.json5:ro   # listen tls/0.0.0.0:7447,
+    #     - ./deploy/certs:/etc/zenoh/certs:ro                 # transport/link/tls certs,
+    #     - ./deploy/users.txt:/etc/zenoh/users.txt:ro         # usrpwd dictionary, access_control
     ports:
       - "7447:7447"
     restart: unless-stopped
