@@ -152,8 +152,8 @@ def run(args: argparse.Namespace) -> int:
                     elif topic == "collision":
                         counts["collisions"] += 1
                 gone = launcher.exited()
-                if gone.get("sim") == 0:
-                    break
+                if gone.get("sim") == 0 and key is None:
+                    break     # the episode ran its --duration, and its last messages are counted
                 if gone:
                     name, code = next(iter(gone.items()))
                     failure = f"{name} exited with status {code}"
