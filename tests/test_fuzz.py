@@ -11,6 +11,7 @@ into running services after which a real scan is still answered.
 from __future__ import annotations
 
 import argparse
+import collections
 import math
 import time
 
@@ -208,7 +209,10 @@ def test_arbiter_pairing_and_decision_never_publish_a_bad_command(events, policy
             cmd = command_for(mode, DecisionMatrix(), tick.stamp, tick.policy, tick.risk)
             m.CMD_VEL.encode({"seq": tick.seq, "stamp": tick.stamp, **vars(cmd)})
             published.append(tick.seq)
-    assert len(published) == len(set(published)), "at most one command per seq"
+    # A seq scanned again after its tick closed is a new scan (a restarted sim counts from 0).
+    scanned = collections.Counter(seq for kind, seq, _ in events if kind == "scan")
+    assert all(n <= scanned[seq] for seq, n in collections.Counter(published).items()), \
+        "a command only for a scan, at most one per scan"
     assert pairing.open_ticks <= pairing.tick_capacity, "state stays bounded"
     assert pairing.early_inputs <= 2 * pairing.early_capacity
 
