@@ -75,6 +75,7 @@ def test_plan_appends_sim_options_and_uses_this_python():
     sim = plan["sim"].command
     assert sim[0] == sys.executable
     assert sim[-4:] == ["--world=house", "--spawn=-3,1,0", "--duration=5.0", "--lockstep"]
+    assert plan["arbiter"].command[-1] == f"--deadline={up.LOCKSTEP_ARBITER_DEADLINE_S}"
 
 
 def test_plan_passes_a_zero_seed_but_not_a_zero_duration():

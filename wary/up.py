@@ -34,13 +34,19 @@ READY_TIMEOUT_S = 60.0     # torch and mujoco imports take a few seconds on a bu
 STOP_TIMEOUT_S = 5.0
 RECORDS_TO_THE_END = ("recorder",)   # stopped after every other service
 
+# In lockstep, simulated time waits for the stack, so the arbiter's wall-clock deadline
+# only needs to fire before the sim's own (1 s): a generous one keeps a loaded machine from
+# turning a slow answer into a stale stop, which would make a rerun differ from its run.
+LOCKSTEP_ARBITER_DEADLINE_S = 0.5
+
 # wary up's options that belong to one service, appended to that service's compose command
-# (argparse keeps the last value, so they override compose's defaults).
+# (argparse keeps the last value, so they override compose's defaults). A flag option
+# appends its flag text when set.
 SERVICE_OPTIONS = {
     "sim": {"world": "--world", "spawn": "--spawn", "seed": "--seed", "duration": "--duration",
             "lockstep": "--lockstep"},
     "policy": {"samples": "--samples", "model": "--model"},
-    "arbiter": {"mode": "--mode"},
+    "arbiter": {"mode": "--mode", "lockstep": f"--deadline={LOCKSTEP_ARBITER_DEADLINE_S}"},
     "recorder": {"run_dir": "--out"},
 }
 
