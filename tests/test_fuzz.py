@@ -35,7 +35,10 @@ from tests.conftest import Bus, ServiceProcess, take
 # Extreme finite inputs make numpy warn about overflow on the way to a valid answer; the
 # answer is what is checked.
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
-FUZZ = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Scans of up to 2000 beams can exhaust hypothesis's buffer, which it counts as filtering.
+SLOW_OK = [HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large,
+           HealthCheck.function_scoped_fixture]
+FUZZ = settings(max_examples=200, deadline=None, suppress_health_check=SLOW_OK)
 
 # One valid example of each message; the fuzzers break one field at a time.
 VALID = {
@@ -151,7 +154,7 @@ def policy():
     return Policy(args, load_model(str(DEFAULT_MODEL)), None)
 
 
-@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=100, deadline=None, suppress_health_check=SLOW_OK)
 @given(scans(), st.booleans())
 def test_policy_answers_or_rejects_every_decodable_scan(policy, scan, full_turn):
     if full_turn:   # the geometry the model takes, so the network itself is fuzzed too
@@ -240,7 +243,7 @@ def sim():
     return Simulation("empty")
 
 
-@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=100, deadline=None, suppress_health_check=SLOW_OK)
 @given(st.sampled_from(["cmd_vel", "expert"]), st.one_of(_maps("cmd_vel"), st.binary(max_size=64)))
 def test_sim_drives_with_every_decodable_command(sim, drive, cmd):
     payload = cmd if isinstance(cmd, bytes) else msgpack.packb(
@@ -293,7 +296,7 @@ payloads = st.one_of(st.binary(max_size=300), json_values.map(msgpack.packb),
                                              st.sampled_from(sorted(VALID[t])), json_values)))
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=60, deadline=None, suppress_health_check=SLOW_OK)
 @given(st.lists(payloads, min_size=1, max_size=10))
 def test_live_services_take_a_burst_of_fuzzed_payloads(live, burst):
     bus, robot, _ = live
