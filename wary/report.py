@@ -42,6 +42,11 @@ def table(header: list[str], rows: list[list]) -> str:
     return "\n".join(lines)
 
 
+def clearance(x) -> str:
+    """Clearance in m; 0 or below is contact (a collision), which the sim reports as -0.000."""
+    return fmt(x) if x is None or x > 0 else "0 (contact)"
+
+
 def mean(d: dict):
     return d.get("mean") if d else None
 
@@ -260,8 +265,8 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     L.append("\n" + " ".join(x for x in [
         differ(c1["metrics"]["test_mse"], SEED["test_mse"], "test MSE",
                "the scripted expert is a deterministic function of the scan, so it is far easier to imitate than a "
-               "human; its v barely varies (std "
-               f"{c1['metrics']['std_v']:.4f} m/s), so nearly all the error is in w."),
+               f"human; {100 * c1['metrics']['mse_w'] / (c1['metrics']['mse_v'] + c1['metrics']['mse_w']):.0f}% of "
+               "the error is in w."),
         "Parameters differ by 1,024 because of circular padding (the seed's own layer list gives 181,058 unpadded).",
         differ(c1["wall_s"], SEED["training_s"], "training time", "we train on index batches of an in-memory "
                "array on one CPU thread; the seed's hardware and input pipeline are unknown to us, so the "
@@ -293,10 +298,11 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     rows = []
     for (name, b), (_, a) in zip(phase_rows(p2["table"]), phase_rows(p25["table"])):
         rows.append([name, b, a])
-    keys = ("u_mean", "u_std", "u_high_pct", "u_min", "mean_policy_speed", "mean_final_speed", "speed_reduction_pct")
-    for row, key in zip(rows, keys):
+    keys = (("u_mean", "{:+.4f}"), ("u_std", "{:+.4f}"), ("u_high_pct", "{:+.1f}"), ("u_min", "{:+.4f}"),
+            ("mean_policy_speed", "{:+.3f}"), ("mean_final_speed", "{:+.3f}"), ("speed_reduction_pct", "{:+.1f}"))
+    for row, (key, spec) in zip(rows, keys):
         bv, av = mean(p2["table"][key]), mean(p25["table"][key])
-        row.append(fmt(av - bv, "{:+.4f}") if bv is not None and av is not None else NA)
+        row.append(fmt(av - bv, spec) if bv is not None and av is not None else NA)
     rows[-1].append(f"{p25['table']['collisions'] - p2['table']['collisions']:+d}")
     L.append(table(["quantity", "before", "after", "change"], [r for r in rows]))
     bu, au = mean(p2["table"]["u_mean"]), mean(p25["table"]["u_mean"])
@@ -318,15 +324,23 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
                     "collisions/km", "min clearance (m)", "distance (m)", "ticks stopped %"],
                    [[w, ms(t["u_mean"], "{:.4f}"), ms(t["u_high_pct"], "{:.1f}"), ms(t["mean_final_speed"]),
                      ms(t["speed_reduction_pct"], "{:.1f}"), ms(t["mean_risk"]), t["collisions"],
-                     fmt(t["collisions_per_km_total"], "{:.2f}"), fmt(t["min_clearance_min_m"]),
+                     fmt(t["collisions_per_km_total"], "{:.2f}"), clearance(t["min_clearance_min_m"]),
                      fmt(t["distance_total_m"], "{:.0f}"), ms(t["stop_pct"], "{:.1f}")]
                     for w, t in ((w, env[w]["table"]) for w in env)]))
     L.append("\nSeed values: n/a (not in our copy of the seed). ")
     hu, tu, eu = (mean(env[w]["table"]["u_mean"]) for w in ("house", TB3, "empty"))
     if None not in (hu, tu, eu):
-        L.append(f"Uncertainty {'does' if hu > tu else 'does not'} rise in the unseen house (mean u {hu:.4f} vs "
-                 f"{tu:.4f} in the training world) and is {eu:.4f} in the empty world, where every beam reads "
-                 f"no return: a state far from the data that MC dropout {'flags' if eu > tu else 'does not flag'}.\n")
+        hs = env["house"]["table"]["u_mean"]["std"] or 0.0
+        rise = ("rises clearly" if hu - tu > hs else "rises no more than its spread across spawns" if hu > tu
+                else "does not rise")
+        hit = {w: [r["name"] for r in env[w]["runs"] if r["figures"]["collisions"]] for w in env}
+        L.append(f"Mean u {rise} in the unseen house ({hu:.4f} vs {tu:.4f} in the training world, spread "
+                 f"{hs:.4f}), with {env['house']['table']['u_high_pct']['mean']:.1f}% high-u ticks there against "
+                 f"{env[TB3]['table']['u_high_pct']['mean']:.1f}%; in the empty world, where every "
+                 f"beam reads no return (a state no demonstration shows), it is {eu:.4f}: MC dropout "
+                 f"{'flags' if eu > tu else 'does not flag'} that novelty. So the seed's picture of u as an "
+                 f"out-of-distribution alarm {'holds' if hu - tu > hs and eu > tu else 'does not hold'} here. "
+                 f"Runs with collisions: {({w: n for w, n in hit.items() if n}) or 'none'}.\n")
 
     # Table 6
     abl = m["ablation"]
@@ -338,9 +352,14 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
                     "min clearance (m)", "ticks stopped %", "mean u", "seed"],
                    [[n, a["model"], a["mode"], ms(a["table"]["mean_final_speed"]),
                      ms(a["table"]["speed_reduction_pct"], "{:.1f}"), a["table"]["collisions"],
-                     fmt(a["table"]["min_clearance_min_m"]), ms(a["table"]["stop_pct"], "{:.1f}"),
+                     clearance(a["table"]["min_clearance_min_m"]), ms(a["table"]["stop_pct"], "{:.1f}"),
                      ms(a["table"]["u_mean"], "{:.4f}"), NA_SEED] for n, a in abl.items()]))
     coll = {n: a["table"]["collisions"] for n, a in abl.items()}
+    safety_cut = mean(abl["BC + safety"]["table"]["speed_reduction_pct"])
+    if safety_cut is not None:
+        L.append(f"\nThe safety layer alone gives up {safety_cut:.1f}% of the speed: in turtlebot3_world the robot "
+                 f"seldom comes near enough for R to leave its lowest band, so the full configuration's slowing is "
+                 f"nearly all the uncertainty row's (compare BC + uncertainty with full without DAgger).")
     L.append(f"\nCollisions per configuration: {coll}. " + (
         "No configuration collided, so in this world and at this scale the safety layers cannot show a benefit "
         "in collisions, only in speed given up: the seed's claim that the layers improve safety is neither "
@@ -363,7 +382,7 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
         ["total test duration (simulated)", NA_SEED,
          f"{sysm['test_sim_s']:.0f} s over {sysm['deploy_runs']} runs, {sysm['test_distance_m']:.0f} m"],
         ["collisions (every deployment)", NA_SEED, sysm["collisions"]],
-        ["minimum clearance (every deployment)", NA_SEED, fmt(sysm["min_clearance_m"])],
+        ["minimum clearance (every deployment)", NA_SEED, clearance(sysm["min_clearance_m"])],
     ]))
     L.append("\nOur latency is measured from the scan's arrival to the command's at `wary up`'s watcher on the "
              "wall clock, one machine, Zenoh over a unix socket; the policy computes the 20 passes in one "
@@ -394,7 +413,7 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     L.append(table(["runs", "distance (m)", "collisions", "collisions/km", "min clearance (m)",
                     "arbiter stops (ticks)", "ticks stopped %", "policy vs expert MSE"],
                    [[n, fmt(t["distance_total_m"], "{:.0f}"), t["collisions"], fmt(t["collisions_per_km_total"], "{:.2f}"),
-                     fmt(t["min_clearance_min_m"]), t["stops"], ms(t["stop_pct"], "{:.1f}"),
+                     clearance(t["min_clearance_min_m"]), t["stops"], ms(t["stop_pct"], "{:.1f}"),
                      ms(t["policy_vs_expert_mse"], "{:.5f}")] for n, t in groups]))
     L.append("\nAn arbiter stop is a tick with alpha = 0: the matrix's (u high, risk high) cell, or a stale or "
              "invalid input. Minimum clearance is the sim's ground truth from the hull, not the LiDAR.\n")
@@ -445,10 +464,18 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
                      f"{s['mse']['turtlebot3_world']:.5f} / {s['mse']['house']:.5f}",
                      f"{s['risk_coverage']['aurc']:.5f} ({s['oracle_aurc']:.5f})"] for n, s in q2["sources"].items()]))
     mc, en = q2["sources"]["mc_dropout"], q2["sources"]["ensemble"]
-    L.append(f"\nThe ensemble's u {'ranks errors better' if en['spearman_u_error'] > mc['spearman_u_error'] else 'does not rank errors better'} "
-             f"(Spearman {en['spearman_u_error']:.3f} vs {mc['spearman_u_error']:.3f}), "
-             f"{'separates' if en['auroc_house_vs_tb3'] > mc['auroc_house_vs_tb3'] else 'does not separate'} the unseen "
-             f"world better (AUROC {en['auroc_house_vs_tb3']:.3f} vs {mc['auroc_house_vs_tb3']:.3f}) and costs "
+    def chance(a: float) -> str:
+        return "no better than chance" if abs(a - 0.5) < 0.05 else ("better than chance" if a > 0.5 else "inverted")
+
+    L.append(f"\nSpearman of u against the error: ensemble {en['spearman_u_error']:.3f}, MC dropout "
+             f"{mc['spearman_u_error']:.3f} (turtlebot3_world alone {en['spearman_u_error_tb3']:.3f} vs "
+             f"{mc['spearman_u_error_tb3']:.3f}); both are weak rank correlations. Telling house states from "
+             f"turtlebot3_world states by u: ensemble {chance(en['auroc_house_vs_tb3'])} "
+             f"(AUROC {en['auroc_house_vs_tb3']:.3f}), MC dropout {chance(mc['auroc_house_vs_tb3'])} "
+             f"({mc['auroc_house_vs_tb3']:.3f}), although the error in the house is "
+             f"{mc['mse']['house'] / mc['mse']['turtlebot3_world']:.0f}x larger: neither source, per state, knows "
+             f"that it is in a world it has not seen. The lower (better) AURC: "
+             f"{'ensemble' if en['risk_coverage']['aurc'] < mc['risk_coverage']['aurc'] else 'MC dropout'}. The ensemble costs "
              f"{en['latency_ms']['p50'] / mc['latency_ms']['p50']:.1f}x the time per scan. Its u is on another scale "
              f"(spread between networks, not within one), so the seed's 0.10 / 0.15 would need re-learning for it "
              f"(question 3). One training seed set, one data set: treat differences of a few hundredths as noise.\n")
@@ -466,8 +493,10 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
         for kind in ("fixed", "learned"):
             t = d[kind]
             rows.append([w, kind, ms(t["mean_final_speed"]), ms(t["speed_reduction_pct"], "{:.1f}"), t["collisions"],
-                         fmt(t["min_clearance_min_m"]), ms(t["stop_pct"], "{:.1f}"),
+                         clearance(t["min_clearance_min_m"]), ms(t["stop_pct"], "{:.1f}"),
                          fmt(q3["offline_high_pct"][kind][w], "{:.1f}")])
+    L.append(f"The learned tau_m and tau_h lie {q3['tau_m'] - 0.10:+.4f} and {q3['tau_h'] - 0.15:+.4f} from the "
+             f"seed's values for this model; another model (another u scale) would move them, the fixed ones not.\n")
     L.append(table(["world", "thresholds", "final speed", "speed reduction %", "collisions", "min clearance (m)",
                     "ticks stopped %", "% Phase 4 states u >= tau_h (offline)"], rows))
     ratio = lambda k: q3["offline_high_pct"][k]["house"] / max(q3["offline_high_pct"][k][TB3], 1e-9)  # noqa: E731
