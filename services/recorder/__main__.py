@@ -28,7 +28,7 @@ from services.recorder.recorder import Recorder
 CAPACITY = 16384
 # Of the contract's 2 s for SIGTERM, what may go to writing samples still queued.
 DRAIN_S = 0.7
-QUERY_TIMEOUT_S = 1.0
+QUERY_TIMEOUT_S = 0.5
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -58,10 +58,19 @@ class StatusQuerier:
     def __init__(self, session: zenoh.Session, log):
         self._session, self._log = session, log
         self.answers: queue.SimpleQueue = queue.SimpleQueue()
+        self._threads: list[threading.Thread] = []
 
     def ask(self, robot: str, reason: str) -> None:
-        threading.Thread(target=self._ask, args=(robot, reason), daemon=True,
-                         name=f"status-{reason}").start()
+        thread = threading.Thread(target=self._ask, args=(robot, reason), daemon=True,
+                                  name=f"status-{reason}")
+        self._threads = [t for t in self._threads if t.is_alive()] + [thread]
+        thread.start()
+
+    def join(self) -> None:
+        """Wait for the gets in flight: a thread still inside Zenoh when the session closes
+        and the interpreter exits can abort the process ("exception not rethrown")."""
+        for thread in self._threads:
+            thread.join(QUERY_TIMEOUT_S)
 
     def _ask(self, robot: str, reason: str) -> None:
         try:
@@ -113,6 +122,7 @@ def main(argv=None) -> int:
                 if sample is None:
                     break
                 handle(rt, rec, querier, sample)
+            querier.join()
             write_answers(rec, querier)
             left = rt.inbox.pending()
             if left:
