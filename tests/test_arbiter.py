@@ -201,6 +201,18 @@ def test_a_new_episode_forgets_closed_seqs_so_early_inputs_of_a_restarted_sim_co
     assert tick.complete
 
 
+def test_seqs_going_back_are_a_restart_even_without_its_episode_event():
+    p = Pairing(0.1)
+    for seq in range(5):
+        p.scan(seq, seq * 0.2, t=seq)
+        p.expire(seq + 0.5)              # every tick of the first run closes
+    p.scan(0, 0.0, t=10.0)               # the restarted sim's scan 0: its inputs may come late
+    assert p.policy(policy(1, stamp=0.2)) == [] and p.risk(risk(1, stamp=0.2)) == []
+    assert p.late == 0, "inputs of the new run's seq 1 are early, not late answers to the old one"
+    [tick] = p.scan(1, 0.2, t=10.2)
+    assert tick.complete
+
+
 def test_expiry_closes_in_scan_order():
     p = Pairing(0.1)
     for seq in range(3):

@@ -43,6 +43,7 @@ class Pairing:
     _open: "OrderedDict[int, Tick]" = field(default_factory=OrderedDict)
     _early: dict = field(default_factory=lambda: {"policy": OrderedDict(), "risk": OrderedDict()})
     _closed: "OrderedDict[int, None]" = field(default_factory=OrderedDict)
+    _last_scan: int | None = None
 
     @property
     def open_ticks(self) -> int:
@@ -61,6 +62,12 @@ class Pairing:
         if seq in self._open:
             self.duplicate_scans += 1
             return []
+        # Seqs going back mean a restarted sim, even when its episode start never reached
+        # us (it can beat the new sim's link to this process): the tick it will cost at most
+        # is the one whose inputs came before this scan, and that one fails safe, as stale.
+        if self._last_scan is not None and seq < self._last_scan:
+            self.new_episode()
+        self._last_scan = seq
         # A closed seq that comes again is a new scan (a restarted sim counts from 0 again).
         self._closed.pop(seq, None)
         tick = Tick(seq, stamp, t + self.deadline_s,

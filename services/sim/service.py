@@ -28,6 +28,7 @@ DRIVE_RING = 16
 # Before its first scan the sim waits at most this long for its consumers to be linked
 # (see Sim.settle), then goes on regardless.
 SETTLE_S = 3.0
+DECLARATIONS_S = 0.1
 
 
 def _parse_spawn(text: str) -> tuple[float, float, float]:
@@ -117,6 +118,8 @@ class SimService:
             if probe.matching_status.matching:
                 services = sum(r.ok is not None for r in session.liveliness().get(alive, timeout=0.2))
                 if len(list(session.info.peers_zid())) >= services - 1:   # less this sim's own token
+                    # Each link brings its peer's subscriptions a moment after it opens.
+                    time.sleep(DECLARATIONS_S)
                     break
             time.sleep(0.02)
         probe.undeclare()
