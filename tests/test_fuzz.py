@@ -161,7 +161,7 @@ def test_policy_answers_or_rejects_every_decodable_scan(policy, scan, full_turn)
         n = len(scan["ranges"]) // 4
         scan = {**scan, "angle_min": 0.0, "angle_increment": 2 * math.pi / n}
     rt = _Runtime()
-    out = policy.answer([Sample("scan", "nav/r/scan", msgpack.packb(scan), 0.0)], rt)
+    out = policy.answer(policy.usable([Sample("scan", "nav/r/scan", msgpack.packb(scan), 0.0)], rt), rt)
     if not out:
         assert len(rt.rejected) == 1 and rt.rejected[0].startswith("nav/r/scan")
     else:

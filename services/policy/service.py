@@ -167,10 +167,12 @@ class Policy:
             return None
         return scan, ranges
 
-    def answer(self, samples: list[Sample], rt: ServiceRuntime) -> list[tuple[str, dict]]:
-        """(scan key, policy message) for each scan sample the model can take, all computed in
-        one batched forward pass; the others are rejected."""
-        checked = [(s.key, c) for s in samples if (c := self._check(s.payload, s.key, rt)) is not None]
+    def usable(self, samples: list[Sample], rt: ServiceRuntime) -> list[tuple[str, tuple]]:
+        """(scan key, (scan, ranges)) for each sample the model can take; the others rejected."""
+        return [(s.key, c) for s in samples if (c := self._check(s.payload, s.key, rt)) is not None]
+
+    def answer(self, checked: list[tuple[str, tuple]], rt: ServiceRuntime) -> list[tuple[str, dict]]:
+        """(scan key, policy message) for each usable scan, all in one batched forward pass."""
         if not checked:
             return []
         net = self.model.net
@@ -194,15 +196,16 @@ class Policy:
                                   "infer_ms": infer_ms, "batch": len(checked)}))
         return answers
 
-    def newest_per_robot(self, samples: list[Sample]) -> list[Sample]:
-        """--fleet: of the scans taken at once, each robot's newest; the older ones are counted
-        as superseded, since a command from an old scan is worse than none."""
-        newest: dict[str, Sample] = {}
-        for sample in samples:
-            if sample.key in newest:
+    def newest_per_robot(self, checked: list[tuple[str, tuple]]) -> list[tuple[str, tuple]]:
+        """--fleet: of the usable scans taken at once, each robot's newest; the older ones are
+        counted as superseded, since a command from an old scan is worse than none. Usable
+        first: a malformed payload must not supersede the good scan beside it."""
+        newest: dict[str, tuple] = {}
+        for key, scan in checked:
+            if key in newest:
                 self.superseded += 1
-            newest[sample.key] = sample
-        return list(newest.values())
+            newest[key] = scan
+        return list(newest.items())
 
     def publish(self, key: str, msg: dict, rt: ServiceRuntime) -> None:
         """The answer to the scan that came on `key`, on that robot's policy key."""
@@ -246,7 +249,8 @@ def main(argv=None) -> None:
                     policy.on_announcement(more.payload, rt)
                 else:
                     batch.append(more)
+            checked = policy.usable(batch, rt)
             if args.fleet:
-                batch = policy.newest_per_robot(batch)
-            for key, msg in policy.answer(batch, rt):
+                checked = policy.newest_per_robot(checked)
+            for key, msg in policy.answer(checked, rt):
                 policy.publish(key, msg, rt)
