@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import time
 
 import zenoh
 
@@ -76,3 +77,23 @@ def open_session(args: argparse.Namespace) -> zenoh.Session:
                              f"{CONNECT_TIMEOUT_MS / 1000:g} s (each endpoint must answer)") from None
         raise SystemExit(f"error: cannot open a Zenoh session (connect {connect or 'none'}, "
                          f"listen {listen or [LOOPBACK_LISTEN]}): {exc}") from None
+
+
+# A link brings its peer's subscriptions a moment after it opens.
+DECLARATIONS_S = 0.1
+
+
+def await_live_services(session: zenoh.Session, robot: str, timeout: float, own_tokens: int = 0) -> bool:
+    """Wait until this session is linked directly to every service that has declared itself
+    alive under nav/<robot>/alive/ (less `own_tokens` of this session's own), then a moment
+    for their subscriptions to arrive. Peers learn each other from the router one by one, and
+    what a publisher sends before a peer is linked never reaches that peer. False on timeout."""
+    alive = f"nav/{robot}/alive/*"
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        services = sum(r.ok is not None for r in session.liveliness().get(alive, timeout=0.2))
+        if len(list(session.info.peers_zid())) >= services - own_tokens:
+            time.sleep(DECLARATIONS_S)
+            return True
+        time.sleep(0.02)
+    return False

@@ -17,7 +17,7 @@ import time
 
 from common import keys
 from common import robot as tb3
-from common.bus import add_bus_args, open_session
+from common.bus import add_bus_args, await_live_services, open_session
 from common.messages import COLLISION, DRIVE, EPISODE, ODOM, SCAN, MessageError, pack_ranges
 from common.runtime import ServiceRuntime
 from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, SpawnError
@@ -28,7 +28,6 @@ DRIVE_RING = 16
 # Before its first scan the sim waits at most this long for its consumers to be linked
 # (see Sim.settle), then goes on regardless.
 SETTLE_S = 3.0
-DECLARATIONS_S = 0.1
 
 
 def _parse_spawn(text: str) -> tuple[float, float, float]:
@@ -107,22 +106,15 @@ class SimService:
 
     def settle(self) -> None:
         """Before scan 0: wait until someone subscribes to scans and this session is linked
-        directly to every service that has declared itself alive. Peers learn each other
-        from the router one by one, and a service not yet linked would miss scan 0 (a
-        recorder would lose it; a seeded policy would drift from a replay of the run)."""
-        session = self.rt.session
-        probe = session.declare_publisher(self.scan_pub.key)
-        alive = keys.alive(self.rt.robot, "*")
+        to every live service, so none misses scan 0 (a recorder would lose it; a seeded
+        policy would drift from a replay of the run)."""
+        probe = self.rt.session.declare_publisher(self.scan_pub.key)
         end = time.monotonic() + SETTLE_S
-        while self.rt.running and time.monotonic() < end:
-            if probe.matching_status.matching:
-                services = sum(r.ok is not None for r in session.liveliness().get(alive, timeout=0.2))
-                if len(list(session.info.peers_zid())) >= services - 1:   # less this sim's own token
-                    # Each link brings its peer's subscriptions a moment after it opens.
-                    time.sleep(DECLARATIONS_S)
-                    break
+        while self.rt.running and time.monotonic() < end and not probe.matching_status.matching:
             time.sleep(0.02)
         probe.undeclare()
+        await_live_services(self.rt.session, self.rt.robot, max(0.0, end - time.monotonic()),
+                            own_tokens=1)
 
     def run(self) -> None:
         self.settle()
