@@ -195,3 +195,10 @@ BY_TOPIC = {"scan": SCAN, "odom": ODOM, "policy": POLICY, "risk": RISK, "cmd_vel
 def message_for_key(key: str) -> Message | None:
     """The contract's message for a key (`nav/<r>/scan`, `nav/model`, ...); None for others."""
     return BY_TOPIC.get(key.rsplit("/", 1)[-1])
+
+
+def decode_contract(key: str, payload: bytes) -> dict | None:
+    """A payload decoded as its key's contract message; None for keys the contract gives no
+    message (status, liveliness). Raises MessageError when it breaks the contract."""
+    message = message_for_key(key)
+    return None if message is None else message.decode(payload, key)

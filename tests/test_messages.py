@@ -97,3 +97,11 @@ def test_maps_of_wrong_types_decode_or_raise_message_error(d):
             message.decode(raw, "nav/r/x")
         except m.MessageError:
             pass
+
+
+def test_decode_contract_by_key():
+    raw = m.EXPERT.encode({"seq": 1, "stamp": 0.2, "v": 0.1, "w": 0.0})
+    assert m.decode_contract("nav/r/expert", raw)["v"] == 0.1
+    assert m.decode_contract("nav/r/sim/status", raw) is None
+    with pytest.raises(m.MessageError, match="nav/r/scan"):
+        m.decode_contract("nav/r/scan", raw)

@@ -335,18 +335,17 @@ class Stack:
 
 def summarize_run(messages) -> tuple:
     """(RunSummary, wall seconds from the first scan to the last command) of one sim run."""
-    from common.messages import MessageError, message_for_key
+    from common.messages import MessageError, decode_contract
     from wary.summary import RunSummary
 
     summary = RunSummary()
     first = last = None
     for key, payload, t in messages:
-        message = message_for_key(key)
-        if message is None:
-            continue
         try:
-            msg = message.decode(payload, key)
+            msg = decode_contract(key, payload)
         except MessageError:
+            continue
+        if msg is None:
             continue
         topic = key.rsplit("/", 1)[-1]
         summary.add(topic, msg, t)

@@ -73,7 +73,7 @@ def episodes(total_s: float, episode_s: float, seed: int):
 
 def run(args: argparse.Namespace) -> int:
     from common.health import query_status
-    from common.messages import MessageError, message_for_key
+    from common.messages import MessageError, decode_contract
 
     total = args.hours * 3600 + args.minutes * 60
     if not total > 0 or not args.episode > 0:
@@ -126,13 +126,12 @@ def run(args: argparse.Namespace) -> int:
                     key = None
                 if key is not None:
                     topic = key.rsplit("/", 1)[-1]
-                    message = message_for_key(key)
-                    if message is None:
-                        continue
                     try:
-                        msg = message.decode(payload, key)
+                        msg = decode_contract(key, payload)
                     except MessageError:
                         counts["undecodable"] += 1
+                        continue
+                    if msg is None:
                         continue
                     if topic == "scan":
                         counts["ticks"] += 1

@@ -193,7 +193,7 @@ def open_rendezvous(sock_dir: str):
 
 
 def run(args: argparse.Namespace) -> int:
-    from common.messages import MessageError, message_for_key
+    from common.messages import MessageError, decode_contract
     from wary.summary import RunSummary
 
     run_dir = Path(args.runs) / time.strftime("%Y-%m-%dT%H-%M-%S")
@@ -219,13 +219,12 @@ def run(args: argparse.Namespace) -> int:
     summary = RunSummary(measure_latency=not args.lockstep)
 
     def take(key: str, payload: bytes, t_recv: float) -> None:
-        message = message_for_key(key)
-        if message is None:
-            return
         try:
-            msg = message.decode(payload, key)
+            msg = decode_contract(key, payload)
         except MessageError:
             return   # the services count what they reject; the summary only reads
+        if msg is None:
+            return
         summary.add(key.rsplit("/", 1)[-1], msg, t_recv)
         if live is not None:
             live.log(key, msg)
