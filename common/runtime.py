@@ -45,6 +45,8 @@ from common.messages import MessageError, pack_map
 
 # A worker waiting for input wakes at least this often to notice a stop request.
 _WAKE_S = 0.1
+# How often the status thread looks for a query (a status answer waits at most this long).
+_STATUS_POLL_S = 0.01
 
 
 def setup_logging(service: str) -> logging.Logger:
@@ -166,6 +168,7 @@ class ServiceRuntime:
         self._rejects_unlogged = 0
         self._queryable = session.declare_queryable(keys.status(robot, service),
                                                     zenoh.handlers.FifoChannel(16))
+        self._status_done = threading.Event()
         self._status_thread = threading.Thread(target=self._serve_status, name="status", daemon=True)
         self._status_thread.start()
 
@@ -181,7 +184,11 @@ class ServiceRuntime:
             self._token.undeclare()
         for sub in self._subscribers:
             sub.undeclare()
-        # Closing the session (the caller's `with`) ends the status thread's iteration.
+        # A thread still inside Zenoh when the interpreter exits can abort the process
+        # (SIGABRT, "exception not rethrown"): the status thread polls, so it ends here.
+        self._status_done.set()
+        self._status_thread.join(1.0)
+        self._queryable.undeclare()
 
     def _on_signal(self, signum, frame) -> None:
         # Only a flag: the worker sees it within _WAKE_S, and what is still queued stays
@@ -257,13 +264,17 @@ class ServiceRuntime:
 
     def _serve_status(self) -> None:
         key = keys.status(self.robot, self.service)
-        try:
-            for query in self._queryable.handler:
-                try:
-                    query.reply(key, pack_map(self.status()))
-                except Exception as exc:  # a status reply must never take the service down
-                    self.log.warning("status reply failed: %s", exc)
-                finally:
-                    query.drop()   # finalises the query now, so the asker's get returns at once
-        except Exception:
-            pass  # the session closed under us: the service is stopping
+        while not self._status_done.is_set():
+            try:
+                query = self._queryable.handler.try_recv()
+            except Exception:
+                return   # the session closed under us: the service is stopping
+            if query is None:
+                self._status_done.wait(_STATUS_POLL_S)
+                continue
+            try:
+                query.reply(key, pack_map(self.status()))
+            except Exception as exc:  # a status reply must never take the service down
+                self.log.warning("status reply failed: %s", exc)
+            finally:
+                query.drop()   # finalises the query now, so the asker's get returns at once
