@@ -11,7 +11,7 @@ from conftest import take
 from test_policy_network import _same_mc_distribution, make_net
 from test_policy_service import model_file, scan, status, wall_ahead
 
-from services.policy.network import CHUNK_ROBOTS, mc_forward_batch, mc_forward_plain, preprocess
+from services.policy.network import CHUNK_ROBOTS, mask_rng, mc_forward_batch, mc_forward_plain, preprocess
 
 
 def test_batched_robots_match_the_plain_loop_each_and_share_no_masks():
@@ -21,7 +21,7 @@ def test_batched_robots_match_the_plain_loop_each_and_share_no_masks():
     scans = np.stack([preprocess(rng.uniform(0.2, 3.5, 360), 0.12, net.prep) for _ in range(robots)])
     scans[1] = scans[0]                # two robots see the same scan
     x = torch.from_numpy(scans)
-    g = torch.Generator().manual_seed(21)
+    g = mask_rng(21)
     fast = np.stack([mc_forward_batch(net, x, T, g).numpy() for _ in range(calls)])   # (calls, robots, T, 2)
     assert fast.shape == (calls, robots, T, 2)
     assert not np.array_equal(fast[:, 0], fast[:, 1]), "the same scan on two robots must get its own masks"

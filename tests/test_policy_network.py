@@ -10,8 +10,9 @@ import torch
 
 from conftest import ROOT
 from services.policy.modelfile import FORMAT, ModelError, file_sha256, load_model, save_model
-from services.policy.network import (NetConfig, PolicyNet, Preprocessing, deterministic_forward, mc_forward,
-                                     mc_forward_plain, parameter_count, preprocess, summarize)
+from services.policy.network import (NetConfig, PolicyNet, Preprocessing, deterministic_forward, dropout, keep_masks,
+                                     mask_rng, mc_forward, mc_forward_plain, parameter_count, preprocess, summarize,
+                                     train_forward)
 
 CARD = {"name": "test", "data": {}, "metrics": {}, "command": "pytest"}
 
@@ -42,7 +43,7 @@ def test_parameter_counts_and_shapes():
     assert parameter_count(make_net(padding="zeros")) == 187_202
     assert parameter_count(make_net(padding="valid")) == 181_058
     assert make_net()(torch.rand(7, 360)).shape == (7, 2)
-    assert mc_forward(make_net(), a_scan(), 20, torch.Generator().manual_seed(0)).shape == (20, 2)
+    assert mc_forward(make_net(), a_scan(), 20, mask_rng(0)).shape == (20, 2)
 
 
 def test_preprocess_maps_inf_nan_and_scales():
@@ -58,23 +59,23 @@ def test_preprocess_maps_inf_nan_and_scales():
 
 def test_mc_samples_differ_and_their_mean_converges():
     net, x = make_net(), a_scan()
-    out = mc_forward(net, x, 20, torch.Generator().manual_seed(1))
+    out = mc_forward(net, x, 20, mask_rng(1))
     assert len({tuple(row.tolist()) for row in out}) == 20
     # The mean of T samples has standard error sigma/sqrt(T): two long runs must agree.
-    a = mc_forward(net, x, 4000, torch.Generator().manual_seed(2))
-    b = mc_forward(net, x, 4000, torch.Generator().manual_seed(3))
+    a = mc_forward(net, x, 4000, mask_rng(2))
+    b = mc_forward(net, x, 4000, mask_rng(3))
     se = a.std(0) / math.sqrt(4000)
     assert ((a.mean(0) - b.mean(0)).abs() < 5 * math.sqrt(2) * se).all()
-    v, w, sv, sw, u = summarize(a)
+    (v, w, sv, sw, u), = summarize(a[None])
     assert sv > 0 and sw > 0 and u == pytest.approx(math.hypot(sv, sw))
     assert sv == pytest.approx(float(a[:, 0].std(correction=0)))
 
 
 def test_seeded_masks_are_reproducible():
     net, x = make_net(), a_scan()
-    a = mc_forward(net, x, 20, torch.Generator().manual_seed(7))
-    b = mc_forward(net, x, 20, torch.Generator().manual_seed(7))
-    c = mc_forward(net, x, 20, torch.Generator().manual_seed(8))
+    a = mc_forward(net, x, 20, mask_rng(7))
+    b = mc_forward(net, x, 20, mask_rng(7))
+    c = mc_forward(net, x, 20, mask_rng(8))
     assert torch.equal(a, b) and not torch.equal(a, c)
 
 
@@ -104,7 +105,7 @@ def _same_mc_distribution(calls_a: np.ndarray, calls_b: np.ndarray, alpha: float
 
 def test_batched_mc_dropout_matches_the_plain_loop_in_distribution():
     net, x, calls, T = make_net(), a_scan(), 300, 20
-    g = torch.Generator().manual_seed(11)
+    g = mask_rng(11)
     fast = np.stack([mc_forward(net, x, T, g).numpy() for _ in range(calls)])
     torch.manual_seed(12)
     plain = np.stack([mc_forward_plain(net, x, T).numpy() for _ in range(calls)])
@@ -116,6 +117,42 @@ def test_batched_mc_dropout_matches_the_plain_loop_in_distribution():
     wrong_p.load_state_dict(net.state_dict())
     wrong = np.stack([mc_forward(wrong_p, x, T, g).numpy() for _ in range(calls)])
     assert not _same_mc_distribution(wrong, plain), "wrong dropout rate"
+
+
+def test_keep_masks_have_the_exact_rate_and_no_pattern():
+    n, p = 400_000, 0.2
+    k = keep_masks(n, p, mask_rng(4)).numpy()
+    assert k.dtype == np.uint8 and set(np.unique(k)) == {0, 1}
+    se = math.sqrt(p * (1 - p) / n)
+    assert abs((1 - k.mean()) - p) < 5 * se
+    # Neighbours independent (two flags come from each 64-bit word): P(both dropped) = p^2.
+    both = ((k[:-1] == 0) & (k[1:] == 0)).mean()
+    assert abs(both - p * p) < 5 * math.sqrt(p * p * (1 - p * p) / n)
+    assert not np.array_equal(k[:1000], keep_masks(1000, p, mask_rng(5)).numpy())
+
+
+def test_training_dropout_is_inverted_dropout_and_passes_gradients():
+    h = torch.ones(200_000, requires_grad=True)
+    out = dropout(h, 0.2, mask_rng(6))
+    assert set(np.unique(out.detach().numpy()).round(6)) == {0.0, 1.25}
+    assert abs(float(out.detach().mean()) - 1.0) < 0.01   # E[out] = h
+    out.sum().backward()
+    assert torch.equal(h.grad, out.detach())            # d out / d h is the scaled mask
+
+
+def test_training_forward_matches_nn_dropout_in_distribution():
+    """train_forward (the trainer's fast masks) against PolicyNet.forward in train mode
+    (nn.Dropout): T copies of one scan per call are T dropout samples of the network."""
+    net, x, calls, T = make_net(), a_scan(), 300, 20
+    rng = mask_rng(13)
+    with torch.no_grad():
+        fast = np.stack([train_forward(net, x.expand(T, -1), rng).numpy() for _ in range(calls)])
+        torch.manual_seed(14)
+        net.train()
+        plain = np.stack([net(x.expand(T, -1)).numpy() for _ in range(calls)])
+    assert _same_mc_distribution(fast, plain)
+    no_drop = make_net(dropout=0.0)
+    assert torch.allclose(train_forward(no_drop, x.expand(3, -1), rng), no_drop.eval()(x.expand(3, -1)))
 
 
 def test_model_file_round_trip(tmp_path):

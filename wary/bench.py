@@ -130,14 +130,14 @@ def bench_inference(plan: Plan, progress: Progress) -> dict:
     import torch
 
     from services.policy.modelfile import load_model
-    from services.policy.network import deterministic_forward, mc_forward, mc_forward_plain, preprocess
+    from services.policy.network import deterministic_forward, mask_rng, mc_forward, mc_forward_plain, preprocess
     from services.policy.service import DEFAULT_MODEL
 
     torch.set_num_threads(1)
     net = load_model(str(DEFAULT_MODEL)).net
     rng = np.random.default_rng(0)
     scans = [torch.from_numpy(preprocess(rng.uniform(0.12, 3.5, BEAMS), 0.12, net.prep)) for _ in range(16)]
-    g = torch.Generator().manual_seed(0)
+    g = mask_rng(0)
     paths = {"mc_t20_ms": lambda x: mc_forward(net, x, 20, g), "naive_t20_ms": lambda x: mc_forward_plain(net, x, 20),
              "one_pass_ms": lambda x: deterministic_forward(net, x)}
     times = {k: [] for k in paths}

@@ -156,9 +156,9 @@ def mc_predict(net, x: np.ndarray, seed: int, samples: int = MC_SAMPLES) -> tupl
     """MC-dropout mean command (N, 2) and u (N,) for preprocessed scans, as the policy computes them."""
     import torch
 
-    from services.policy.network import mc_forward_batch
+    from services.policy.network import mask_rng, mc_forward_batch
 
-    outs = mc_forward_batch(net, torch.from_numpy(x), samples, torch.Generator().manual_seed(seed)).numpy()
+    outs = mc_forward_batch(net, torch.from_numpy(x), samples, mask_rng(seed)).numpy()
     sigma = outs.std(1)
     return outs.mean(1), np.hypot(sigma[:, 0], sigma[:, 1])
 
@@ -246,7 +246,7 @@ class Study:
             "dagger_phase2.5": "wary dagger --seed 0 (round 1 spawns seed 1000); training seed 0",
             "q1": f"wary dagger --seed s for s in 1..{plan.q1_seeds}; final deploys spawn_plan(tb3, 1, {Q1_DEPLOY_SEED} + s)",
             "ensemble": f"members trained with seeds 0..{plan.ensemble - 1} (member 0 is the Phase 1 model)",
-            "mc_offline": "torch.Generator().manual_seed(0) for every offline MC-dropout pass"}}
+            "mc_offline": "network.mask_rng(0) for every offline MC-dropout pass"}}
 
     # progress on the console, everything else into logs/
     def say(self, text: str) -> None:

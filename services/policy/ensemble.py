@@ -6,7 +6,7 @@ u = hypot(sigma_v, sigma_w) of their spread, exactly as `network.summarize` defi
 MC dropout, so the arbiter's thresholds read both the same way.
 
     outs = ensemble_forward_batch(nets, xs)       # (B, N, 2)
-    v, w, sv, sw, u = summarize(outs[0])
+    v, w, sv, sw, u = summarize(outs)[0]
 """
 from __future__ import annotations
 

@@ -69,6 +69,17 @@ def preprocess(ranges, range_min, prep: Preprocessing) -> np.ndarray:
     return (r * np.float32(prep.scale)).astype(np.float32)
 
 
+def pool2(h: torch.Tensor) -> torch.Tensor:
+    """MaxPool1d(2) along the last axis (an odd last element dropped, as MaxPool1d does).
+    Two kernels for the same values: under autograd max_pool1d's index-returning kernel is
+    slow on the CPU (0.8 ms forward and backward per block of 32 scans, a max over pairs
+    0.6 ms); without autograd max_pool1d is the fastest (a max over pairs computes indices
+    it does not need)."""
+    if h.requires_grad and torch.is_grad_enabled():
+        return h[..., :h.shape[-1] // 2 * 2].unflatten(-1, (-1, 2)).max(-1).values
+    return F.max_pool1d(h, 2)
+
+
 class PolicyNet(nn.Module):
     def __init__(self, config: NetConfig = NetConfig(), prep: Preprocessing = Preprocessing()):
         super().__init__()
@@ -84,10 +95,10 @@ class PolicyNet(nn.Module):
 
     # The blocks are separate so mc_forward can run the mask-free first block once.
     def block1(self, x: torch.Tensor) -> torch.Tensor:
-        return F.max_pool1d(F.relu(self.conv1(x.unsqueeze(1))), 2)
+        return F.relu(pool2(self.conv1(x.unsqueeze(1))))   # = pool(relu): relu on half the values
 
     def block2(self, h: torch.Tensor) -> torch.Tensor:
-        return F.max_pool1d(F.relu(self.conv2(h)), 2)
+        return F.relu(pool2(self.conv2(h)))
 
     def hidden(self, h: torch.Tensor) -> torch.Tensor:
         return F.relu(self.fc(h.flatten(1)))
@@ -104,23 +115,43 @@ def parameter_count(net: nn.Module) -> int:
     return sum(p.numel() for p in net.parameters())
 
 
-# Dropout masks come from 32-bit uniform integers, two from each int64 the generator draws:
-# half the cost of torch.rand and exact to 2**-32 in the rate (rand's floats have 24 bits).
-_INT64 = (-2**63, 2**63 - 1)
+# Dropout masks come from 32-bit uniform integers, two from each 64-bit word of numpy's SFC64
+# generator, compared with round(p * 2**32): exact to 2**-32 in the rate (torch.rand's floats
+# have 24 bits) and a third of the cost of torch's mt19937 (py-spy: the masks were 22% of a
+# T = 20 pass with torch.randint, docs/performance.md).
 # Robots per pass in mc_forward_batch: 8 x T=20 rows keep the activations (~2 MB) in L2;
 # at 1,000 rows the second convolution ran 3x slower per row (docs/performance.md).
 CHUNK_ROBOTS = 8
 
 
-def _keep_masks(n: int, p: float, generator: torch.Generator) -> torch.Tensor:
+def mask_rng(seed: int) -> np.random.Generator:
+    """The generator every dropout mask here is drawn from (MC passes and training)."""
+    return np.random.Generator(np.random.SFC64(seed))
+
+
+def keep_masks(n: int, p: float, rng: np.random.Generator) -> torch.Tensor:
     """n independent Bernoulli(1 - p) keep flags (uint8 0/1; a float tensor multiplied by
     uint8 takes a faster kernel than by bool)."""
-    bits = torch.randint(*_INT64, ((n + 1) // 2,), generator=generator, dtype=torch.int64)
-    return (bits.view(torch.int32)[:n] >= round(p * 2**32) - 2**31).view(torch.uint8)
+    words = rng.bit_generator.random_raw((n + 1) // 2).view(np.uint32)[:n]
+    return torch.from_numpy((words >= np.uint32(round(p * 2**32))).view(np.uint8))
+
+
+def dropout(h: torch.Tensor, p: float, rng: np.random.Generator) -> torch.Tensor:
+    """Inverted dropout (training mode) with masks from keep_masks: F.dropout's result in
+    distribution, with torch's Bernoulli draw (15% of a training step) replaced."""
+    return h * keep_masks(h.numel(), p, rng).view(h.shape).to(h.dtype).mul_(1.0 / (1.0 - p))
+
+
+def train_forward(net: "PolicyNet", x: torch.Tensor, rng: np.random.Generator) -> torch.Tensor:
+    """PolicyNet.forward in training mode, its masks drawn by dropout()."""
+    p = net.config.dropout
+    h = dropout(net.block1(x), p, rng)
+    h = dropout(net.block2(h), p, rng)
+    return net.head(dropout(net.hidden(h), p, rng))
 
 
 @torch.inference_mode()
-def mc_forward_batch(net: PolicyNet, xs: torch.Tensor, samples: int, generator: torch.Generator) -> torch.Tensor:
+def mc_forward_batch(net: PolicyNet, xs: torch.Tensor, samples: int, rng: np.random.Generator) -> torch.Tensor:
     """`samples` MC-dropout outputs for each of B preprocessed scans xs (B, beams): (B, samples, 2).
 
     Each row is an exact sample of the network with dropout on: every mask element is drawn
@@ -138,21 +169,21 @@ def mc_forward_batch(net: PolicyNet, xs: torch.Tensor, samples: int, generator: 
         h1 = net.block1(chunk) * s                                  # (b, filters, length)
         rows = b * samples
         # One draw for the three layers, cut into contiguous per-layer masks.
-        k1, k2, k3 = _keep_masks(rows * (h1[0].numel() + c.conv2_filters * c.flat_length() + c.hidden),
-                                 p, generator).split([rows * h1[0].numel(), rows * c.conv2_filters * c.flat_length(),
-                                                      rows * c.hidden])
+        k1, k2, k3 = keep_masks(rows * (h1[0].numel() + c.conv2_filters * c.flat_length() + c.hidden),
+                                p, rng).split([rows * h1[0].numel(), rows * c.conv2_filters * c.flat_length(),
+                                               rows * c.hidden])
         h = (h1.unsqueeze(1) * k1.view(b, samples, *h1.shape[1:])).flatten(0, 1)
         # _conv_forward: the layer's own padding (circular, zeros or none) with scaled weights.
-        h = F.max_pool1d(net.conv2._conv_forward(h, w2, b2), 2).relu_()
+        h = pool2(net.conv2._conv_forward(h, w2, b2)).relu_()
         h = F.relu(net.fc(h.flatten(1).mul_(k2.view(rows, -1))))
         outs.append(F.linear(h.mul_(k3.view(rows, -1)), w_head, net.head.bias).view(b, samples, -1))
     return torch.cat(outs) if len(outs) > 1 else outs[0]
 
 
-def mc_forward(net: PolicyNet, x: torch.Tensor, samples: int, generator: torch.Generator) -> torch.Tensor:
+def mc_forward(net: PolicyNet, x: torch.Tensor, samples: int, rng: np.random.Generator) -> torch.Tensor:
     """`samples` MC-dropout outputs (samples, 2) for one preprocessed scan x (beams,), in one
     batched pass (mc_forward_batch with one scan)."""
-    return mc_forward_batch(net, x.reshape(1, -1), samples, generator)[0]
+    return mc_forward_batch(net, x.reshape(1, -1), samples, rng)[0]
 
 
 @torch.no_grad()
@@ -174,10 +205,9 @@ def deterministic_forward(net: PolicyNet, x: torch.Tensor) -> torch.Tensor:
     return net.head(net.hidden(net.block2(net.block1(x.reshape(-1, net.config.beams)))))
 
 
-def summarize(out: torch.Tensor) -> tuple[float, float, float, float, float]:
-    """(v, w, sigma_v, sigma_w, u) from MC outputs (T, 2): the mean is the command, sigma
-    the population standard deviation over the T passes (divide by T), u = hypot."""
-    mean = out.mean(0)
-    sigma = out.std(0, correction=0)
-    sv, sw = float(sigma[0]), float(sigma[1])
-    return float(mean[0]), float(mean[1]), sv, sw, math.hypot(sv, sw)
+def summarize(outs: torch.Tensor) -> list[tuple[float, float, float, float, float]]:
+    """(v, w, sigma_v, sigma_w, u) for each scan's MC outputs in outs (B, T, 2): the mean is
+    the command, sigma the population standard deviation over the T passes (divide by T),
+    u = hypot. One reduction for the whole batch (per-scan calls were 12 us a robot)."""
+    means, sigmas = outs.mean(1).tolist(), outs.std(1, correction=0).tolist()
+    return [(v, w, sv, sw, math.hypot(sv, sw)) for (v, w), (sv, sw) in zip(means, sigmas)]

@@ -27,7 +27,7 @@ from common.bus import add_bus_args, open_session
 from common.messages import MODEL, POLICY, SCAN, MessageError, scan_ranges
 from common.runtime import Publisher, Sample, ServiceRuntime, setup_logging
 from services.policy.modelfile import Model, ModelError, load_model
-from services.policy.network import deterministic_forward, mc_forward_batch, preprocess, summarize
+from services.policy.network import deterministic_forward, mask_rng, mc_forward_batch, preprocess, summarize
 
 DEFAULT_MODEL = Path(__file__).resolve().parents[2] / "models" / "default.pt"
 # A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
@@ -59,6 +59,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     args = ap.parse_args(argv)
     if args.samples < 1:
         ap.error("--samples must be at least 1")
+    if args.seed is not None and args.seed < 0:
+        ap.error("--seed must be 0 or more")
     return args
 
 
@@ -97,7 +99,7 @@ class Policy:
         self.args, self.model, self.log = args, model, log
         self.samples = 1 if args.deterministic else args.samples
         seed = args.seed if args.seed is not None else secrets.randbits(63)
-        self.generator = torch.Generator().manual_seed(seed)
+        self.rng = mask_rng(seed)
         self.swaps = self.model_rejected = 0
         self.batches = self.largest_batch = self.superseded = 0
         self.outs: dict[str, Publisher] = {}   # robot -> its nav/<robot>/policy publisher
@@ -182,7 +184,7 @@ class Policy:
         if self.args.deterministic:
             results = [(float(v), float(w), 0.0, 0.0, None) for v, w in deterministic_forward(net, x).tolist()]
         else:
-            results = [summarize(out) for out in mc_forward_batch(net, x, self.samples, self.generator)]
+            results = summarize(mc_forward_batch(net, x, self.samples, self.rng))
         infer_ms = (time.perf_counter() - t0) * 1e3
         self.batches += 1
         self.largest_batch = max(self.largest_batch, len(checked))

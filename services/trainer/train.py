@@ -7,14 +7,18 @@ Pure module (no Zenoh); `wary train`, `wary dagger` and the trainer service all 
     result = train(data, TrainConfig(epochs=100), on_epoch=ConsoleProgress(100))
     save_model(path, result.net, model_card(result, data, config, name, command))
 
-Determinism: torch.manual_seed fixes the initial weights and the dropout masks, one
-torch.Generator fixes the split and every epoch's shuffle, one thread fixes the order of
-the reductions and torch.use_deterministic_algorithms refuses any kernel that is not
-reproducible. Same data and config, same weights, bit for bit (on the same torch build).
+Determinism: torch.manual_seed fixes the initial weights, network.mask_rng(seed) the
+dropout masks, one torch.Generator the split and every epoch's shuffle, a fixed thread
+count the order of the reductions, and torch.use_deterministic_algorithms refuses any kernel
+that is not reproducible. Same data and config, same weights, bit for bit (on the same torch
+build).
 
-Batches are index tensors into the whole dataset held in memory (2,100 x 360 float32 is
-3 MB): no DataLoader, no per-sample Python. `loader="dataloader"` keeps the textbook
-torch DataLoader loop for comparison (benchmarks); it trains the same model more slowly.
+Speed (profiled with torch.profiler, docs/performance.md): batches are index tensors into
+the whole dataset held in memory (2,100 x 360 float32 is 3 MB), no DataLoader and no
+per-sample Python; dropout masks come from network.dropout (torch's Bernoulli draw was 15%
+of a step); Adam is the fused kernel (the per-parameter loop was 14%); deterministic mode
+does not fill new tensors with NaN; two threads. `loader="dataloader"` is the textbook loop
+for comparison (benchmarks): torch DataLoader, nn.Dropout, the default Adam.
 """
 from __future__ import annotations
 
@@ -31,7 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from services.policy.network import NetConfig, PolicyNet, parameter_count
+from services.policy.network import NetConfig, PolicyNet, mask_rng, parameter_count, train_forward
 
 LOADERS = ("index", "dataloader")
 # Type checks of TrainConfig's fields (options arrive from msgpack and the shell): bool is
@@ -52,8 +56,8 @@ class TrainConfig:
     lr: float = 1e-3
     test_fraction: float = 0.2
     seed: int = 0                # weights, dropout masks, split and batch order
-    threads: int = 1             # torch threads; results are bit-identical only at a fixed count
-    loader: str = "index"        # index | dataloader (the naive torch DataLoader loop)
+    threads: int = 2             # torch threads (this machine's cores); bit-identical only at a fixed count
+    loader: str = "index"        # index | dataloader (the textbook loop, for benchmarks)
 
     def __post_init__(self):
         for f in fields(self):
@@ -135,8 +139,12 @@ def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch],
     """A fresh network fitted to `data` (x, y, prep as common.dataset.Dataset has them)."""
     t0 = time.perf_counter()
     threads, deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    fill = torch.utils.deterministic.fill_uninitialized_memory
     torch.set_num_threads(config.threads)
     torch.use_deterministic_algorithms(True)
+    # Every new tensor here is written before it is read; the NaN fill was 8% of a step.
+    torch.utils.deterministic.fill_uninitialized_memory = False
+    textbook = config.loader == "dataloader"
     try:
         torch.manual_seed(config.seed)
         net = PolicyNet(net_config, data.prep)
@@ -145,7 +153,8 @@ def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch],
             raise ValueError(f"samples have {x.shape[1]} beams, the network takes {net_config.beams}")
         generator = torch.Generator().manual_seed(config.seed)
         train_idx, test_idx = split(len(x), config.test_fraction, generator)
-        opt = torch.optim.Adam(net.parameters(), lr=config.lr)
+        opt = torch.optim.Adam(net.parameters(), lr=config.lr, fused=not textbook)
+        masks = mask_rng(config.seed)
         loss_fn = nn.MSELoss()
         curve: list[Epoch] = []
         for epoch in range(1, config.epochs + 1):
@@ -154,7 +163,7 @@ def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch],
             for xb, yb in _batches(train_idx, x, y, config, generator):
                 if should_stop is not None and should_stop():
                     raise Cancelled(f"stopped in epoch {epoch}")
-                loss = loss_fn(net(xb), yb)
+                loss = loss_fn(net(xb) if textbook else train_forward(net, xb, masks), yb)
                 opt.zero_grad()
                 loss.backward()
                 opt.step()
@@ -172,6 +181,7 @@ def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch],
     finally:
         torch.set_num_threads(threads)
         torch.use_deterministic_algorithms(deterministic)
+        torch.utils.deterministic.fill_uninitialized_memory = fill
     sq = (pred_test - true_test) ** 2
     # The targets' spread says how much an R^2 can mean: the expert's v barely varies.
     metrics = {"train_mse": float(((pred_train - true_train) ** 2).mean()), "test_mse": float(sq.mean()),
