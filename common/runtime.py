@@ -31,6 +31,7 @@ import collections
 import itertools
 import logging
 import os
+import queue
 import signal
 import sys
 import threading
@@ -45,8 +46,6 @@ from common.messages import MessageError, pack_map
 
 # A worker waiting for input wakes at least this often to notice a stop request.
 _WAKE_S = 0.1
-# How often the status thread looks for a query (a status answer waits at most this long).
-_STATUS_POLL_S = 0.01
 
 
 def setup_logging(service: str) -> logging.Logger:
@@ -166,8 +165,11 @@ class ServiceRuntime:
         self._token = None
         self._last_reject_log = 0.0
         self._rejects_unlogged = 0
-        self._queryable = session.declare_queryable(keys.status(robot, service),
-                                                    zenoh.handlers.FifoChannel(16))
+        # Zenoh's callback only queues the query; the status thread replies. It waits on a
+        # Python queue, not inside Zenoh (a thread inside Zenoh at exit can abort the
+        # process) and not by polling (100 wake-ups a second in every service cost CPU).
+        self._queries: queue.SimpleQueue = queue.SimpleQueue()
+        self._queryable = session.declare_queryable(keys.status(robot, service), self._queries.put)
         self._status_done = threading.Event()
         self._status_thread = threading.Thread(target=self._serve_status, name="status", daemon=True)
         self._status_thread.start()
@@ -184,11 +186,17 @@ class ServiceRuntime:
             self._token.undeclare()
         for sub in self._subscribers:
             sub.undeclare()
-        # A thread still inside Zenoh when the interpreter exits can abort the process
-        # (SIGABRT, "exception not rethrown"): the status thread polls, so it ends here.
         self._status_done.set()
+        self._queries.put(None)   # wakes the status thread
         self._status_thread.join(1.0)
         self._queryable.undeclare()
+        while True:   # queries that came during shutdown: finalised unanswered
+            try:
+                query = self._queries.get_nowait()
+            except queue.Empty:
+                break
+            if query is not None:
+                query.drop()
 
     def _on_signal(self, signum, frame) -> None:
         # Only a flag: the worker sees it within _WAKE_S, and what is still queued stays
@@ -264,14 +272,12 @@ class ServiceRuntime:
 
     def _serve_status(self) -> None:
         key = keys.status(self.robot, self.service)
-        while not self._status_done.is_set():
-            try:
-                query = self._queryable.handler.try_recv()
-            except Exception:
-                return   # the session closed under us: the service is stopping
-            if query is None:
-                self._status_done.wait(_STATUS_POLL_S)
-                continue
+        while True:
+            query = self._queries.get()
+            if query is None or self._status_done.is_set():
+                if query is not None:
+                    query.drop()
+                return
             try:
                 query.reply(key, pack_map(self.status()))
             except Exception as exc:  # a status reply must never take the service down

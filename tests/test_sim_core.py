@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from common import robot as tb3
+from services.sim import core
 from services.sim import world as worlds
 from services.sim.core import (CLEARANCE_CAP, LIDAR_NOISE_SIGMA, MAX_ANGULAR_ACCEL, Simulation,
                                SpawnError, random_spawn)
@@ -140,6 +141,23 @@ def test_a_contact_raises_one_event_however_long_it_lasts(crate_world):
     for _ in range(10):
         events += sim.step(0.2, 0.0)
     assert events == ["crate", "crate"], "backing off and driving in again is a new contact"
+
+
+def test_skipping_contact_checks_far_from_obstacles_misses_nothing(crate_world, monkeypatch):
+    """A period that starts farther from every obstacle than the robot can travel skips the
+    per-substep contact check; driving in from far at full speed, turning, gives the same
+    events in the same periods and the same trajectory as checking every substep."""
+    def drive():
+        sim = Simulation(crate_world, seed=1)          # spawn 1.5 m from the crate
+        events = []
+        for k in range(60):
+            events.append(sim.step(tb3.MAX_V, 0.3 * math.sin(k / 3)))
+        return events, sim.pose()
+    skipping = drive()
+    monkeypatch.setattr(core, "REACH_SPEED_FACTOR", math.inf)   # check every substep
+    checking = drive()
+    assert skipping == checking
+    assert sum(len(e) for e in skipping[0]) >= 1, "the drive must reach the crate"
 
 
 def test_clearance_is_hull_to_nearest_obstacle(crate_world):

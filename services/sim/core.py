@@ -31,6 +31,11 @@ CONTACT_RELEASE = 0.01     # m
 # clearance() reports farther obstacles (or none at all) as this, so it stays finite.
 CLEARANCE_CAP = 10.0       # m
 
+# A period that starts with more clearance than the robot can cover in it cannot begin a
+# contact, so its substeps skip the contact check (a third of a period's cost). Covered
+# distance is bounded with twice the speed limits, a margin for the physics' transients.
+REACH_SPEED_FACTOR = 2.0
+
 
 class SpawnError(ValueError):
     """A spawn pose the robot cannot start from."""
@@ -55,6 +60,8 @@ class _RobotIndex:
         self.is_obstacle = np.zeros(model.ngeom, bool)
         self.is_obstacle[self.obstacles] = True
         self.is_robot = in_robot
+        # robot_obstacle[g1, g2]: a contact between g1 and g2 is the robot touching an obstacle.
+        self.robot_obstacle = np.outer(in_robot, self.is_obstacle) | np.outer(self.is_obstacle, in_robot)
         self.labels = [worlds.geom_label(model, g) for g in range(model.ngeom)]
 
     def place(self, model, data, pose) -> None:
@@ -114,6 +121,11 @@ class Simulation:
         if gap < 0:
             raise SpawnError(f"spawn ({self.spawn[0]}, {self.spawn[1]}) puts the robot inside "
                              f"{self._robot.labels[nearest]} in world {self.world}")
+        # Farthest any collision geom reaches from the robot's origin (its rotation centre).
+        origin = self.data.xpos[self._robot.body]
+        self._reach = max((float(np.linalg.norm(self.data.geom_xpos[h, :2] - origin[:2]) + self.model.geom_rbound[h])
+                           for h in self._robot.hull), default=0.0)
+        self._gap_seq, self._gap = -1, CLEARANCE_CAP
         self.seq = 0
         self._v_set = self._w_set = 0.0
         self._touching: set[int] = set()
@@ -163,7 +175,10 @@ class Simulation:
 
     def clearance(self) -> float:
         """Ground-truth distance from the robot's collision geoms to the nearest obstacle (m)."""
-        return float(self._robot.clearance(self.model, self.data)[0])
+        if self._gap_seq != self.seq:
+            self._gap = float(self._robot.clearance(self.model, self.data)[0])
+            self._gap_seq = self.seq
+        return self._gap
 
     # -- acting ------------------------------------------------------------------------
     def step(self, v: float, w: float) -> list[str]:
@@ -173,18 +188,26 @@ class Simulation:
         v = min(max(v, -tb3.MAX_V), tb3.MAX_V)
         w = min(max(w, -tb3.MAX_W), tb3.MAX_W)
         m, d = self.model, self.data
-        dt = m.opt.timestep
-        dv_max, dw_max = tb3.MAX_ACCEL * dt, MAX_ANGULAR_ACCEL * dt
+        # The set points ramp towards (v, w) at the acceleration limits, substep by substep;
+        # the ramp does not depend on the physics, so the whole period's wheel speeds are
+        # computed at once (per-substep Python was half the cost of a period).
+        ramp = np.arange(1, self._substeps + 1) * m.opt.timestep
+        v_set = self._v_set + np.clip(v - self._v_set, -tb3.MAX_ACCEL * ramp, tb3.MAX_ACCEL * ramp)
+        w_set = self._w_set + np.clip(w - self._w_set, -MAX_ANGULAR_ACCEL * ramp, MAX_ANGULAR_ACCEL * ramp)
         half_track = tb3.WHEEL_SEPARATION / 2
+        wheels = np.zeros((self._substeps, m.nu))
         left, right = self._robot.actuators
+        wheels[:, left] = (v_set - w_set * half_track) / tb3.WHEEL_RADIUS
+        wheels[:, right] = (v_set + w_set * half_track) / tb3.WHEEL_RADIUS
+        self._v_set, self._w_set = float(v_set[-1]), float(w_set[-1])
+        reachable = REACH_SPEED_FACTOR * (tb3.MAX_V + tb3.MAX_W * self._reach) * self.period
+        check_contacts = bool(self._touching) or self.clearance() <= reachable
         started: list[int] = []
-        for _ in range(self._substeps):
-            self._v_set += min(max(v - self._v_set, -dv_max), dv_max)
-            self._w_set += min(max(w - self._w_set, -dw_max), dw_max)
-            d.ctrl[left] = (self._v_set - self._w_set * half_track) / tb3.WHEEL_RADIUS
-            d.ctrl[right] = (self._v_set + self._w_set * half_track) / tb3.WHEEL_RADIUS
+        for ctrl in wheels:
+            d.ctrl[:] = ctrl
             mujoco.mj_step(m, d)
-            started += [g for g in self._update_contacts() if g not in started]
+            if check_contacts:
+                started += [g for g in self._update_contacts() if g not in started]
         self.seq += 1
         return [self._robot.labels[g] for g in started]
 
@@ -197,13 +220,12 @@ class Simulation:
         """
         n = self.data.ncon
         pairs = self.data.contact.geom[:n]
-        penetrating = self.data.contact.dist[:n] <= 0
-        now: set[int] = set()
-        for (g1, g2) in pairs[penetrating]:
-            if self._robot.is_robot[g1] and self._robot.is_obstacle[g2]:
-                now.add(int(g2))
-            elif self._robot.is_robot[g2] and self._robot.is_obstacle[g1]:
-                now.add(int(g1))
+        # Most steps have only the wheels' and caster's contacts with the floor: one table
+        # look-up per contact rules them out without a Python loop.
+        hits = self._robot.robot_obstacle[pairs[:, 0], pairs[:, 1]] & (self.data.contact.dist[:n] <= 0)
+        if not hits.any() and not self._touching:
+            return []
+        now: set[int] = {int(g2) if self._robot.is_robot[g1] else int(g1) for g1, g2 in pairs[hits]}
         began = [g for g in now if g not in self._touching]
         for g in self._touching - now:
             if min(mujoco.mj_geomDistance(self.model, self.data, int(h), g, CONTACT_RELEASE, None)
