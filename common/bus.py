@@ -62,15 +62,7 @@ def zenoh_config(connect: list[str], listen: list[str], scout: bool = False) -> 
         conf.insert_json5("connect/exit_on_failure", "true")
     conf.insert_json5("listen/endpoints", json.dumps(listen or [LOOPBACK_LISTEN]))
     conf.insert_json5("scouting/multicast/enabled", "true" if scout else "false")
-    low_latency_transport(conf)
     return conf
-
-
-def low_latency_transport(conf) -> None:
-    """EXPERIMENT"""
-    if os.environ.get("NAV_LOWLATENCY") == "1":
-        conf.insert_json5("transport/unicast/lowlatency", "true")
-        conf.insert_json5("transport/unicast/qos/enabled", "false")
 
 
 def open_session(args: argparse.Namespace) -> zenoh.Session:

@@ -189,8 +189,6 @@ def open_rendezvous(sock_dir: str):
     conf.insert_json5("mode", '"router"')
     conf.insert_json5("listen/endpoints", json.dumps([endpoint]))
     conf.insert_json5("scouting/multicast/enabled", "false")
-    from common.bus import low_latency_transport
-    low_latency_transport(conf)
     return zenoh.open(conf), endpoint
 
 
