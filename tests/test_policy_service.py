@@ -160,3 +160,11 @@ def test_a_bad_model_file_is_a_one_line_error_before_zenoh(tmp_path):
         assert p.returncode != 0
         lines = p.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("error: model file") and path in lines[0], p.stderr
+
+
+def test_bad_numeric_options_are_refused_naming_the_option(tmp_path):
+    for option, value in (("--threads", "0"), ("--samples", "0"), ("--seed", "-1")):
+        p = subprocess.run([sys.executable, "-m", "services.policy", option, value,
+                            "--connect", f"unixsock-stream/{tmp_path}/nobody.sock"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=60)
+        assert p.returncode == 2 and option in p.stderr.strip().splitlines()[-1], (option, p.stderr)

@@ -304,8 +304,21 @@ class Stack:
             out.append(self.inbox.get())
         return out
 
-    def run_sim(self, options: list[str], timeout: float) -> list[tuple[str, bytes, float]]:
-        """One sim run to its --duration; every message on nav/<robot>/** meanwhile."""
+    def cpu_seconds(self) -> dict[str, float]:
+        """CPU time (user + system) each running service has used so far, from /proc (Linux)."""
+        out = {}
+        for name, proc in self.launcher.procs.items():
+            try:
+                fields = Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            out[name] = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        return out
+
+    def run_sim(self, options: list[str], timeout: float, cpu: dict | None = None) -> list[tuple[str, bytes, float]]:
+        """One sim run to its --duration; every message on nav/<robot>/** meanwhile. With
+        `cpu` (a dict), fills it with each service's CPU seconds from the first message of
+        the run to the sim's exit (the sim's start-up, before its first scan, not counted)."""
         # A fresh arbiter per run: the new sim counts from seq 0 again, and the arbiter drops
         # a policy or risk that overtakes its scan when that seq was closed in the last run.
         arbiter = next((s for s in self.services if s.name == "arbiter"), None)
@@ -317,8 +330,22 @@ class Stack:
             self.launcher.wait_alive("arbiter")
         self.drain()
         self.launcher.start(self.sim.with_command(self.sim.command + options), self.endpoint)
+        sim, end = self.launcher.procs["sim"], time.monotonic() + timeout
         try:
-            self.launcher.procs["sim"].wait(timeout)
+            if cpu is None:
+                sim.wait(timeout)
+            else:   # polled: a process's /proc entry is gone once it has been waited for
+                first = last = None
+                while sim.poll() is None:
+                    if time.monotonic() > end:
+                        raise subprocess.TimeoutExpired(sim.args, timeout)
+                    now = self.cpu_seconds()
+                    if first is None and not self.inbox.empty():
+                        first = now
+                    last = now if "sim" in now else last
+                    time.sleep(0.02)
+                after = {**self.cpu_seconds(), "sim": (last or {}).get("sim", 0.0)}
+                cpu.update({k: after[k] - v for k, v in (first or {}).items() if k in after})
         except subprocess.TimeoutExpired:
             raise RuntimeError(f"sim {' '.join(options)} did not finish within {timeout:.0f} s "
                                f"(see {self.run_dir / 'sim.log'})") from None
@@ -392,7 +419,8 @@ def bench_latency(stack: Stack, plan: Plan, progress: Progress) -> dict:
 def bench_lockstep(stack: Stack, plan: Plan, progress: Progress) -> dict:
     progress.step(f"{plan.lockstep_s:g} simulated s in lockstep")
     before = stack.status("recorder") or {}
-    messages = stack.run_sim(["--lockstep", f"--duration={plan.lockstep_s:g}"], plan.lockstep_s + 120)
+    cpu: dict[str, float] = {}
+    messages = stack.run_sim(["--lockstep", f"--duration={plan.lockstep_s:g}"], plan.lockstep_s + 120, cpu)
     time.sleep(1.0)   # the recorder writes its chunk every 0.5 s; its status counts bytes on disk
     after = stack.status("recorder") or {}
     summary, wall = summarize_run(messages)
@@ -402,6 +430,12 @@ def bench_lockstep(stack: Stack, plan: Plan, progress: Progress) -> dict:
                "ticks_per_s": value((f["ticks"] - 1) / wall if wall else None, "ticks/s"),
                "ticks": value(f["ticks"], "ticks"), "latency_ms": stats(summary.latencies_ms, "ms"),
                "on_time_pct": value(f.get("on_time_pct"), "%"), "collisions": value(f["collisions"], "")}
+    if cpu and f["ticks"] > 1:
+        # Where a tick's time goes: each process's CPU per tick (two cores share them all).
+        per_tick = {name: 1e3 * seconds / f["ticks"] for name, seconds in sorted(cpu.items())}
+        figures["cpu_ms_per_tick"] = value(sum(per_tick.values()), "ms", services=per_tick,
+                                           note="CPU (user + system) of every service process, "
+                                                "first scan to the sim's exit, over the ticks")
     sim_s = f.get("sim_time_s")
     if sim_s and "bytes" in before and "bytes" in after:
         stack.recorded = {"bytes_per_sim_s": value((after["bytes"] - before["bytes"]) / sim_s, "bytes/s",
@@ -459,6 +493,9 @@ def bench_training(plan: Plan, progress: Progress) -> dict:
     data = SimpleNamespace(x=rng.uniform(0, 1, (2100, BEAMS)).astype(np.float32),
                            y=rng.normal(0, 0.3, (2100, 2)).astype(np.float32), prep=Preprocessing())
     figures = {}
+    # The first train() of a process imports torch's deterministic-mode machinery (~1.4 s,
+    # torch._dynamo): a one-off cost of the process, not of training, paid here untimed.
+    train(data, TrainConfig(epochs=1))
     for loader in ("index", "dataloader"):
         epochs = []
         last = [time.perf_counter()]
@@ -525,14 +562,17 @@ def bench_fleet(run_dir: Path, plan: Plan, progress: Progress) -> dict:
     from services.arbiter.service import DEFAULT_DEADLINE_S
 
     runs, held = [], 0
-    with Stack(run_dir / "fleet", "fleet", ["policy"], {"policy": ["--fleet"]}) as stack:
+    # One policy process serves the fleet, so it may use every core (the benchmark's
+    # publisher is the only other process, and it idles between ticks).
+    threads = str(os.cpu_count() or 1)
+    with Stack(run_dir / "fleet", "fleet", ["policy"], {"policy": ["--fleet", "--threads", threads]}) as stack:
         for robots in plan.fleet_sizes:
             progress.step(f"{robots} robots at 5 Hz for {plan.fleet_s:g} s")
             runs.append(_fleet_run(stack, robots, plan.fleet_s, DEFAULT_DEADLINE_S))
             if not runs[-1]["held"]:
                 break
             held = robots
-    figures = {"robots_held": value(held, "robots", deadline_s=DEFAULT_DEADLINE_S, runs=runs,
+    figures = {"robots_held": value(held, "robots", deadline_s=DEFAULT_DEADLINE_S, runs=runs, threads=int(threads),
                                     held="<= 0.1% of the scans unanswered or answered after the arbiter's deadline")}
     best = next((r for r in reversed(runs) if r["held"]), None)
     if best is not None:

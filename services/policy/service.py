@@ -1,6 +1,7 @@
 """The policy service: one MC-dropout velocity command and its uncertainty per scan.
 
     python -m services.policy [--model PATH] [--samples T] [--deterministic] [--seed N] [--fleet]
+                              [--threads N]
 
 Subscribes nav/<r>/scan and nav/model, publishes nav/<r>/policy with the scan's seq and
 stamp. With --fleet it serves every robot: it subscribes nav/*/scan, takes all the scans
@@ -55,8 +56,13 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--fleet", action="store_true",
                     help="serve every robot: nav/*/scan in, each robot's nav/<robot>/policy out, the scans "
                          "waiting at once in one batched pass; status and liveliness stay under --robot")
+    ap.add_argument("--threads", type=int, default=1, metavar="N",
+                    help="torch threads (default 1: the stack's services share the machine and one "
+                         "scan is too small to split; a --fleet server's batches gain from more)")
     add_bus_args(ap)
     args = ap.parse_args(argv)
+    if args.threads < 1:
+        ap.error("--threads must be at least 1")
     if args.samples < 1:
         ap.error("--samples must be at least 1")
     if args.seed is not None and args.seed < 0:
@@ -221,7 +227,7 @@ class Policy:
 def main(argv=None) -> None:
     args = parse_args(argv)
     log = setup_logging("policy")
-    torch.set_num_threads(1)   # one core: the other services share the machine
+    torch.set_num_threads(args.threads)
     try:
         model = load_model(args.model)   # before Zenoh opens: a bad file is a plain error
     except ModelError as exc:
