@@ -511,7 +511,7 @@ def bench_training(plan: Plan, progress: Progress) -> dict:
         figures[name] = value(result.wall_s, "s", epochs=plan.epochs, samples=len(data.x))
         figures[f"{loader}_epoch_s"] = stats(epochs, "s")
     figures["speedup"] = value(figures["dataloader_s"]["value"] / figures["train_s"]["value"], "x",
-                               note="DataLoader loop / index-tensor batches, same recipe and data")
+                               note="textbook loop (DataLoader, nn.Dropout, default Adam) / ours, same recipe and data")
     return figures
 
 
