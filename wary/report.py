@@ -53,6 +53,16 @@ def mean(d: dict):
 
 # -- figures ---------------------------------------------------------------------------
 
+def bar_panel(axes, rows: dict, metrics, tick_labels: list[str], tick_size: int, **bar_style) -> None:
+    """One bar chart per (key, title) in metrics: each row's mean over spawns, whisker one std."""
+    for ax, (key, title) in zip(axes, metrics):
+        vals = [row["table"][key] for row in rows.values()]
+        ax.bar(range(len(vals)), [v["mean"] or 0 for v in vals], yerr=[v["std"] or 0 for v in vals], capsize=3,
+               **bar_style)
+        ax.set_xticks(range(len(vals)), tick_labels, fontsize=tick_size)
+        ax.set_title(title, fontsize=9)
+
+
 def figures(out: Path, m: dict, series: dict) -> list[tuple[str, str]]:
     """Writes the PNGs; returns (file, caption) in report order."""
     import matplotlib
@@ -126,12 +136,9 @@ def figures(out: Path, m: dict, series: dict) -> list[tuple[str, str]]:
     env = m["multi_env"]
     worlds = list(env)
     fig, axes = plt.subplots(1, 4, figsize=(12, 3))
-    for ax, key, title in zip(axes, ("u_mean", "u_high_pct", "mean_final_speed", "mean_risk"),
-                              ("mean u", "% ticks u > 0.15", "final speed (m/s)", "mean R")):
-        vals = [env[w]["table"][key] for w in worlds]
-        ax.bar(worlds, [v["mean"] or 0 for v in vals], yerr=[v["std"] or 0 for v in vals], capsize=3,
-               color=["C2", "C1", "C0"])
-        ax.set_title(title, fontsize=9); ax.tick_params(axis="x", labelsize=7)
+    bar_panel(axes, env, (("u_mean", "mean u"), ("u_high_pct", "% ticks u > 0.15"),
+                          ("mean_final_speed", "final speed (m/s)"), ("mean_risk", "mean R")),
+              worlds, 7, color=["C2", "C1", "C0"])
     fig.suptitle("Phase 4: the Phase 2.5 model in three worlds (mean ± std over spawns)", fontsize=10)
     save(fig, "fig06_multi_environment.png", "Multi-environment panel: bars are means over seeded spawns, whiskers one std.")
 
@@ -151,13 +158,9 @@ def figures(out: Path, m: dict, series: dict) -> list[tuple[str, str]]:
     abl = m["ablation"]
     names = list(abl)
     fig, axes = plt.subplots(1, 4, figsize=(13, 3.2))
-    for ax, key, title in zip(axes, ("mean_final_speed", "speed_reduction_pct", "stop_pct", "min_clearance_m"),
-                              ("final speed (m/s)", "speed reduction (%)", "ticks stopped (%)", "min clearance (m)")):
-        vals = [abl[n]["table"][key] for n in names]
-        ax.bar(range(len(names)), [v["mean"] or 0 for v in vals], yerr=[v["std"] or 0 for v in vals], capsize=3)
-        ax.set_xticks(range(len(names)), [n.replace(" + ", "+\n").replace(" DAgger", "\nDAgger") for n in names],
-                      fontsize=6)
-        ax.set_title(title, fontsize=9)
+    bar_panel(axes, abl, (("mean_final_speed", "final speed (m/s)"), ("speed_reduction_pct", "speed reduction (%)"),
+                          ("stop_pct", "ticks stopped (%)"), ("min_clearance_m", "min clearance (m)")),
+              [n.replace(" + ", "+\n").replace(" DAgger", "\nDAgger") for n in names], 6)
     fig.suptitle("Phase 5: the seed's ablation in turtlebot3_world", fontsize=10)
     save(fig, "fig08_ablation.png", "Ablation panel: the five configurations, mean ± std over spawns.")
 
