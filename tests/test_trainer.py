@@ -10,7 +10,7 @@ import torch
 from common.dataset import Dataset
 from services.policy.modelfile import file_sha256, load_model, save_model
 from services.policy.network import Preprocessing
-from services.trainer.train import TrainConfig, model_card, r2, split, train, weights_sha256
+from services.trainer.train import TrainConfig, model_card, r2, split, split_by_runs, train, weights_sha256
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -50,11 +50,38 @@ def test_split_is_seeded_80_20_and_disjoint():
     assert sorted(tr.tolist() + te.tolist()) == list(range(100))
 
 
+def test_holding_out_whole_runs_is_seeded_and_never_splits_a_run():
+    origin = np.repeat(np.arange(5), [40, 10, 30, 20, 50])        # five recordings
+    tr, te = split_by_runs(origin, 0.2, torch.Generator().manual_seed(0))
+    tr2, te2 = split_by_runs(origin, 0.2, torch.Generator().manual_seed(0))
+    assert torch.equal(te, te2) and torch.equal(tr, tr2)
+    assert sorted(tr.tolist() + te.tolist()) == list(range(len(origin)))
+    assert not set(origin[tr.numpy()]) & set(origin[te.numpy()]), "a run on both sides"
+    assert len(te) >= 0.2 * len(origin) and len(tr) > 0
+    held = {tuple(sorted(set(origin[split_by_runs(origin, 0.2, torch.Generator().manual_seed(s))[1].numpy()])))
+            for s in range(20)}
+    assert len(held) > 1, "the seed chooses which runs"
+    # Asking for nearly everything still leaves one run to train on.
+    tr, te = split_by_runs(origin, 0.99, torch.Generator().manual_seed(1))
+    assert len(set(origin[tr.numpy()])) == 1
+    with pytest.raises(ValueError, match="at least 2 recordings"):
+        split_by_runs(np.zeros(10, np.int32), 0.2, torch.Generator())
+
+
+def test_training_with_runs_held_out_records_which(tmp_path):
+    data = toy(96)
+    data.origin[:] = np.repeat(np.arange(4), 24)
+    result = train(data, TrainConfig(epochs=2, holdout="runs"))
+    assert result.split["test"] == 24 and len(result.split["test_sources"]) == 1
+    assert "whole recordings" in result.split["method"]
+    assert train(toy(96), TrainConfig(epochs=1)).split["method"].startswith("seeded random permutation")
+
+
 @pytest.mark.parametrize("options, message", [
     ({"epochs": 0}, "epochs must be at least 1"), ({"lr": -1.0}, "lr must be positive"),
     ({"batch_size": 2.5}, "batch_size must be an int"), ({"test_fraction": 1.0}, "test_fraction"),
     ({"epochs": True}, "epochs must be an int"), ({"loader": "fast"}, "loader must be one of"),
-    ({"lr": float("nan")}, "lr must be a finite float"),
+    ({"lr": float("nan")}, "lr must be a finite float"), ({"holdout": "time"}, "holdout must be one of"),
 ])
 def test_bad_options_are_named(options, message):
     with pytest.raises(ValueError, match=message):

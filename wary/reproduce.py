@@ -523,7 +523,7 @@ class Study:
 
     def q3_thresholds(self) -> None:
         from services.policy.modelfile import load_model
-        from services.trainer.train import split
+        from services.trainer.train import TrainConfig, held_out
         from common import dataset
         import torch
 
@@ -533,8 +533,8 @@ class Study:
         model = load_model(self.out / "models" / "phase2.5.pt")
         data = dataset.load([self.out / "phase1" / "data", self.out / "phase2.5" / "round-1" / "labels.npz"],
                             cache=self.out / "cache")
-        seed = model.card["training"]["seed"]
-        _, test_idx = split(len(data), model.card["training"]["test_fraction"], torch.Generator().manual_seed(seed))
+        config = TrainConfig.from_options(model.card["training"])
+        _, test_idx = held_out(data, config, torch.Generator().manual_seed(config.seed))
         u = mc_predict(model.net, data.x[test_idx.numpy()], 0)[1]
         tau_m, tau_h = (float(np.quantile(u, q)) for q in THRESHOLD_QUANTILES)
         if not tau_h > tau_m > 0:       # a degenerate u distribution (tiny --quick models)

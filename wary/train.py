@@ -27,12 +27,12 @@ def command_line() -> str:
 def add_training_arguments(p: argparse.ArgumentParser) -> None:
     """One option per TrainConfig and ExtractOptions field (wary dagger shares them)."""
     from common.dataset import ExtractOptions, JOINS
-    from services.trainer.train import LOADERS, TrainConfig
+    from services.trainer.train import HOLDOUTS, LOADERS, TrainConfig
 
     g = p.add_argument_group("training (defaults: the seed's recipe)")
     for f in fields(TrainConfig):
         kind = {"int": int, "float": float, "str": str}[f.type]
-        extra = {"choices": LOADERS} if f.name == "loader" else {}
+        extra = {"loader": {"choices": LOADERS}, "holdout": {"choices": HOLDOUTS}}.get(f.name, {})
         g.add_argument("--" + f.name.replace("_", "-"), type=kind, default=f.default,
                        help=f"(default {f.default})", **extra)
     g = p.add_argument_group("extraction of recordings")

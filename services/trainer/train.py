@@ -38,6 +38,9 @@ from torch import nn
 from services.policy.network import NetConfig, PolicyNet, mask_rng, parameter_count, train_forward
 
 LOADERS = ("index", "dataloader")
+# random: the seed's recipe, a seeded permutation of all samples; runs: whole input files
+# (recordings, datasets) held out, so no test sample has a neighbour 0.2 s away in training.
+HOLDOUTS = ("random", "runs")
 # Type checks of TrainConfig's fields (options arrive from msgpack and the shell): bool is
 # not an int here, and an int is a fine float.
 _KINDS = {"int": lambda v: isinstance(v, int) and not isinstance(v, bool),
@@ -55,6 +58,7 @@ class TrainConfig:
     batch_size: int = 32
     lr: float = 1e-3
     test_fraction: float = 0.2
+    holdout: str = "random"      # random (the seed's) | runs (whole recordings held out)
     seed: int = 0                # weights, dropout masks, split and batch order
     threads: int = 2             # torch threads (this machine's cores); bit-identical only at a fixed count
     loader: str = "index"        # index | dataloader (the textbook loop, for benchmarks)
@@ -73,6 +77,8 @@ class TrainConfig:
             raise ValueError(f"test_fraction must be in (0, 1), not {self.test_fraction}")
         if self.loader not in LOADERS:
             raise ValueError(f"loader must be one of {', '.join(LOADERS)}, not {self.loader!r}")
+        if self.holdout not in HOLDOUTS:
+            raise ValueError(f"holdout must be one of {', '.join(HOLDOUTS)}, not {self.holdout!r}")
 
     @classmethod
     def from_options(cls, options: dict) -> "TrainConfig":
@@ -106,6 +112,33 @@ def split(n: int, test_fraction: float, generator: torch.Generator) -> tuple[tor
     if n - n_test < 1:
         raise ValueError(f"{n} samples cannot be split {1 - test_fraction:.0%}/{test_fraction:.0%}")
     return order[n_test:], order[:n_test]
+
+
+def split_by_runs(origin: np.ndarray, test_fraction: float,
+                  generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    """(train, test) indices holding out whole runs: `origin` gives each sample's run (its
+    input file); runs are taken in a seeded order until at least `test_fraction` of the
+    samples are held out, always leaving one run to train on."""
+    runs = np.unique(origin)
+    if len(runs) < 2:
+        raise ValueError(f"holdout 'runs' needs samples from at least 2 recordings, these come from {len(runs)}: "
+                         f"give more recordings or use holdout 'random'")
+    order = runs[torch.randperm(len(runs), generator=generator).numpy()]
+    held, n_test = [], 0
+    for run in order[:-1]:
+        held.append(run)
+        n_test += int((origin == run).sum())
+        if n_test >= test_fraction * len(origin):
+            break
+    test = np.isin(origin, held)
+    return torch.from_numpy(np.flatnonzero(~test)), torch.from_numpy(np.flatnonzero(test))
+
+
+def held_out(data, config: TrainConfig, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    """(train, test) indices of `data` as `config.holdout` asks (data.origin for 'runs')."""
+    if config.holdout == "runs":
+        return split_by_runs(np.asarray(data.origin), config.test_fraction, generator)
+    return split(len(data.x), config.test_fraction, generator)
 
 
 def r2(pred: np.ndarray, true: np.ndarray) -> float:
@@ -152,7 +185,7 @@ def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch],
         if x.shape[1] != net_config.beams:
             raise ValueError(f"samples have {x.shape[1]} beams, the network takes {net_config.beams}")
         generator = torch.Generator().manual_seed(config.seed)
-        train_idx, test_idx = split(len(x), config.test_fraction, generator)
+        train_idx, test_idx = held_out(data, config, generator)
         opt = torch.optim.Adam(net.parameters(), lr=config.lr, fused=not textbook)
         masks = mask_rng(config.seed)
         loss_fn = nn.MSELoss()
@@ -188,8 +221,11 @@ def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch],
                "mse_v": float(sq[:, 0].mean()), "mse_w": float(sq[:, 1].mean()),
                "r2_v": r2(pred_test[:, 0], true_test[:, 0]), "r2_w": r2(pred_test[:, 1], true_test[:, 1]),
                "std_v": float(true_test[:, 0].std()), "std_w": float(true_test[:, 1].std())}
-    split_info = {"method": "seeded random permutation of all samples, first test_fraction held out",
-                  "train": len(train_idx), "test": len(test_idx), "seed": config.seed}
+    method = ("seeded random permutation of all samples, first test_fraction held out" if config.holdout == "random"
+              else "whole recordings in a seeded order until test_fraction of the samples are held out")
+    split_info = {"method": method, "train": len(train_idx), "test": len(test_idx), "seed": config.seed}
+    if config.holdout == "runs":
+        split_info["test_sources"] = sorted({int(i) for i in np.asarray(data.origin)[test_idx.numpy()]})
     return Result(net, curve, metrics, split_info, time.perf_counter() - t0, weights_sha256(net))
 
 
