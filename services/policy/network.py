@@ -117,8 +117,8 @@ def parameter_count(net: nn.Module) -> int:
 
 # Dropout masks come from 32-bit uniform integers, two from each 64-bit word of numpy's SFC64
 # generator, compared with round(p * 2**32): exact to 2**-32 in the rate (torch.rand's floats
-# have 24 bits) and a third of the cost of torch's mt19937 (py-spy: the masks were 22% of a
-# T = 20 pass with torch.randint, docs/performance.md).
+# have 24 bits); one scan's 116,480 flags take 0.1 ms, torch's mt19937 took 0.25 ms, 22% of
+# a T = 20 pass (torch.profiler, docs/performance.md).
 # Robots per pass in mc_forward_batch: 8 x T=20 rows keep the activations (~2 MB) in L2;
 # at 1,000 rows the second convolution ran 3x slower per row (docs/performance.md).
 CHUNK_ROBOTS = 8
