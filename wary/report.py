@@ -225,6 +225,12 @@ def figures(out: Path, m: dict, series: dict) -> list[tuple[str, str]]:
 
 # -- markdown ----------------------------------------------------------------------------
 
+def load_note(mach: dict) -> str:
+    """The machine's load when the run started, where the run recorded it."""
+    load = mach.get("load_at_start")
+    return f"load average {load[0]:.1f} at the start" if load else "load not recorded"
+
+
 def differ(ours, seed, what: str, why: str) -> str:
     if ours is None or seed is None:
         return ""
@@ -242,7 +248,7 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     L: list[str] = []
     L.append(f"# wary reproduces the seed study{' (QUICK: shortened, numbers exercise the pipeline only)' if quick else ''}\n")
     L.append(f"Command: `{m['command']}`, started {m['started']}, {m['wall_s'] / 60:.1f} minutes on "
-             f"{mach['cpu']} ({mach['cores']} cores, shared with other work), Python {mach['python']}, "
+             f"{mach['cpu']} ({mach['cores']} cores, {load_note(mach)}), Python {mach['python']}, "
              f"torch {mach['torch']}. Every run is lockstep MuJoCo with recorded seeds (below) except one "
              f"wall-clock run for latency. Recordings: `runs/NAME/run.mcap` beside this file; every number "
              f"below is in `metrics.json`; `--rrd` (or `wary replay RUN.mcap`) gives each run's rerun recording. The seed's column gives the value where our copy of the seed has "
@@ -263,7 +269,8 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
         ["parameters", f"{SEED['parameters']:,}", f"{c1['parameters']:,}"],
         ["test MSE (v and w, random 20%)", fmt(SEED["test_mse"]), fmt(c1["metrics"]["test_mse"], "{:.5f}")],
         ["R^2 of w / of v", NA_SEED, f"{fmt(c1['metrics']['r2_w'])} / {fmt(c1['metrics']['r2_v'])}"],
-        ["training time", "~3 min", f"{c1['wall_s']:.1f} s ({c1['epochs']} epochs, 1 thread)"],
+        ["training time", "~3 min", f"{c1['wall_s']:.1f} s ({c1['epochs']} epochs, "
+                                    f"{c1.get('threads', 1)} thread{'s' if c1.get('threads', 1) > 1 else ''})"],
     ]))
     L.append("\n" + " ".join(x for x in [
         differ(c1["metrics"]["test_mse"], SEED["test_mse"], "test MSE",
@@ -272,8 +279,8 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
                "the error is in w."),
         "Parameters differ by 1,024 because of circular padding (the seed's own layer list gives 181,058 unpadded).",
         differ(c1["wall_s"], SEED["training_s"], "training time", "we train on index batches of an in-memory "
-               "array on one CPU thread; the seed's hardware and input pipeline are unknown to us, so the "
-               "comparison says little about the method.")]) + "\n")
+               f"array on {c1.get('threads', 1)} CPU thread(s); the seed's hardware and input pipeline are "
+               "unknown to us, so the comparison says little about the method.")]) + "\n")
 
     # Table 2
     def phase_rows(t: dict) -> list[list]:

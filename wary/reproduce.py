@@ -567,7 +567,7 @@ def card_summary(card: dict) -> dict:
     return {"name": card["name"], "samples": card["data"]["samples"], "parameters": card["parameters"],
             "input": card["architecture"]["beams"], "output": card["architecture"]["outputs"],
             "metrics": card["metrics"], "wall_s": card["training"]["wall_s"], "epochs": card["training"]["epochs"],
-            "seed": card["training"]["seed"], "loss_curve": card["training"]["loss_curve"],
+            "threads": card["training"].get("threads", 1), "seed": card["training"]["seed"], "loss_curve": card["training"]["loss_curve"],
             "data_sha256": card["data"]["sha256"]}
 
 
@@ -598,7 +598,8 @@ def machine() -> dict:
     import os
     import torch
     return {"cpu": cpu or platform.processor(), "cores": os.cpu_count(), "python": platform.python_version(),
-            "torch": torch.__version__, "numpy": np.__version__}
+            "torch": torch.__version__, "numpy": np.__version__,
+            "load_at_start": [round(x, 2) for x in os.getloadavg()]}
 
 
 def run(args: argparse.Namespace) -> int:
