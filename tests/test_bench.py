@@ -35,3 +35,19 @@ def test_quick_bench_writes_every_section_with_numbers(tmp_path):
     assert all(t["measured"] is not None for t in result["targets"])
     assert result["sections"]["recorder"]["figures"]["lost"]["value"] == 0   # lossless by design, not a timing
     assert "| inference | mc_t20_ms |" in run.stdout and "load average at start" in run.stdout
+    cpu = result["sections"]["lockstep"]["figures"]["cpu_ms_per_tick"]
+    assert {"sim", "policy", "safety", "arbiter"} <= set(cpu["services"]), cpu
+    assert all(v > 0 for v in cpu["services"].values()) and cpu["value"] == sum(cpu["services"].values())
+
+
+def test_profiling_scripts_run_and_report_each_figure():
+    """bench/profile/: the scripts behind docs/performance.md's in-process figures."""
+    def script(name, *args):
+        run = subprocess.run([sys.executable, str(ROOT / "bench" / "profile" / name), *args], cwd=ROOT,
+                             capture_output=True, text=True, timeout=180)
+        assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+        return run.stdout
+    echo = script("echo_cost.py")
+    assert "callback " in echo and "fifo " in echo and echo.count("us a message") == 2
+    lockstep = script("lockstep_cpu.py", "10", "--only", "sim,policy,safety,arbiter")
+    assert "x real time" in lockstep and all(f"  {s} " in lockstep for s in ("sim", "policy", "safety", "arbiter"))
