@@ -306,14 +306,8 @@ class Stack:
 
     def cpu_seconds(self) -> dict[str, float]:
         """CPU time (user + system) each running service has used so far, from /proc (Linux)."""
-        out = {}
-        for name, proc in self.launcher.procs.items():
-            try:
-                fields = Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            out[name] = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-        return out
+        used = {name: process_cpu_seconds(proc.pid) for name, proc in self.launcher.procs.items()}
+        return {name: seconds for name, seconds in used.items() if seconds is not None}
 
     def run_sim(self, options: list[str], timeout: float, cpu: dict | None = None) -> list[tuple[str, bytes, float]]:
         """One sim run to its --duration; every message on nav/<robot>/** meanwhile. With
@@ -358,6 +352,15 @@ class Stack:
         from common.health import query_status
 
         return query_status(self.session, self.robot, service)
+
+
+def process_cpu_seconds(pid: int) -> float | None:
+    """CPU time (user + system) process `pid` has used so far, from /proc; None when it is gone."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def summarize_run(messages) -> tuple:

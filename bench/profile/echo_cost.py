@@ -9,7 +9,6 @@ a child process; its CPU time comes from /proc.
 """
 from __future__ import annotations
 
-import os
 import queue
 import socket
 import subprocess
@@ -21,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 import zenoh  # noqa: E402
 
 from common.bus import zenoh_config  # noqa: E402
+from wary.bench import process_cpu_seconds as cpu_seconds  # noqa: E402
 
 MESSAGES = 3000
 PAYLOAD = bytes(1600)
@@ -39,11 +39,6 @@ def echo(variant: str, endpoint: str) -> None:
         print("ready", flush=True)
         while (payload := receive()) != b"quit":
             pub.put(payload)
-
-
-def cpu_seconds(pid: int) -> float:
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def measure(variant: str) -> str:

@@ -18,20 +18,23 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+from wary.bench import process_cpu_seconds  # noqa: E402
+
 RATE = 5.0   # control periods per simulated second (compose's default)
 
 
 def service_cpu() -> dict[str, float]:
+    """CPU seconds so far of every `python -m services.NAME` process on the machine, by NAME."""
     out = {}
     for pid in filter(str.isdigit, os.listdir("/proc")):
         try:
             cmd = Path(f"/proc/{pid}/cmdline").read_text().split("\0")
-            name = next((m.group(1) for c in cmd if (m := re.match(r"services\.(\w+)$", c))), None)
-            if name:
-                fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-                out[name] = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
         except OSError:
             continue
+        name = next((m.group(1) for c in cmd if (m := re.match(r"services\.(\w+)$", c))), None)
+        if name and (seconds := process_cpu_seconds(int(pid))) is not None:
+            out[name] = seconds
     return out
 
 
