@@ -154,6 +154,9 @@ def command_from_scan(ranges, angle_min: float, angle_increment: float, range_mi
                       range_max: float, params: ExpertParams = ExpertParams()) -> tuple[float, float]:
     """The expert's (v m/s, w rad/s) for one scan; see the module docstring."""
     p = params
+    if range_max <= p.hull_half:
+        # A sensor that cannot see past the hull shows no free space at all: stop.
+        return 0.0, 0.0
     points, valid_fraction = obstacle_points(ranges, angle_min, angle_increment, range_min, range_max, p)
     headings = np.linspace(-math.pi, math.pi, p.headings, endpoint=False)
     free = free_distance(points, headings, range_max, p)
