@@ -36,6 +36,7 @@ class Field:
     finite: bool = True          # floats: NaN and +-inf rejected
     choices: tuple = ()          # str: the allowed values
     min_value: float | None = None
+    optional: bool = False       # may be absent (a version-1 sender); checked when present
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,8 @@ class Message:
         key = key or self.name
         for f in self.fields:
             if f.name not in msg:
+                if f.optional:
+                    continue
                 raise MessageError(key, f.name, "missing")
             _check_field(f, msg[f.name], key)
         if self.check is not None:
@@ -152,7 +155,11 @@ CMD_VEL = Message("cmd_vel", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT), 
                               Field("unc_level", STR, choices=LEVELS + ("none",)),
                               Field("risk_level", STR, choices=LEVELS),
                               Field("reason", STR, choices=("ok", "stale", "invalid")),
-                              Field("v_policy", FLOAT), Field("w_policy", FLOAT)))
+                              Field("v_policy", FLOAT), Field("w_policy", FLOAT),
+                              # Contract version 2: what the shield did, and the time to
+                              # contact along the matrix's command (+inf when none).
+                              Field("shield", STR, optional=True),
+                              Field("ttc", FLOAT, finite=False, min_value=0.0, optional=True)))
 EXPERT = Message("expert", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT)))
 COLLISION = Message("collision", (SEQ, STAMP, Field("x", FLOAT), Field("y", FLOAT), Field("other", STR)))
 EPISODE = Message("episode", (Field("event", STR, choices=("start", "end")), STAMP, Field("world", STR),

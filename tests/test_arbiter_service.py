@@ -108,3 +108,50 @@ def test_bad_options_are_one_line_errors_before_zenoh(tmp_path):
                               capture_output=True, text=True, timeout=20)
         lines = done.stderr.strip().splitlines()
         assert done.returncode == 2 and len(lines) == 1 and says in lines[0], done.stderr
+
+
+def wall_scan(seq, gap_from_sensor):
+    """360 beams of a flat wall across the path, `gap_from_sensor` metres ahead of the LiDAR."""
+    import numpy as np
+    angles = np.arange(360) * 2 * math.pi / 360
+    c = np.cos(angles)
+    with np.errstate(divide="ignore"):
+        r = np.where(c > 1e-9, gap_from_sensor / c, np.inf)
+    r[r > 3.5] = np.inf
+    return {**scan(seq), "angle_increment": 2 * math.pi / 360, "ranges": r.astype("<f4").tobytes()}
+
+
+def test_the_shield_is_on_by_default_and_one_flag_away(bus, robot, start_service):
+    out = bus.listen(f"nav/{robot}/cmd_vel")
+    svc = start_service("arbiter", "--deadline", "0.3")
+    assert bus.alive(f"nav/{robot}/alive/arbiter")
+    # A clear scan: the matrix's command unchanged, and the version-2 fields.
+    send(bus, robot, scan=scan(1), policy=policy(1, v=0.2, w=0.0, u=0.05), risk=risk(1))
+    m = take(out, lambda m: m["seq"] == 1)
+    assert (m["v"], m["w"], m["shield"], m["ttc"]) == (0.2, 0.0, "none", math.inf)
+    # A wall 0.02 m past the hull's front (the hull reaches 0.07 m ahead of the LiDAR): the
+    # robot cannot stop in time from 0.2 m/s, whatever the matrix says (u and risk low).
+    send(bus, robot, scan=wall_scan(2, 0.09), policy=policy(2, v=0.2, w=0.0, u=0.05), risk=risk(2))
+    m = take(out, lambda m: m["seq"] == 2)
+    assert m["reason"] == "ok" and m["alpha"] == 1.0 and m["shield"] != "none"
+    assert m["v"] < 0.05 and m["ttc"] < 0.2 and m["v_policy"] == 0.2
+    st = bus.query(f"nav/{robot}/arbiter/status")
+    assert st["shield"] == "on" and st["shielded"]["none"] == 1 and sum(st["shielded"].values()) == 2
+    assert svc.stop() == 0
+
+    off = start_service("arbiter", "--deadline", "0.3", "--shield", "off")
+    assert bus.alive(f"nav/{robot}/alive/arbiter")
+    send(bus, robot, scan=wall_scan(3, 0.09), policy=policy(3, v=0.2, w=0.0, u=0.05), risk=risk(3))
+    m = take(out, lambda m: m["seq"] == 3)
+    assert (m["v"], m["alpha"], m["shield"]) == (0.2, 1.0, "none")
+    # Off, the command is the seed's, and its ttc still says where it leads: the 0.02 m
+    # gap at 0.2 m/s.
+    assert abs(m["ttc"] - 0.02 / 0.2) < 0.02
+    assert off.stop() == 0
+
+
+def test_a_bad_shield_option_is_one_line():
+    proc = subprocess.run([sys.executable, "-m", "services.arbiter", "--shield", "maybe"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == ["error: --shield must be on or off, got 'maybe'"]

@@ -11,17 +11,22 @@ LiDAR risk R. The seed's matrix and thresholds are the defaults; a file can repl
 
 Every mode needs both inputs; whatever cannot be decided is a stop (v = w = alpha = 0):
 `stale` when an input did not come in time, `invalid` when one came but cannot be used.
+
+The matrix's command then passes through the shield (shield.py, `apply_shield`), which
+may only slow it down or turn it into a rotation or a stop; alpha stays the matrix's.
 """
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import yaml
 
+from common.messages import scan_ranges
 from common.robot import MAX_V, MAX_W
+from services.arbiter.shield import ShieldConfig, shield_command
 
 LEVELS = ("low", "medium", "high")
 MODES = ("full", "uncertainty", "safety", "passthrough")
@@ -77,6 +82,19 @@ class Command:
     reason: str
     v_policy: float
     w_policy: float
+    shield: str = "none"       # what the shield did; "none" also when it is off
+    ttc: float = math.inf      # s to first contact along the matrix's command
+
+
+def apply_shield(cmd: Command, scan: dict, latency: float | None = None, enforce: bool = True,
+                 config: ShieldConfig = ShieldConfig()) -> Command:
+    """The matrix's command `cmd` made safe against its (decoded) scan. With `enforce`
+    off (the seed's arbiter) the command stays as it is and only its ttc is filled in."""
+    out = shield_command(cmd.v, cmd.w, scan_ranges(scan), scan["angle_min"],
+                         scan["angle_increment"], latency, config)
+    if not enforce:
+        return replace(cmd, ttc=out.ttc)
+    return replace(cmd, v=out.v, w=out.w, shield=out.shield, ttc=out.ttc)
 
 
 def command_for(mode: str, matrix: DecisionMatrix, stamp: float,

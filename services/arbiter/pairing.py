@@ -25,6 +25,10 @@ class Tick:
     deadline: float
     policy: dict | None = None
     risk: dict | None = None
+    scan: dict | None = None     # the decoded scan itself, for the shield
+    # Simulated seconds since the previous scan when that one was seq - 1: a command holds
+    # until the next scan's, so the shield must assume at least this much latency.
+    period: float | None = None
 
     @property
     def complete(self) -> bool:
@@ -44,6 +48,7 @@ class Pairing:
     _early: dict = field(default_factory=lambda: {"policy": OrderedDict(), "risk": OrderedDict()})
     _closed: "OrderedDict[int, None]" = field(default_factory=OrderedDict)
     _last_scan: int | None = None
+    _last_stamp: float = 0.0
 
     @property
     def open_ticks(self) -> int:
@@ -57,7 +62,7 @@ class Pairing:
         # Ticks open in scan order and all share one deadline length, so the first is earliest.
         return next(iter(self._open.values())).deadline if self._open else None
 
-    def scan(self, seq: int, stamp: float, t: float) -> list[Tick]:
+    def scan(self, seq: int, stamp: float, t: float, scan: dict | None = None) -> list[Tick]:
         """A scan arrived at time t: open its tick; returns the ticks this closes."""
         if seq in self._open:
             self.duplicate_scans += 1
@@ -67,11 +72,13 @@ class Pairing:
         # is the one whose inputs came before this scan, and that one fails safe, as stale.
         if self._last_scan is not None and seq < self._last_scan:
             self.new_episode()
-        self._last_scan = seq
+        period = stamp - self._last_stamp if self._last_scan == seq - 1 else None
+        self._last_scan, self._last_stamp = seq, stamp
         # A closed seq that comes again is a new scan (a restarted sim counts from 0 again).
         self._closed.pop(seq, None)
         tick = Tick(seq, stamp, t + self.deadline_s,
-                    self._early["policy"].pop(seq, None), self._early["risk"].pop(seq, None))
+                    self._early["policy"].pop(seq, None), self._early["risk"].pop(seq, None), scan,
+                    period)
         if tick.complete:
             self._remember(seq)
             return [tick]

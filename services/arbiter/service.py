@@ -1,9 +1,9 @@
 """The arbiter's Zenoh shell: scan, policy and risk in; one cmd_vel per scan out.
 
-    python -m services.arbiter [--deadline S] [--mode MODE] [--matrix FILE] [bus options]
+    python -m services.arbiter [--deadline S] [--mode MODE] [--matrix FILE] [--shield on|off] [bus options]
 
-The pairing is in pairing.py, the decision in decision.py; this file decodes, feeds them and
-publishes. One worker thread: it waits for input at most until the earliest open tick's
+The pairing is in pairing.py, the decision in decision.py, the shield in shield.py; this
+file decodes, feeds them and publishes. One worker thread: it waits for input at most until the earliest open tick's
 deadline, so stale stops go out on time without a timer thread.
 """
 from __future__ import annotations
@@ -17,7 +17,8 @@ from common.bus import add_bus_args, open_session
 from common.messages import CMD_VEL, EPISODE, POLICY, RISK, SCAN, MessageError
 from common.runtime import ServiceRuntime
 from services.arbiter.decision import (MATRIX_FILE_HELP, MODES, DecisionMatrix, MatrixError,
-                                       command_for, load_matrix)
+                                       apply_shield, command_for, load_matrix)
+from services.arbiter.shield import WORDS as SHIELD_WORDS
 from services.arbiter.pairing import Pairing, Tick
 
 # Half the seed's 0.2 s control period: the policy answers in a few ms, so 0.1 s is ample
@@ -46,8 +47,14 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                              "column, or 1.0 (default full)")
     parser.add_argument("--matrix", metavar="FILE",
                         help="decision matrix and thresholds, JSON or YAML (default: the seed's)")
+    parser.add_argument("--shield", default="on", metavar="on|off",
+                        help="pass every command through the shield, which slows, turns or stops "
+                             "it so the robot can always stop before contact (default on; off is "
+                             "the seed's arbiter exactly)")
     add_bus_args(parser)
     args = parser.parse_args(argv)
+    if args.shield not in ("on", "off"):
+        parser.exit(2, f"error: --shield must be on or off, got {args.shield!r}\n")
     if args.mode not in MODES:
         parser.exit(2, f"error: unknown --mode {args.mode!r} (known: {', '.join(MODES)})\n")
     if not (math.isfinite(args.deadline) and args.deadline > 0):
@@ -64,10 +71,11 @@ def main(argv: list[str] | None = None) -> int:
     matrix = args.decision_matrix
     pairing = Pairing(args.deadline)
     reasons = {"ok": 0, "stale": 0, "invalid": 0}
+    shielded = dict.fromkeys(SHIELD_WORDS, 0)
 
     def status_extra() -> dict:
         return {"mode": args.mode, "deadline": args.deadline, "matrix": args.matrix or "seed",
-                **reasons, "dropped_seqs": pairing.dropped_seqs, "late": pairing.late,
+                "shield": args.shield, "shielded": shielded, **reasons, "dropped_seqs": pairing.dropped_seqs, "late": pairing.late,
                 "duplicate_scans": pairing.duplicate_scans, "open_ticks": pairing.open_ticks,
                 "early_inputs": pairing.early_inputs}
 
@@ -81,6 +89,9 @@ def main(argv: list[str] | None = None) -> int:
         def publish(ticks: list[Tick]) -> None:
             for tick in ticks:
                 cmd = command_for(args.mode, matrix, tick.stamp, tick.policy, tick.risk)
+                if cmd.reason == "ok":
+                    cmd = apply_shield(cmd, tick.scan, tick.period, enforce=args.shield == "on")
+                    shielded[cmd.shield] += args.shield == "on"
                 publisher.put(CMD_VEL.encode({"seq": tick.seq, "stamp": tick.stamp, **vars(cmd)}))
                 reasons[cmd.reason] += 1
                 rt.last_seq = tick.seq
@@ -108,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
                 rt.reject(exc)
                 continue
             if name == "scan":
-                publish(pairing.scan(msg["seq"], msg["stamp"], sample.t_recv))
+                publish(pairing.scan(msg["seq"], msg["stamp"], sample.t_recv, msg))
             else:
                 publish(getattr(pairing, name)(msg))
     return 0
