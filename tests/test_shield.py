@@ -90,6 +90,16 @@ def test_a_neg_inf_beam_ahead_is_contact():
     assert (backward.v, backward.shield) == (-0.1, "none")
 
 
+def test_a_touching_beam_behind_does_not_hide_a_wall_ahead():
+    # A -inf beam (noise near a wall, say) behind the robot is contact there, and forward
+    # motion does not come closer to it; the wall ahead must still slow the robot.
+    gap = 0.04
+    r = wall_ahead(HULL_FRONT_FROM_SENSOR + gap)
+    r[180] = -np.inf
+    out = shield_command(MAX_V, 0.0, r, 0.0, INC)
+    assert out.v < MAX_V and stopping_distance(out.v) <= gap
+
+
 def test_a_robot_already_touching_does_not_push_on():
     # A sensor that sees inside range_min 0.12 (range_min 0 here): a wall 5 mm inside the
     # box's front face. Navigation2 issue 4355: points already inside the footprint must

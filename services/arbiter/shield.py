@@ -144,9 +144,8 @@ def clearance(points: np.ndarray, footprint: Footprint = BURGER) -> np.ndarray:
 
 def sweep(points: np.ndarray, v: float, w: float, times: np.ndarray,
           footprint: Footprint = BURGER) -> np.ndarray:
-    """Clearance (min over points) of the footprint at each time along the arc (v, w)."""
-    if points.shape[0] == 0:
-        return np.full(times.shape, np.inf)
+    """Clearance of each point (columns) from the footprint at each time (rows) along the
+    arc (v, w)."""
     theta = w * times
     # x = v/w sin(theta), y = v/w (1 - cos(theta)), written so w -> 0 stays exact.
     small = np.abs(theta) < 1e-6
@@ -157,7 +156,7 @@ def sweep(points: np.ndarray, v: float, w: float, times: np.ndarray,
     dx = points[None, :, 0] - x[:, None]
     dy = points[None, :, 1] - y[:, None]
     local = np.stack([c * dx + s * dy, -s * dx + c * dy], axis=-1)
-    return clearance(local, footprint).min(axis=1)
+    return clearance(local, footprint)
 
 
 def _within_reach(points: np.ndarray, v: float, w: float, horizon: float,
@@ -193,9 +192,13 @@ def safe_scale(points: np.ndarray, v: float, w: float, latency: float,
     horizon = latency + tau / 2
     near = _within_reach(points, v, w, horizon, config)
     times = _times(v, w, horizon, config.step_m, config.footprint.radius)
+    if near.shape[0] == 0:
+        return 1.0
     gaps = sweep(near, v, w, times, config.footprint)
-    floor = min(margin, gaps[0] - config.tolerance_m)
-    bad = np.flatnonzero(gaps < floor)
+    # Each point on its own: one already inside the margin may not come closer, and it
+    # must not hide the others' approach (a min over points would).
+    floor = np.minimum(margin, gaps[0] - config.tolerance_m)
+    bad = np.flatnonzero((gaps < floor).any(axis=1))
     if bad.size == 0:
         return 1.0
     # The last sample before the first violation is the stretch of arc known to be safe.
@@ -216,16 +219,20 @@ def time_to_contact(points: np.ndarray, v: float, w: float, config: ShieldConfig
     horizon = config.ttc_horizon_s
     near = _within_reach(points, v, w, horizon, config)
     times = _times(v, w, horizon, config.ttc_step_m, config.footprint.radius)
+    if near.shape[0] == 0:
+        return math.inf
     gaps = sweep(near, v, w, times, config.footprint)
-    if gaps[0] <= config.tolerance_m:
-        # Touching already: contact now if the command presses on, none if it backs away.
-        return 0.0 if bool((gaps[1:] < gaps[0] - config.tolerance_m).any()) else math.inf
-    hit = np.flatnonzero(gaps <= 0.0)
+    touching = gaps[0] <= config.tolerance_m
+    # Touching already: contact now if the command presses on into such a point.
+    if (gaps[1:, touching] < gaps[0, touching] - config.tolerance_m).any():
+        return 0.0
+    free = gaps[:, ~touching].min(axis=1) if (~touching).any() else np.full(times.shape, np.inf)
+    hit = np.flatnonzero(free <= 0.0)
     if not hit.size:
         return math.inf
     # Between the last sample clear of contact and the first in it, linearly.
     k = hit[0]
-    return float(times[k - 1] + (times[k] - times[k - 1]) * gaps[k - 1] / (gaps[k - 1] - gaps[k]))
+    return float(times[k - 1] + (times[k] - times[k - 1]) * free[k - 1] / (free[k - 1] - free[k]))
 
 
 def shield_command(v: float, w: float, ranges: np.ndarray, angle_min: float,
