@@ -1,7 +1,7 @@
 """wary collect: the expert drives a real stack (via the launcher) into real recordings."""
 import json
 
-from common.dataset import extract, load
+from navpolicy.dataset import extract, load
 from wary import cli
 from wary.collect import spawn_plan
 

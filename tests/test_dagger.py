@@ -3,8 +3,8 @@ import json
 
 import numpy as np
 
-from common.dataset import load
-from services.policy.modelfile import load_model
+from navpolicy.dataset import load
+from navpolicy.modelfile import load_model
 from wary import cli
 from wary.dagger import gate
 

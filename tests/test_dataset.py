@@ -5,9 +5,9 @@ import msgpack
 import numpy as np
 import pytest
 
-from common.dataset import Dataset, DatasetError, ExtractOptions, concat, extract, load
 from common.messages import EPISODE, EXPERT, POLICY, SCAN, pack_ranges
-from services.policy.network import Preprocessing, preprocess
+from navpolicy.dataset import Dataset, DatasetError, ExtractOptions, concat, extract, load
+from navpolicy.preprocess import Preprocessing, preprocess
 from services.recorder.recorder import RunFile, publish_time
 
 BEAMS = 360

@@ -24,12 +24,12 @@ from hypothesis import strategies as st
 from common import messages as m
 from common.recording import decode as recording_decode
 from common.runtime import Sample
+from navsim.core import Simulation
 from services.arbiter.decision import MODES, DecisionMatrix, MatrixError, command_for, matrix_from_map
 from services.arbiter.pairing import Pairing
 from services.expert.controller import command_from_scan
 from services.recorder.recorder import publish_time
 from services.safety.risk import PROFILES, risk_from_scan
-from services.sim.core import Simulation
 from tests.conftest import Bus, ServiceProcess, take
 
 # Extreme finite inputs make numpy warn about overflow on the way to a valid answer; the
@@ -148,8 +148,8 @@ class _Runtime:
 
 @pytest.fixture(scope="module")
 def policy():
-    from services.policy.service import DEFAULT_MODEL, Policy
-    from services.policy.modelfile import load_model
+    from navpolicy.modelfile import DEFAULT_MODEL, load_model
+    from services.policy.service import Policy
     args = argparse.Namespace(deterministic=False, samples=4, seed=0, fleet=False)
     return Policy(args, load_model(str(DEFAULT_MODEL)), None)
 

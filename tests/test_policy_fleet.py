@@ -11,7 +11,8 @@ from conftest import take
 from test_policy_network import _same_mc_distribution, make_net
 from test_policy_service import model_file, scan, status, wall_ahead
 
-from services.policy.network import CHUNK_ROBOTS, mask_rng, mc_forward_batch, mc_forward_plain, preprocess
+from navpolicy.mc_dropout import CHUNK_ROBOTS, mask_rng, mc_forward_batch, mc_forward_plain
+from navpolicy.preprocess import preprocess
 
 
 def test_batched_robots_match_the_plain_loop_each_and_share_no_masks():

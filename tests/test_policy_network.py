@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 import torch
 
+from common.files import file_sha256
 from conftest import ROOT
-from services.policy.modelfile import FORMAT, ModelError, file_sha256, load_model, save_model
-from services.policy.network import (NetConfig, PolicyNet, Preprocessing, deterministic_forward, dropout, keep_masks,
-                                     mask_rng, mc_forward, mc_forward_plain, parameter_count, preprocess, summarize,
-                                     train_forward)
+from navpolicy.mc_dropout import dropout, keep_masks, mask_rng, mc_forward, mc_forward_plain, train_forward
+from navpolicy.modelfile import FORMAT, ModelError, load_model, save_model
+from navpolicy.network import NetConfig, PolicyNet, deterministic_forward, parameter_count, summarize
+from navpolicy.preprocess import Preprocessing, preprocess
 
 CARD = {"name": "test", "data": {}, "metrics": {}, "command": "pytest"}
 

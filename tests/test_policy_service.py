@@ -14,8 +14,8 @@ import torch
 from conftest import ROOT, take
 
 from common.messages import pack_ranges
-from services.policy.modelfile import save_model
-from services.policy.network import NetConfig, PolicyNet
+from navpolicy.modelfile import save_model
+from navpolicy.network import NetConfig, PolicyNet
 
 GARBAGE = [b"\xc1", b"not msgpack", msgpack.packb([1, 2]), msgpack.packb({"seq": "x"}), msgpack.packb({"seq": 5})]
 

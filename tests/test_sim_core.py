@@ -7,10 +7,8 @@ import numpy as np
 import pytest
 
 from common import robot as tb3
-from services.sim import core
-from services.sim import world as worlds
-from services.sim.core import (CLEARANCE_CAP, LIDAR_NOISE_SIGMA, MAX_ANGULAR_ACCEL, Simulation,
-                               SpawnError, random_spawn)
+from navsim import core, world as worlds
+from navsim.core import CLEARANCE_CAP, LIDAR_NOISE_SIGMA, MAX_ANGULAR_ACCEL, Simulation, SpawnError, random_spawn
 
 # Four sigma of range noise: a beam further than this from the geometry is a real error.
 TOL = 4 * LIDAR_NOISE_SIGMA

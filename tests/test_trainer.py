@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 import torch
 
-from common.dataset import Dataset
-from services.policy.modelfile import file_sha256, load_model, save_model
-from services.policy.network import Preprocessing
-from services.trainer.train import TrainConfig, model_card, r2, split, split_by_runs, train, weights_sha256
+from common.files import file_sha256
+from navpolicy.dataset import Dataset
+from navpolicy.modelfile import load_model, save_model
+from navpolicy.preprocess import Preprocessing
+from navpolicy.training import TrainConfig, model_card, r2, split, split_by_runs, train, weights_sha256
 
 ROOT = Path(__file__).resolve().parents[1]
 

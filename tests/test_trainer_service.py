@@ -5,10 +5,11 @@ import time
 import msgpack
 import pytest
 
+from common.files import file_sha256
 from common.messages import MODEL
 from conftest import take
-from services.policy.modelfile import file_sha256, load_model, save_model
-from services.trainer.train import TrainConfig, model_card, train
+from navpolicy.modelfile import load_model, save_model
+from navpolicy.training import TrainConfig, model_card, train
 from test_dataset import expert, record, scan
 from test_trainer import toy
 

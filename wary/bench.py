@@ -129,9 +129,10 @@ class Progress:
 def bench_inference(plan: Plan, progress: Progress) -> dict:
     import torch
 
-    from services.policy.modelfile import load_model
-    from services.policy.network import deterministic_forward, mask_rng, mc_forward, mc_forward_plain, preprocess
-    from services.policy.service import DEFAULT_MODEL
+    from navpolicy.mc_dropout import mask_rng, mc_forward, mc_forward_plain
+    from navpolicy.modelfile import DEFAULT_MODEL, load_model
+    from navpolicy.network import deterministic_forward
+    from navpolicy.preprocess import preprocess
 
     torch.set_num_threads(1)
     net = load_model(str(DEFAULT_MODEL)).net
@@ -487,8 +488,8 @@ def bench_recorder(stack: Stack, plan: Plan, progress: Progress) -> dict:
 
 # -- 5 training ------------------------------------------------------------------------
 def bench_training(plan: Plan, progress: Progress) -> dict:
-    from services.policy.network import Preprocessing
-    from services.trainer.train import TrainConfig, train
+    from navpolicy.preprocess import Preprocessing
+    from navpolicy.training import TrainConfig, train
 
     # Training time does not depend on the values, so the benchmark needs no recordings:
     # 2,100 random scans (the seed's sample count) with random labels.

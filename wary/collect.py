@@ -7,7 +7,7 @@ goes as fast as the machine allows (197 simulated seconds take a few wall second
 The expert is memoryless: from one spawn it settles into a limit cycle and shows the same
 few metres of the world again and again. `--spawns K` makes K runs of --duration each:
 run 0 from --spawn (or the world's own spawn), run k >= 1 from
-services.sim.core.random_spawn(world, numpy.random.default_rng([seed, k])), each with LiDAR
+navsim.core.random_spawn(world, numpy.random.default_rng([seed, k])), each with LiDAR
 noise seed `seed + k`. Same arguments, same scans and labels.
 
     OUT/run-00/run.mcap ...   one `wary up` run folder per spawn (logs, summary.json)
@@ -43,7 +43,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def spawn_plan(world: str, count: int, seed: int, first: str | None = None) -> list[dict]:
     """Poses (as --spawn text, None for the world's own) and sim seeds of `count` runs."""
     import numpy as np
-    from services.sim.core import random_spawn
+    from navsim.core import random_spawn
 
     plan = [{"spawn": first, "sim_seed": seed}]
     for k in range(1, count):
@@ -84,7 +84,7 @@ def sim_argv(world: str, duration: float, run: dict, robot: str) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from common.dataset import DatasetError, extract
+    from navpolicy.dataset import DatasetError, extract
 
     if args.spawns < 1 or not args.duration > 0:
         print("wary collect: error: --spawns must be >= 1 and --duration > 0", file=sys.stderr)

@@ -3,7 +3,7 @@
 Each round: deploy the current model in the full stack (`wary up --lockstep`, sim driven by
 cmd_vel, policy with that --model and a seeded MC dropout), the expert labelling every scan
 (nav/<r>/expert, the stack's own), the recorder recording. From the recording every visited
-scan is paired with its expert label and the policy's u (common.dataset). The gate keeps:
+scan is paired with its expert label and the policy's u (navpolicy.dataset). The gate keeps:
 
   uncertainty  scans with u > --u-threshold (the seed's Phase 2.5), the most uncertain first
   uniform      as many scans as `uncertainty` would keep, drawn at random (the control)
@@ -79,8 +79,8 @@ def gate(u, kind: str, threshold: float, budget: int, rng) -> tuple:
 
 
 def train_round(folder: Path, data, config, name: str, command: str) -> dict:
-    from services.policy.modelfile import save_model
-    from services.trainer.train import ConsoleProgress, model_card, summary_line, train
+    from navpolicy.modelfile import save_model
+    from navpolicy.training import ConsoleProgress, model_card, summary_line, train
 
     print(f"\nwary dagger: training {name} on {len(data)} samples", flush=True)
     result = train(data, config, on_epoch=ConsoleProgress(config.epochs, label=name))
@@ -94,7 +94,7 @@ def train_round(folder: Path, data, config, name: str, command: str) -> dict:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from common import dataset
+    from navpolicy import dataset
 
     try:
         config, options = configs(args)

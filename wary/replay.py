@@ -196,7 +196,7 @@ class RerunLogger:
         self.world = world
         rr = self.rr
         try:
-            from services.sim.world import obstacle_outlines
+            from navsim.world import obstacle_outlines
             outlines = obstacle_outlines(world)
         except Exception as exc:  # an unknown world, a file that moved: the replay goes on
             self.stream.log("events", rr.TextLog(f"no outlines for world {world!r}: {exc}", level="WARN"))

@@ -464,7 +464,7 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
              f"the same Phase 1 data with seeds 0..{q2['members'] - 1} (member 0 is the Phase 1 model), dropout off. "
              f"**Computed offline, in-process**, on the expert-labelled states of the Phase 4 runs "
              f"({q2['states']['turtlebot3_world']} turtlebot3_world, {q2['states']['house']} house); no live ensemble "
-             f"policy service was run (`services/policy/ensemble.py` holds the maths a service would call). "
+             f"policy service was run (`navpolicy/ensemble.py` holds the maths a service would call). "
              f"Error = |command - expert| over (v, w). Latency: one scan at a time, one thread.\n")
     L.append(table(["source", "latency p50 / p99 (ms)", "Spearman(u, error) all / tb3 only", "AUROC house vs tb3",
                     "mean u tb3 / house", "MSE tb3 / house", "AURC (oracle)"],

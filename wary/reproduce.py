@@ -2,7 +2,7 @@
 
 Every step is one of the project's own commands (`wary collect`, `wary train`, `wary dagger`,
 `wary up` through collect.launch) with recorded seeds; what they leave behind (recordings,
-model cards, round records) is read back with common.recording and common.dataset, and
+model cards, round records) is read back with common.recording and navpolicy.dataset, and
 wary.report turns it into report.md, PNG figures and metrics.json.
 
   1    Phase 1: 197 s of expert demonstrations in turtlebot3_world, the baseline trained
@@ -130,7 +130,7 @@ def series(mcap: Path) -> dict:
 
 def run_figures(s: dict, figures: dict) -> dict:
     """What the seed did not report, from a run's series, beside wary up's own summary."""
-    from services.sim.core import CLEARANCE_CAP
+    from navsim.core import CLEARANCE_CAP
 
     clearance = s["odom"][:, 4]
     clearance = clearance[clearance < CLEARANCE_CAP]       # the cap means nothing in reach
@@ -156,7 +156,7 @@ def mc_predict(net, x: np.ndarray, seed: int, samples: int = MC_SAMPLES) -> tupl
     """MC-dropout mean command (N, 2) and u (N,) for preprocessed scans, as the policy computes them."""
     import torch
 
-    from services.policy.network import mask_rng, mc_forward_batch
+    from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 
     outs = mc_forward_batch(net, torch.from_numpy(x), samples, mask_rng(seed)).numpy()
     sigma = outs.std(1)
@@ -166,7 +166,7 @@ def mc_predict(net, x: np.ndarray, seed: int, samples: int = MC_SAMPLES) -> tupl
 def ensemble_predict(nets, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     import torch
 
-    from services.policy.ensemble import ensemble_forward_batch
+    from navpolicy.ensemble import ensemble_forward_batch
 
     outs = ensemble_forward_batch(nets, torch.from_numpy(x)).numpy()
     sigma = outs.std(1)
@@ -422,13 +422,13 @@ class Study:
     # -- the open questions -------------------------------------------------------------
     def held_out(self, world: str):
         """Learner-visited states of the Phase 4 runs in `world`, labelled by the expert: no model trained on them."""
-        from common import dataset
+        from navpolicy import dataset
 
         paths = [self.out / r["recording"] for r in self.m["multi_env"][world]["runs"]]
         return dataset.load(paths, cache=self.out / "cache")
 
     def q1_dagger(self) -> None:
-        from services.policy.modelfile import load_model
+        from navpolicy.modelfile import load_model
 
         p = self.plan
         self.say(f"Q1: uncertainty vs uniform vs classic DAgger, {p.q1_budget} labels per round, "
@@ -478,9 +478,9 @@ class Study:
         self.m["q1"] = {"held_out_states": len(test), "phase1": base, "arms": arms, "table": table}
 
     def q2_ensemble(self) -> None:
-        from services.policy.modelfile import load_model, save_model
-        from services.trainer.train import TrainConfig, model_card, train
-        from common import dataset
+        from navpolicy import dataset
+        from navpolicy.modelfile import load_model, save_model
+        from navpolicy.training import TrainConfig, model_card, train
 
         p = self.plan
         self.say(f"Q2: MC dropout (T = {MC_SAMPLES}) vs a deep ensemble of {p.ensemble} (offline, in-process)")
@@ -522,9 +522,9 @@ class Study:
         self.m["q2"] = out
 
     def q3_thresholds(self) -> None:
-        from services.policy.modelfile import load_model
-        from services.trainer.train import TrainConfig, held_out
-        from common import dataset
+        from navpolicy import dataset
+        from navpolicy.modelfile import load_model
+        from navpolicy.training import TrainConfig, held_out
         import torch
 
         p = self.plan
@@ -559,7 +559,7 @@ class Study:
         self.series["q3"] = {"held_out_u": u, "house_u": house_u, "tb3_u": tb3_u}
 
     def card(self, path: Path) -> dict:
-        from services.policy.modelfile import load_model
+        from navpolicy.modelfile import load_model
         return load_model(path).card
 
 

@@ -2,7 +2,7 @@
 
 The services of compose.yaml start once, through `wary up`'s launcher and rendezvous, and
 run for the whole soak; only the sim is started afresh for each episode, in the next of
-empty, house and turtlebot3_world, at a seeded random spawn (services.sim.core.random_spawn),
+empty, house and turtlebot3_world, at a seeded random spawn (navsim.core.random_spawn),
 for --episode simulated seconds. At the end it prints, and writes to runs/<time>/soak.json:
 ticks, stale and invalid commands, messages each service rejected, collisions, and each
 service's resident memory near the start and near the end (the sim's from its first and
@@ -60,7 +60,7 @@ def episodes(total_s: float, episode_s: float, seed: int):
     """(world, spawn, duration) for each episode, until total_s of simulated time."""
     import numpy as np
 
-    from services.sim.core import random_spawn
+    from navsim.core import random_spawn
 
     rng = np.random.default_rng(seed)
     i, left = 0, total_s

@@ -1,9 +1,9 @@
 """Train the behaviour-cloning policy on recordings or datasets, in this process.
 
-The same trainer as the trainer service (services/trainer/train.py): the seed's recipe by
+The same trainer as the trainer service (navpolicy/training.py): the seed's recipe by
 default (MSE, Adam lr 1e-3, batch 32, 100 epochs, seeded 80/20 split), deterministic on the
 CPU. Inputs: recordings (.mcap), folders of them (e.g. a `wary collect` output) and datasets
-(.npz, e.g. a DAgger round's labels). Writes the model and its card (services/policy/modelfile).
+(.npz, e.g. a DAgger round's labels). Writes the model and its card (navpolicy/modelfile.py).
 
 examples:
   wary train data/phase1 --out models/phase1.pt
@@ -26,8 +26,8 @@ def command_line() -> str:
 
 def add_training_arguments(p: argparse.ArgumentParser) -> None:
     """One option per TrainConfig and ExtractOptions field (wary dagger shares them)."""
-    from common.dataset import ExtractOptions, JOINS
-    from services.trainer.train import HOLDOUTS, LOADERS, TrainConfig
+    from navpolicy.dataset import JOINS, ExtractOptions
+    from navpolicy.training import HOLDOUTS, LOADERS, TrainConfig
 
     g = p.add_argument_group("training (defaults: the seed's recipe)")
     for f in fields(TrainConfig):
@@ -45,8 +45,8 @@ def add_training_arguments(p: argparse.ArgumentParser) -> None:
 
 def configs(args: argparse.Namespace):
     """(TrainConfig, ExtractOptions) from parsed options; ValueError names a bad one."""
-    from common.dataset import ExtractOptions
-    from services.trainer.train import TrainConfig
+    from navpolicy.dataset import ExtractOptions
+    from navpolicy.training import TrainConfig
 
     return (TrainConfig.from_options(vars(args)),
             ExtractOptions(join=args.join, tolerance=args.tolerance))
@@ -60,9 +60,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from common import dataset
-    from services.policy.modelfile import save_model
-    from services.trainer.train import ConsoleProgress, model_card, summary_line, train
+    from navpolicy import dataset
+    from navpolicy.modelfile import save_model
+    from navpolicy.training import ConsoleProgress, model_card, summary_line, train
 
     try:
         config, options = configs(args)

@@ -16,9 +16,10 @@ import numpy as np
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from services.policy.modelfile import load_model  # noqa: E402
-from services.policy.network import mask_rng, mc_forward, mc_forward_batch, preprocess, summarize  # noqa: E402
-from services.policy.service import DEFAULT_MODEL  # noqa: E402
+from navpolicy.mc_dropout import mask_rng, mc_forward, mc_forward_batch  # noqa: E402
+from navpolicy.modelfile import DEFAULT_MODEL, load_model  # noqa: E402
+from navpolicy.network import summarize  # noqa: E402
+from navpolicy.preprocess import preprocess  # noqa: E402
 
 
 def main() -> None:

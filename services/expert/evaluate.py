@@ -21,8 +21,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from common import robot as tb3
+from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, CLEARANCE_CAP, Simulation, random_spawn
 from services.expert.controller import ExpertParams, command_from_scan
-from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, CLEARANCE_CAP, Simulation, random_spawn
 
 WORLDS = ("empty", "house", "turtlebot3_world")
 FAST_TURN = 1.5     # rad/s; above it a command no longer looks like a person's

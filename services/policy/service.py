@@ -18,7 +18,6 @@ import queue
 import secrets
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -27,10 +26,11 @@ from common import keys
 from common.bus import add_bus_args, open_session
 from common.messages import MODEL, POLICY, SCAN, MessageError, scan_ranges
 from common.runtime import Publisher, Sample, ServiceRuntime, setup_logging
-from services.policy.modelfile import Model, ModelError, load_model
-from services.policy.network import deterministic_forward, mask_rng, mc_forward_batch, preprocess, summarize
+from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
+from navpolicy.network import deterministic_forward, summarize
+from navpolicy.preprocess import preprocess
 
-DEFAULT_MODEL = Path(__file__).resolve().parents[2] / "models" / "default.pt"
 # A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
 # burst (the contract checker sends 6 malformed payloads at once) at 1-2 ms each.
 SCAN_CAPACITY = 8

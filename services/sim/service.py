@@ -20,8 +20,8 @@ from common import robot as tb3
 from common.bus import add_bus_args, await_live_services, open_session
 from common.messages import COLLISION, DRIVE, EPISODE, ODOM, SCAN, MessageError, pack_ranges
 from common.runtime import ServiceRuntime
-from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, SpawnError
-from services.sim.world import WORLDS, WorldError
+from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, SpawnError
+from navsim.world import WORLDS, WorldError
 
 # Commands queue up only if the worker stalls; the newest ones are the ones that matter.
 DRIVE_RING = 16

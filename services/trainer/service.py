@@ -30,12 +30,13 @@ from pathlib import Path
 
 import zenoh
 
-from common import dataset, keys
+from common import keys
 from common.bus import add_bus_args, open_session
 from common.messages import MODEL, MessageError, pack_map, unpack_map
 from common.runtime import ServiceRuntime
-from services.policy.modelfile import save_model
-from services.trainer.train import Cancelled, Epoch, TrainConfig, model_card, train
+from navpolicy import dataset
+from navpolicy.modelfile import save_model
+from navpolicy.training import Cancelled, Epoch, TrainConfig, model_card, train
 
 REQUEST_FIELDS = ("recordings", "datasets", "name", "options")
 OPTION_FIELDS = tuple(TrainConfig.__dataclass_fields__) + tuple(dataset.ExtractOptions.__dataclass_fields__)

@@ -1,6 +1,6 @@
 <!--
   ROBOTIS TurtleBot3 Burger, for attaching into an obstacle world with MjSpec
-  (services/sim/world.py does it; this file also loads on its own for inspection).
+  (navsim/world.py does it; this file also loads on its own for inspection).
 
   Sources:
   - ROBOTIS turtlebot3_description/urdf/turtlebot3_burger.urdf (base collision box

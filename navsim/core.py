@@ -1,8 +1,10 @@
 """The simulation itself: a TurtleBot3 Burger in a MuJoCo world, one control period at a time.
 
-Pure (no Zenoh): the Zenoh shell in service.py drives it, and the expert and trainer may
-run it in-process. Everything random comes from one numpy Generator seeded by `seed`, and
-MuJoCo is deterministic, so the same seed and commands give bit-identical scans.
+No Zenoh: the sim service (services/sim/service.py) puts it on the bus; the expert's
+evaluation (services/expert/evaluate.py) drives it in-process, and `wary collect` and `wary
+soak` draw their spawns with `random_spawn`. Everything random comes from one numpy Generator
+seeded by `seed`, and MuJoCo is deterministic, so the same seed and commands give
+bit-identical scans.
 """
 from __future__ import annotations
 
@@ -13,7 +15,7 @@ import mujoco
 import numpy as np
 
 from common import robot as tb3
-from services.sim import world as worlds
+from navsim import world as worlds
 
 LIDAR_NOISE_SIGMA = 0.01   # m, Gaussian range noise of the seed's LiDAR model
 # Rays look a little past range_max so a return just beyond it can still be noised into range.
@@ -142,7 +144,8 @@ class Simulation:
 
     # -- sensing -----------------------------------------------------------------------
     def scan(self) -> np.ndarray:
-        """The LiDAR scan at `seq`: 360 float32 ranges (REP 117), the same array on every call."""
+        """The LiDAR scan at `seq`: 360 float32 ranges (REP 117). Cast once per step; each
+        call returns its own copy, so a caller that edits it cannot change the next one's."""
         if self._scan_seq != self.seq:
             self._scan = self._cast()
             self._scan_seq = self.seq

@@ -1,6 +1,7 @@
 """Worlds: MJCF files of static obstacles, and the robot attached into them with MjSpec.
 
-Pure (no Zenoh): the expert, the trainer and the viewers import it too.
+No Zenoh: the simulation core builds its model from it, and the viewers (`wary replay`,
+`wary up --rerun`) draw its obstacle outlines.
 
 A world file holds only static geoms (no joints, no actuators). It may carry its default
 spawn pose as `<custom><numeric name="spawn" data="x y yaw"/></custom>` (yaw in radians);
@@ -15,7 +16,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-WORLDS_DIR = Path(__file__).resolve().parents[2] / "worlds"
+WORLDS_DIR = Path(__file__).resolve().parents[1] / "worlds"
 ROBOT_XML = WORLDS_DIR / "robots" / "turtlebot3_burger.xml"
 WORLDS = {
     "empty": WORLDS_DIR / "empty.xml",

@@ -1,6 +1,6 @@
 """Training arrays from recordings: each scan paired with the expert's (v, w) for it.
 
-    from common.dataset import ExtractOptions, load
+    from navpolicy.dataset import ExtractOptions, load
 
     data = load(["runs/phase1", "extra.npz"], ExtractOptions(join="seq"))
     data.x, data.y          # (N, 360) network inputs, (N, 2) labels, float32
@@ -17,9 +17,9 @@ Pairs never cross robots or episodes: seq restarts with every sim run, so an `ep
 start message opens a new pairing scope. Each scan also carries the policy's `u` for its seq
 when the recording has one (NaN otherwise): DAgger's gate reads it.
 
-Inputs are the policy's own `preprocess` with the given `Preprocessing`, so training sees
-what inference sees. One recording's arrays are cached in an npz named by the sha256 of the
-file and of the options, so re-reading a recording costs a file hash. Datasets (`.npz`, as
+Inputs are `navpolicy.preprocess`, the policy's own, with the given `Preprocessing`, so
+training sees what inference sees. One recording's arrays are cached in an npz named by the
+sha256 of the file and of the options, so re-reading a recording costs a file hash. Datasets (`.npz`, as
 `Dataset.save` writes) load as they are, after a check that their preprocessing matches.
 """
 from __future__ import annotations
@@ -35,10 +35,10 @@ from pathlib import Path
 import numpy as np
 
 from common import keys
+from common.files import file_sha256
 from common.messages import MessageError, scan_ranges
 from common.recording import RecordingError, read_messages
-from services.policy.modelfile import file_sha256
-from services.policy.network import Preprocessing, preprocess
+from navpolicy.preprocess import Preprocessing, preprocess
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_CACHE = ROOT / "data" / "cache"   # git ignores data/

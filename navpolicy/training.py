@@ -1,13 +1,13 @@
 """Behaviour cloning of the expert: the seed's recipe, seeded and bit-deterministic on the CPU.
 
-Pure module (no Zenoh); `wary train`, `wary dagger` and the trainer service all call
-`train` and `model_card`. Read top to bottom: hyperparameters, split, loop, metrics, card.
+No Zenoh: `wary train`, `wary dagger`, `wary reproduce`, `wary bench` and the trainer
+service all call `train` and `model_card`, so every model is made by this one recipe. Read top to bottom: hyperparameters, split, loop, metrics, card.
 
-    data = common.dataset.load([...])
+    data = navpolicy.dataset.load([...])
     result = train(data, TrainConfig(epochs=100), on_epoch=ConsoleProgress(100))
     save_model(path, result.net, model_card(result, data, config, name, command))
 
-Determinism: torch.manual_seed fixes the initial weights, network.mask_rng(seed) the
+Determinism: torch.manual_seed fixes the initial weights, mc_dropout.mask_rng(seed) the
 dropout masks, one torch.Generator the split and every epoch's shuffle, a fixed thread
 count the order of the reductions, and torch.use_deterministic_algorithms refuses any kernel
 that is not reproducible. Same data and config, same weights, bit for bit (on the same torch
@@ -15,7 +15,7 @@ build).
 
 Speed (profiled with torch.profiler, docs/performance.md): batches are index tensors into
 the whole dataset held in memory (2,100 x 360 float32 is 3 MB), no DataLoader and no
-per-sample Python; dropout masks come from network.dropout (torch's Bernoulli draw was 15%
+per-sample Python; dropout masks come from mc_dropout.dropout (torch's Bernoulli draw was 15%
 of a step); Adam is the fused kernel (the per-parameter loop was 14%); deterministic mode
 does not fill new tensors with NaN; two threads. `loader="dataloader"` is the textbook loop
 for comparison (benchmarks): torch DataLoader, nn.Dropout, the default Adam.
@@ -35,7 +35,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from services.policy.network import NetConfig, PolicyNet, mask_rng, parameter_count, train_forward
+from navpolicy.mc_dropout import mask_rng, train_forward
+from navpolicy.network import NetConfig, PolicyNet, parameter_count
 
 LOADERS = ("index", "dataloader")
 # random: the seed's recipe, a seeded permutation of all samples; runs: whole input files
@@ -169,7 +170,7 @@ def _batches(train_idx, x, y, config: TrainConfig, generator: torch.Generator):
 
 def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch], None] | None = None,
           should_stop: Callable[[], bool] | None = None, net_config: NetConfig = NetConfig()) -> Result:
-    """A fresh network fitted to `data` (x, y, prep as common.dataset.Dataset has them)."""
+    """A fresh network fitted to `data` (x, y, prep as navpolicy.dataset.Dataset has them)."""
     t0 = time.perf_counter()
     threads, deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
     fill = torch.utils.deterministic.fill_uninitialized_memory

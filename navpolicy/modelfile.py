@@ -24,8 +24,12 @@ from pathlib import Path
 
 import torch
 
-from services.policy.network import NetConfig, PolicyNet, Preprocessing, parameter_count
+from common.files import file_sha256
+from navpolicy.network import NetConfig, PolicyNet, parameter_count
+from navpolicy.preprocess import Preprocessing
 
+# The model `wary up` and the policy service load when given none (models/README.md).
+DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "models" / "default.pt"
 FORMAT = "wary-policy/1"
 REQUIRED = ("name", "architecture", "parameters", "preprocessing", "data", "metrics", "command")
 
@@ -44,14 +48,6 @@ class Model:
     @property
     def name(self) -> str:
         return self.card["name"]
-
-
-def file_sha256(path: str | os.PathLike) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def save_model(path: str | os.PathLike, net: PolicyNet, card: dict) -> str:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import torch
 
-from services.policy.network import PolicyNet
+from navpolicy.network import PolicyNet
 
 
 @torch.inference_mode()
