@@ -11,7 +11,7 @@ WORKDIR /app
 # --build-arg PIP_EXTRA_INDEX_URL=<a CPU wheel index> for a smaller CPU-only torch.
 ARG PIP_EXTRA_INDEX_URL=
 COPY pyproject.toml README.md ./
-RUN mkdir common services wary && pip install --no-cache-dir -e . && rm -rf common services wary
+RUN mkdir common navpolicy navsim services wary && pip install --no-cache-dir -e . && rm -rf common navpolicy navsim services wary
 # Services find worlds/ and models/ beside their packages, so the tree stays as in git.
 COPY . .
 ENV PYTHONUNBUFFERED=1 PYTHONPATH=/app
