@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from services.arbiter.shield import shield_command
-from services.sim.core import Simulation
+from navsim.core import Simulation
 
 BEAMS = 360
 INC = 2 * math.pi / BEAMS

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from common.recording import read_messages
-from services.sim.core import random_spawn
+from navsim.core import random_spawn
 from wary.stress import Run, drive
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -113,7 +113,7 @@ def _replay_source(world: str) -> str:
 
 def _expert_commands(world: str, seed: int, ticks: int) -> list[tuple[float, float]]:
     from services.expert.controller import command_from_scan
-    from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
+    from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
     from common.robot import RANGE_MAX, RANGE_MIN
     sim = Simulation(world, random_spawn(world, np.random.default_rng(seed)), seed=seed)
     commands = []
@@ -126,11 +126,13 @@ def _expert_commands(world: str, seed: int, ticks: int) -> list[tuple[float, flo
 
 def _network_policy(name: str, seed: int):
     import torch
-    from services.policy.modelfile import load_model
-    from services.policy.network import PolicyNet, mask_rng, mc_forward, preprocess, summarize
+    from navpolicy.mc_dropout import mask_rng, mc_forward
+    from navpolicy.modelfile import DEFAULT_MODEL, load_model
+    from navpolicy.network import PolicyNet, summarize
+    from navpolicy.preprocess import preprocess
     torch.set_num_threads(1)
     if name == "model":
-        net = load_model(Path(__file__).resolve().parents[1] / "models" / "default.pt").net
+        net = load_model(DEFAULT_MODEL).net
     else:
         torch.manual_seed(seed)
         net = PolicyNet().eval()
@@ -155,7 +157,7 @@ def drive(run: Run) -> tuple[Outcome, list[tuple[float, float]]]:
     from common.robot import RANGE_MAX, RANGE_MIN
     from services.arbiter.decision import DecisionMatrix, apply_shield, command_for
     from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
-    from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
+    from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
     t0 = time.perf_counter()
     spawn = random_spawn(run.world, np.random.default_rng(run.seed))
     sim = Simulation(run.world, spawn, seed=run.seed)
@@ -375,7 +377,7 @@ def run(args: argparse.Namespace) -> int:
     if args.quick:
         worlds, seeds, duration = ["turtlebot3_world"] + generated_worlds(1, out), 1, 20.0
     else:
-        from services.sim.world import WorldError, resolve_world
+        from navsim.world import WorldError, resolve_world
         worlds = [w for w in args.worlds.split(",") if w]
         try:
             for world in worlds:
