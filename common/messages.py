@@ -147,7 +147,13 @@ POLICY = Message("policy", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT),
                             Field("sigma_v", FLOAT, min_value=0.0), Field("sigma_w", FLOAT, min_value=0.0),
                             Field("u", FLOAT, nullable=True, min_value=0.0),
                             Field("samples", INT, min_value=1), Field("model", STR),
-                            Field("infer_ms", FLOAT, min_value=0.0)))
+                            Field("infer_ms", FLOAT, min_value=0.0),
+                            # Contract version 2: the uncertainty's components; u stays what
+                            # the arbiter's thresholds apply to.
+                            Field("u_mc", FLOAT, min_value=0.0, optional=True),
+                            Field("novelty", FLOAT, min_value=0.0, optional=True),
+                            Field("collapsed", BOOL, optional=True),
+                            Field("uncertainty", STR, optional=True)))
 RISK = Message("risk", (SEQ, STAMP, Field("risk", FLOAT, min_value=0.0), Field("level", STR, choices=LEVELS),
                         Field("min_range", FLOAT, finite=False), Field("bearing", FLOAT),
                         Field("profile", STR)))

@@ -11,6 +11,8 @@ from the network itself, so they cannot disagree with the weights):
     preprocessing  Preprocessing fields       name         str, published as policy.model
     data           dict (sha256 of the training set, sample counts, source)
     metrics        dict (test MSE, R^2 ...)   command      str, what produced the file
+    uncertainty    dict, optional: the estimator and its calibration (navpolicy.uncertainty);
+                   the file then also holds "novelty_reference", the training scans' cells
 """
 from __future__ import annotations
 
@@ -22,11 +24,13 @@ import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from common.files import file_sha256
 from navpolicy.network import NetConfig, PolicyNet, parameter_count
 from navpolicy.preprocess import Preprocessing
+from navpolicy.uncertainty import Calibration, NoveltyIndex
 
 # The model `wary up` and the policy service load when given none (models/README.md).
 DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "models" / "default.pt"
@@ -44,15 +48,20 @@ class Model:
     card: dict
     path: str
     sha256: str
+    novelty: NoveltyIndex | None = None         # with a card's uncertainty section only
+    calibration: Calibration | None = None
 
     @property
     def name(self) -> str:
         return self.card["name"]
 
 
-def save_model(path: str | os.PathLike, net: PolicyNet, card: dict) -> str:
-    """Write net and card to `path` atomically (a watcher never sees half a file); returns
-    the file's sha256."""
+def save_model(path: str | os.PathLike, net: PolicyNet, card: dict,
+               novelty_reference=None) -> str:
+    """Write net and card (and the novelty reference cells its uncertainty section needs) to
+    `path` atomically (a watcher never sees half a file); returns the file's sha256."""
+    if ("uncertainty" in card) != (novelty_reference is not None):
+        raise ModelError("a card's uncertainty section and the novelty reference go together")
     card = {**card, "architecture": asdict(net.config), "parameters": parameter_count(net),
             "preprocessing": asdict(net.prep)}
     missing = [k for k in REQUIRED if k not in card]
@@ -60,6 +69,8 @@ def save_model(path: str | os.PathLike, net: PolicyNet, card: dict) -> str:
         raise ModelError(f"card lacks {', '.join(missing)}")
     blob = {"format": FORMAT, "card": json.dumps(card, indent=1, sort_keys=True),
             "state_dict": {k: v.detach().cpu().contiguous() for k, v in net.state_dict().items()}}
+    if novelty_reference is not None:
+        blob["novelty_reference"] = torch.from_numpy(np.ascontiguousarray(novelty_reference, dtype=np.float32))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
@@ -114,4 +125,25 @@ def load_model(path: str | os.PathLike, sha256: str | None = None) -> Model:
     if not all(torch.isfinite(p).all() for p in net.parameters()):
         raise ModelError(f"{where}: weights contain NaN or inf")
     net.eval()
-    return Model(net, card, str(path), digest)
+    novelty, calibration = _uncertainty(blob, card, net, where)
+    return Model(net, card, str(path), digest, novelty, calibration)
+
+
+def _uncertainty(blob: dict, card: dict, net: PolicyNet, where: str):
+    """The novelty index and calibration of a card's uncertainty section; (None, None) without one."""
+    if "uncertainty" not in card:
+        return None, None
+    try:
+        calibration = Calibration.from_card(card["uncertainty"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ModelError(f"{where}: bad uncertainty section in the card ({type(exc).__name__}: {exc})") from None
+    reference = blob.get("novelty_reference")
+    cells = net.config.beams // calibration.config.cell
+    if not isinstance(reference, torch.Tensor) or reference.ndim != 2 or reference.shape[1] != cells \
+            or len(reference) == 0:
+        raise ModelError(f"{where}: the card has an uncertainty section but no novelty reference of "
+                         f"(N, {cells}) scan cells")
+    reference = reference.numpy()
+    if not np.isfinite(reference).all():
+        raise ModelError(f"{where}: the novelty reference contains NaN or inf")
+    return NoveltyIndex(reference, calibration.config.k), calibration

@@ -5,7 +5,7 @@ service all call `train` and `model_card`, so every model is made by this one re
 
     data = navpolicy.dataset.load([...])
     result = train(data, TrainConfig(epochs=100), on_epoch=ConsoleProgress(100))
-    save_model(path, result.net, model_card(result, data, config, name, command))
+    save_model(path, result.net, model_card(result, data, config, name, command), result.novelty_reference)
 
 Determinism: torch.manual_seed fixes the initial weights, mc_dropout.mask_rng(seed) the
 dropout masks, one torch.Generator the split and every epoch's shuffle, a fixed thread
@@ -37,6 +37,8 @@ from torch import nn
 
 from navpolicy.mc_dropout import mask_rng, train_forward
 from navpolicy.network import NetConfig, PolicyNet, parameter_count
+from navpolicy.uncertainty import DEFAULT_ESTIMATOR, Calibration
+from navpolicy.uncertainty import fit as fit_uncertainty
 
 LOADERS = ("index", "dataloader")
 # random: the seed's recipe, a seeded permutation of all samples; runs: whole input files
@@ -104,6 +106,10 @@ class Result:
     split: dict
     wall_s: float
     weights_sha256: str
+    # The uncertainty estimators' reference and calibration (navpolicy.uncertainty), fitted
+    # on the same split: novelty of the held-out scans against the training scans.
+    novelty_reference: np.ndarray | None = None
+    calibration: Calibration | None = None
 
 
 def split(n: int, test_fraction: float, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
@@ -227,7 +233,9 @@ def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch],
     split_info = {"method": method, "train": len(train_idx), "test": len(test_idx), "seed": config.seed}
     if config.holdout == "runs":
         split_info["test_sources"] = sorted({int(i) for i in np.asarray(data.origin)[test_idx.numpy()]})
-    return Result(net, curve, metrics, split_info, time.perf_counter() - t0, weights_sha256(net))
+    reference, calibration = fit_uncertainty(net, x[train_idx].numpy(), x[test_idx].numpy(), seed=config.seed)
+    return Result(net, curve, metrics, split_info, time.perf_counter() - t0, weights_sha256(net),
+                  reference, calibration)
 
 
 def model_card(result: Result, data, config: TrainConfig, name: str, command: str) -> dict:
@@ -246,6 +254,7 @@ def model_card(result: Result, data, config: TrainConfig, name: str, command: st
         "versions": {"python": platform.python_version(), "torch": torch.__version__, "numpy": np.__version__,
                      "machine": f"{platform.machine()}, {os.cpu_count()} CPUs"},
         "command": command,
+        **({"uncertainty": result.calibration.as_card(DEFAULT_ESTIMATOR)} if result.calibration else {}),
     }
 
 

@@ -98,7 +98,7 @@ def test_metrics_and_card_agree_with_the_saved_file(tmp_path):
     data, config = toy(), TrainConfig(epochs=2)
     result = train(data, config)
     card = model_card(result, data, config, "toy", "pytest")
-    sha = save_model(tmp_path / "m.pt", result.net, card)
+    sha = save_model(tmp_path / "m.pt", result.net, card, result.novelty_reference)
     model = load_model(tmp_path / "m.pt", sha)
     c = model.card
     assert c["metrics"]["train_samples"] + c["metrics"]["test_samples"] == c["data"]["samples"] == 96

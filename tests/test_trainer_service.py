@@ -77,7 +77,8 @@ def test_requests_good_and_bad(bus, robot, start_service, tmp_path):
 def test_trainer_to_nav_model_to_policy_swaps_under_a_running_loop(bus, robot, start_service, tmp_path):
     first = train(toy(), TrainConfig(epochs=1))
     initial = tmp_path / "initial.pt"
-    save_model(initial, first.net, model_card(first, toy(), TrainConfig(epochs=1), "initial", "pytest"))
+    save_model(initial, first.net, model_card(first, toy(), TrainConfig(epochs=1), "initial", "pytest"),
+               first.novelty_reference)
     policy = start_service("policy", "--model", str(initial), "--seed", "1")
     assert bus.alive(f"nav/{robot}/alive/policy"), policy.output()
     start_trainer(start_service, bus, robot, tmp_path)

@@ -18,6 +18,7 @@ COMMANDS = {
     "bench": ("wary.bench", "benchmarks against naive baselines and the transport floor (JSON + table)"),
     "reproduce": ("wary.reproduce", "the seed's whole study and its open questions, into a report"),
     "soak": ("wary.soak", "the full stack in lockstep for hours of simulated time: errors, collisions, memory"),
+    "calibrate": ("wary.calibrate", "every uncertainty estimator on seeded state sets: AUROC, Spearman, AURC, cost"),
     "stress": ("wary.stress", "the safety layer against wrong, confident policies in many worlds: contacts, clearance"),
 }
 

@@ -85,7 +85,7 @@ def train_round(folder: Path, data, config, name: str, command: str) -> dict:
     print(f"\nwary dagger: training {name} on {len(data)} samples", flush=True)
     result = train(data, config, on_epoch=ConsoleProgress(config.epochs, label=name))
     card = model_card(result, data, config, name, command)
-    sha = save_model(folder / "model.pt", result.net, card)
+    sha = save_model(folder / "model.pt", result.net, card, result.novelty_reference)
     print(f"wary dagger: {summary_line(result)}", flush=True)
     return {"path": str(folder / "model.pt"), "sha256": sha, "name": name, "metrics": card["metrics"],
             "wall_s": card["training"]["wall_s"], "weights_sha256": result.weights_sha256}

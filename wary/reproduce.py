@@ -492,7 +492,8 @@ class Study:
             with self.quiet(f"q2-train-{k}"):
                 result = train(data, TrainConfig(epochs=p.epochs, seed=k))
                 save_model(path, result.net, model_card(result, data, TrainConfig(epochs=p.epochs, seed=k),
-                                                        f"ensemble-{k}", "wary reproduce (Q2)"))
+                                                        f"ensemble-{k}", "wary reproduce (Q2)"),
+                           result.novelty_reference)
             walls.append(result.wall_s)
             nets.append(result.net)
             self.say(f"    member {k}: test MSE {result.metrics['test_mse']:.5f} in {result.wall_s:.1f} s")

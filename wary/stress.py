@@ -112,16 +112,8 @@ def _replay_source(world: str) -> str:
 
 
 def _expert_commands(world: str, seed: int, ticks: int) -> list[tuple[float, float]]:
-    from services.expert.controller import command_from_scan
-    from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
-    from common.robot import RANGE_MAX, RANGE_MIN
-    sim = Simulation(world, random_spawn(world, np.random.default_rng(seed)), seed=seed)
-    commands = []
-    for _ in range(ticks):
-        v, w = command_from_scan(sim.scan(), ANGLE_MIN, ANGLE_INCREMENT, RANGE_MIN, RANGE_MAX)
-        commands.append((v, w))
-        sim.step(v, w)
-    return commands
+    from wary.states import expert_drive
+    return [(float(v), float(w)) for v, w in expert_drive(world, seed, ticks)[1]]
 
 
 def _network_policy(name: str, seed: int):
@@ -400,7 +392,7 @@ def run(args: argparse.Namespace) -> int:
     (out / "summary.md").write_text(
         f"# wary stress\n\n`{command}`: {len(outcomes)} runs of {duration:g} s, "
         f"{len({o.world for o in outcomes})} worlds, shield {args.shield}; "
-        f"{sim_s:.0f} simulated s in {wall:.0f} wall s on {_machine()}.\n\n"
+        f"{sim_s:.0f} simulated s in {wall:.0f} wall s on {machine_line()}.\n\n"
         f"**Runs with contact: {contacts} of {len(outcomes)}.**\n\n## By policy\n\n"
         f"{markdown_table(by_policy, 'policy')}\n\n## By world\n\n{markdown_table(by_world, 'world')}\n\n"
         "Speed kept: the mean over runs of (mean |v| after the shield) / (mean |v| the matrix "
@@ -416,7 +408,7 @@ def run(args: argparse.Namespace) -> int:
     return 1 if contacts else 0
 
 
-def _machine() -> str:
+def machine_line() -> str:
     import platform
     model = platform.processor() or platform.machine()
     try:

@@ -73,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"wary train: {len(data)} samples from {len(data.sources)} file(s): {data.report.line()}")
     result = train(data, config, on_epoch=ConsoleProgress(config.epochs))
     name = args.name or Path(args.out).stem
-    sha = save_model(args.out, result.net, model_card(result, data, config, name, command_line()))
+    sha = save_model(args.out, result.net, model_card(result, data, config, name, command_line()),
+                     result.novelty_reference)
     print(f"wary train: {summary_line(result)}\nwary train: wrote {args.out} ({name}, sha256 {sha})")
     return 0

@@ -1,7 +1,13 @@
 """The policy service: one MC-dropout velocity command and its uncertainty per scan.
 
     python -m services.policy [--model PATH] [--samples T] [--deterministic] [--seed N] [--fleet]
-                              [--threads N]
+                              [--threads N] [--uncertainty mc|novelty|combined]
+
+u is the estimator's (navpolicy/uncertainty.py): by default the one the model's card
+records, `mc` for a model without one. Every message also carries `u_mc` (the MC-dropout
+spread), `novelty` (distance to the training scans, when the model has a reference) and
+`collapsed` (all hidden units off, or MC u below the card's floor: u is then raised to the
+matrix's high threshold).
 
 Subscribes nav/<r>/scan and nav/model, publishes nav/<r>/policy with the scan's seq and
 stamp. With --fleet it serves every robot: it subscribes nav/*/scan, takes all the scans
@@ -30,6 +36,7 @@ from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
+from navpolicy.uncertainty import ESTIMATORS, hidden_collapsed, publish_u, raise_collapsed, scan_cells
 
 # A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
 # burst (the contract checker sends 6 malformed payloads at once) at 1-2 ms each.
@@ -59,6 +66,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--threads", type=int, default=1, metavar="N",
                     help="torch threads (default 1: the stack's services share the machine and one "
                          "scan is too small to split; a --fleet server's batches gain from more)")
+    ap.add_argument("--uncertainty", choices=ESTIMATORS, default=None,
+                    help="what u is: mc (the seed's MC-dropout spread), novelty (distance to the training "
+                         "scans) or combined (the larger, each on the card's calibrated scale) "
+                         "(default: the model card's estimator; mc for a model without one)")
     add_bus_args(ap)
     args = ap.parse_args(argv)
     if args.threads < 1:
@@ -100,9 +111,22 @@ class ModelLoader:
                 self.results.put((reason, exc, None))
 
 
+def estimator_for(requested: str | None, model: Model) -> str:
+    """The estimator for `model`: the one asked for, else its card's; ModelError when the
+    model lacks what the estimator needs."""
+    if requested is None:
+        return model.calibration and model.card["uncertainty"]["estimator"] or "mc"
+    if requested != "mc" and model.calibration is None:
+        raise ModelError(f"model {model.name} ({model.path}) has no novelty reference, which --uncertainty "
+                         f"{requested} needs: retrain it with this version (wary train), or use --uncertainty mc")
+    return requested
+
+
 class Policy:
     def __init__(self, args: argparse.Namespace, model: Model, log):
         self.args, self.model, self.log = args, model, log
+        self.estimator = estimator_for(args.uncertainty, model)
+        self.collapsed = 0
         self.samples = 1 if args.deterministic else args.samples
         seed = args.seed if args.seed is not None else secrets.randbits(63)
         self.rng = mask_rng(seed)
@@ -117,6 +141,7 @@ class Policy:
     def status_extra(self) -> dict:
         m = self.model
         return {"model": m.name, "sha256": m.sha256, "model_path": m.path, "samples": self.samples,
+                "uncertainty": self.estimator, "collapsed": self.collapsed,
                 "deterministic": self.args.deterministic, "swaps": self.swaps,
                 "model_rejected": self.model_rejected, "last_model_error": self.last_model_error,
                 "fleet": self.args.fleet, "robots": len(self.outs), "batches": self.batches,
@@ -141,7 +166,14 @@ class Policy:
                 self.last_model_error = str(result)
                 self.log.warning("kept model %s, rejected new one (%s): %s", self.model.name, reason, result)
             elif result.sha256 != self.model.sha256:
-                old, self.model = self.model, result
+                try:
+                    estimator = estimator_for(self.args.uncertainty, result)
+                except ModelError as exc:
+                    self.model_rejected += 1
+                    self.last_model_error = str(exc)
+                    self.log.warning("kept model %s, rejected new one (%s): %s", self.model.name, reason, exc)
+                    continue
+                old, self.model, self.estimator = self.model, result, estimator
                 self.watch_path, self.watch_sig = result.path, sig
                 self.swaps += 1
                 self.log.info("model %s -> %s (%s, sha256 %s)", old.name, result.name, reason, result.sha256[:12])
@@ -187,22 +219,42 @@ class Policy:
         t0 = time.perf_counter()
         x = torch.from_numpy(preprocess(np.stack([r for _, (_, r) in checked]),
                                         [scan["range_min"] for _, (scan, _) in checked], net.prep))
+        extra = [{}] * len(checked)
         if self.args.deterministic:
             results = [(float(v), float(w), 0.0, 0.0, None) for v, w in deterministic_forward(net, x).tolist()]
         else:
             results = summarize(mc_forward_batch(net, x, self.samples, self.rng))
+            results, extra = self.uncertainty(x, results)
         infer_ms = (time.perf_counter() - t0) * 1e3
         self.batches += 1
         self.largest_batch = max(self.largest_batch, len(checked))
         answers = []
-        for (key, (scan, _)), (v, w, sv, sw, u) in zip(checked, results):
-            if not all(math.isfinite(a) for a in (v, w, sv, sw)):
+        for (key, (scan, _)), (v, w, sv, sw, u), more in zip(checked, results, extra):
+            if not all(math.isfinite(a) for a in (v, w, sv, sw, 0.0 if u is None else u)):
                 rt.reject(f"{key}: model {self.model.name} gave a non-finite output for seq {scan['seq']}")
                 continue
+            self.collapsed += more.get("collapsed", False)
             answers.append((key, {"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w, "sigma_v": sv,
                                   "sigma_w": sw, "u": u, "samples": self.samples, "model": self.model.name,
-                                  "infer_ms": infer_ms, "batch": len(checked)}))
+                                  "infer_ms": infer_ms, "batch": len(checked), **more}))
         return answers
+
+    def uncertainty(self, x: torch.Tensor, results: list[tuple]) -> tuple[list[tuple], list[dict]]:
+        """results with u replaced by the estimator's (collapse raised), and each scan's
+        extra fields: u_mc, novelty (with a reference), collapsed, uncertainty."""
+        model = self.model
+        u_mc = np.array([r[4] for r in results])
+        novelty = model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell)) \
+            if model.novelty is not None else None
+        collapsed = hidden_collapsed(model.net, x)
+        if model.calibration is not None:
+            collapsed |= u_mc < model.calibration.collapse_floor
+        u = raise_collapsed(publish_u(self.estimator, u_mc, novelty, model.calibration), collapsed)
+        out = [(v, w, sv, sw, float(ui)) for (v, w, sv, sw, _), ui in zip(results, u)]
+        extra = [{"u_mc": float(um), "collapsed": bool(c), "uncertainty": self.estimator,
+                  **({"novelty": float(novelty[i])} if novelty is not None else {})}
+                 for i, (um, c) in enumerate(zip(u_mc, collapsed))]
+        return out, extra
 
     def newest_per_robot(self, checked: list[tuple[str, tuple]]) -> list[tuple[str, tuple]]:
         """--fleet: of the usable scans taken at once, each robot's newest; the older ones are
@@ -230,11 +282,11 @@ def main(argv=None) -> None:
     torch.set_num_threads(args.threads)
     try:
         model = load_model(args.model)   # before Zenoh opens: a bad file is a plain error
+        policy = Policy(args, model, log)
     except ModelError as exc:
         raise SystemExit(f"error: {exc}") from None
-    policy = Policy(args, model, log)
     log.info("model %s (%s, sha256 %s), %s", model.name, model.path, model.sha256[:12],
-             "deterministic" if args.deterministic else f"MC dropout T={policy.samples}")
+             "deterministic" if args.deterministic else f"MC dropout T={policy.samples}, u {policy.estimator}")
     with open_session(args) as session, \
             ServiceRuntime("policy", args.robot, session, policy.status_extra) as rt:
         if args.fleet:

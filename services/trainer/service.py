@@ -176,7 +176,8 @@ class Trainer:
             result = train(job.data, job.config, on_epoch=progress, should_stop=lambda: not rt.running)
             path = self.out / f"{job.name}.pt"
             command = f"{train_key(rt.robot)} request {json.dumps(job.request, sort_keys=True)}"
-            job.sha256 = save_model(path, result.net, model_card(result, job.data, job.config, job.name, command))
+            job.sha256 = save_model(path, result.net, model_card(result, job.data, job.config, job.name, command),
+                                    result.novelty_reference)
             job.model_path, job.metrics = str(path), {**result.metrics, "wall_s": result.wall_s,
                                                        "samples": job.samples, "epochs": job.config.epochs}
             announce.put(MODEL.encode({"model": job.name, "path": job.model_path, "sha256": job.sha256,

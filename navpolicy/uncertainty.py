@@ -1,0 +1,143 @@
+"""How unsure the policy is of a scan: several estimators, all on the arbiter's u scale.
+
+- `mc` (the seed's): u = hypot(sigma_v, sigma_w) over T MC-dropout passes. It measures how
+  much the masks move the output, not how far the scan is from the data: measured on the
+  shipped model it is *lower* in worlds the model never saw (AUROC 0.38 to 0.42 against
+  held-out states of the training world), though it ranks errors well inside that world.
+- `novelty`: how far the scan is from every scan the model was trained on, the mean
+  Euclidean distance to its k nearest training scans (preprocessed, min-pooled to cells of
+  4 beams so an obstacle is never averaged away). The reference scans are stored in the
+  model file at training time. It tells unfamiliar worlds apart almost perfectly.
+- `combined`: the larger of the two, each divided by its value at the calibration quantile
+  (the 90th percentile over the held-out split of the training data). Either alone raises u.
+
+`novelty` and `combined` are published on the scale of the seed's matrix: a held-out
+training-world state at the calibration quantile of the estimator's score gets u = 0.10
+(the matrix's medium threshold), one 1.5 times beyond it u = 0.15 (high). The quantiles are
+fitted when the model is trained and recorded in its card (`uncertainty`), so the matrix's
+thresholds keep their meaning for any model.
+
+A collapsed representation is an alarm, not confidence: when every hidden unit of the
+deterministic pass is off, all T passes agree and MC dropout reports u near 0 exactly where
+the network has nothing to go on. Such a state, or one whose MC u is below the floor the card
+records (a tenth of the held-out split's 1st percentile), is `collapsed` and its u is raised
+to the matrix's high threshold.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+
+from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+from navpolicy.network import PolicyNet, summarize
+
+ESTIMATORS = ("mc", "novelty", "combined")
+# Chosen by `wary calibrate` (README, "Uncertainty"): what a model trained now records.
+DEFAULT_ESTIMATOR = "combined"
+# The seed's matrix thresholds (contract: u medium >= 0.10, high >= 0.15), the scale every
+# estimator publishes on.
+U_MEDIUM, U_HIGH = 0.10, 0.15
+# The least a calibration quantile may be: far below any real spread or distance.
+MIN_SCALE = 1e-6
+
+
+@dataclass(frozen=True)
+class NoveltyConfig:
+    cell: int = 4            # beams min-pooled into one feature (360 beams -> 90)
+    k: int = 5               # nearest training scans averaged
+    quantile: float = 0.90   # held-out quantile that maps to U_MEDIUM
+    floor_fraction: float = 0.1   # of the held-out 1st percentile of MC u: the collapse floor
+
+
+def scan_cells(x: np.ndarray, cell: int) -> np.ndarray:
+    """Preprocessed scans (B, beams) min-pooled into (B, beams // cell) float32."""
+    x = np.asarray(x, dtype=np.float32)
+    return x.reshape(x.shape[0], -1, cell).min(axis=2)
+
+
+class NoveltyIndex:
+    """Nearest-neighbour distance of scans to a fixed reference set of scan cells."""
+
+    def __init__(self, reference: np.ndarray, k: int):
+        self.reference = np.ascontiguousarray(reference, dtype=np.float32)
+        self.k = min(k, len(self.reference))
+        self._norms = (self.reference ** 2).sum(axis=1)
+
+    def distance(self, cells: np.ndarray) -> np.ndarray:
+        """(B,) mean distance of each row of cells (B, D) to its k nearest reference rows."""
+        sq = (cells ** 2).sum(axis=1)[:, None] - 2.0 * cells @ self.reference.T + self._norms[None, :]
+        nearest = np.partition(np.maximum(sq, 0.0), self.k - 1, axis=1)[:, :self.k]
+        return np.sqrt(nearest).mean(axis=1).astype(np.float64)
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """What the card records: the quantiles that put each score on the matrix's scale."""
+    mc_at_quantile: float
+    novelty_at_quantile: float
+    collapse_floor: float
+    held_out: int
+    config: NoveltyConfig = NoveltyConfig()
+
+    def as_card(self, estimator: str) -> dict:
+        return {"estimator": estimator, "estimators": list(ESTIMATORS),
+                "mc_at_quantile": self.mc_at_quantile, "novelty_at_quantile": self.novelty_at_quantile,
+                "collapse_floor": self.collapse_floor, "held_out": self.held_out,
+                "novelty": asdict(self.config),
+                "fitted_on": "the training run's held-out split: novelty against the training split's scans"}
+
+    @classmethod
+    def from_card(cls, card: dict) -> "Calibration":
+        cal = cls(float(card["mc_at_quantile"]), float(card["novelty_at_quantile"]),
+                  float(card["collapse_floor"]), int(card["held_out"]), NoveltyConfig(**card["novelty"]))
+        for name in ("mc_at_quantile", "novelty_at_quantile"):
+            value = getattr(cal, name)
+            if not (math.isfinite(value) and value >= MIN_SCALE):
+                raise ValueError(f"{name} must be a finite number >= {MIN_SCALE}, got {value}")
+        if not (math.isfinite(cal.collapse_floor) and cal.collapse_floor >= 0):
+            raise ValueError(f"collapse_floor must be a finite number >= 0, got {cal.collapse_floor}")
+        return cal
+
+
+@torch.inference_mode()
+def hidden_collapsed(net: PolicyNet, x: torch.Tensor) -> np.ndarray:
+    """(B,) True where every unit of the deterministic pass's hidden layer is off."""
+    return (net.hidden(net.block2(net.block1(x))) <= 0).all(dim=1).numpy()
+
+
+def mc_u(net: PolicyNet, x: np.ndarray, samples: int, seed: int) -> np.ndarray:
+    out = summarize(mc_forward_batch(net, torch.from_numpy(np.asarray(x, np.float32)), samples, mask_rng(seed)))
+    return np.array([r[4] for r in out])
+
+
+def fit(net: PolicyNet, x_train: np.ndarray, x_held: np.ndarray, seed: int,
+        config: NoveltyConfig = NoveltyConfig(), samples: int = 20) -> tuple[np.ndarray, Calibration]:
+    """(reference cells, calibration) of a trained net, from its training and held-out scans."""
+    reference = scan_cells(x_train, config.cell)
+    novelty = NoveltyIndex(reference, config.k).distance(scan_cells(x_held, config.cell))
+    u = mc_u(net, x_held, samples, seed)
+    floor = config.floor_fraction * float(np.quantile(u, 0.01))
+    # A scale of zero (a network whose passes always agree) would divide by zero: such a net
+    # is collapsed everywhere, which the hidden-layer check reports; its scores stay finite.
+    return reference, Calibration(max(float(np.quantile(u, config.quantile)), MIN_SCALE),
+                                  max(float(np.quantile(novelty, config.quantile)), MIN_SCALE),
+                                  floor, len(x_held), config)
+
+
+def publish_u(estimator: str, u_mc: np.ndarray, novelty: np.ndarray | None,
+              calibration: Calibration | None) -> np.ndarray:
+    """The u the arbiter's thresholds apply to, for each scan."""
+    if estimator == "mc":
+        return np.asarray(u_mc, dtype=np.float64)
+    novelty_scaled = np.asarray(novelty) / calibration.novelty_at_quantile
+    if estimator == "novelty":
+        return U_MEDIUM * novelty_scaled
+    return U_MEDIUM * np.maximum(np.asarray(u_mc) / calibration.mc_at_quantile, novelty_scaled)
+
+
+def raise_collapsed(u: np.ndarray, collapsed: np.ndarray) -> np.ndarray:
+    """u with every collapsed state raised to at least the matrix's high threshold."""
+    return np.where(collapsed, np.maximum(u, U_HIGH), u)

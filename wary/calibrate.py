@@ -1,0 +1,345 @@
+"""wary calibrate: does u know when the policy doesn't? Every estimator on fixed state sets.
+
+The state sets are seeded and expert-labelled (wary/states.py: the scripted expert drives,
+every scan gets its label), so every state has a true command and the policy's error
+|policy - expert| (v and w summed) is known:
+
+  id         the training world (turtlebot3_world) from spawns the training runs never used
+  house      an unfamiliar house
+  empty      an empty floor (no return at all: a state no demonstration contains)
+  indoor_N   procedural indoor worlds (worlds/generate.py)
+  noise5     the id scans with the LiDAR's range noise five times larger
+  dropped    the id scans with a quarter of the beams NaN (no reading)
+  occluded   the id scans with a 60 degree sector reading 0.25 m (something on the sensor)
+  stuck      the id scans with a 90 degree sector frozen at its first beam's value
+
+Per estimator (navpolicy/uncertainty.py: mc, novelty, combined): AUROC of each shifted set
+against id (0.5 is chance); Spearman rank correlation of u with the error, pooled over every
+set and inside id; the area under the risk-coverage curve (AURC: keep the states with the
+lowest u first, mean error of what is kept) against the oracle that ranks by the error
+itself; calibration of (sigma_v, sigma_w) as a Gaussian predictive spread (NLL, the share of
+errors within 1 and 2 sigma; MC dropout only has a sigma); and the cost per scan.
+
+  wary calibrate --quick                         # the suite's form: ~1 minute
+  wary calibrate --out docs/results/uncertainty  # the committed benchmark
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+CORRUPTIONS = ("noise5", "dropped", "occluded", "stuck")
+LIDAR_NOISE_SIGMA = 0.01     # the sim's range noise (navsim/core.py), as the seed's LiDAR model
+
+
+def corrupt(kind: str, scans: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A copy of `scans` (N, beams) with one sensor fault."""
+    out = scans.copy()
+    n, beams = out.shape
+    if kind == "noise5":
+        # Five times the sigma: add the independent part, sqrt(5^2 - 1) sigma.
+        finite = np.isfinite(out)
+        out[finite] += rng.normal(0.0, math.sqrt(24) * LIDAR_NOISE_SIGMA, finite.sum()).astype(np.float32)
+    elif kind == "dropped":
+        out[rng.random(out.shape) < 0.25] = np.nan
+    elif kind in ("occluded", "stuck"):
+        width = beams // 6 if kind == "occluded" else beams // 4
+        for i in range(n):
+            sector = (rng.integers(beams) + np.arange(width)) % beams
+            out[i, sector] = 0.25 if kind == "occluded" else out[i, sector[0]]
+    else:
+        raise ValueError(f"unknown corruption {kind!r}")
+    return out
+
+
+def state_sets(quick: bool, generated: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """name -> (scans, expert labels); seeds 100+ so no state is from a training run."""
+    from wary.states import expert_drive
+    runs, ticks = (2, 100) if quick else (4, 250)
+
+    def drive(world: str) -> tuple[np.ndarray, np.ndarray]:
+        parts = [expert_drive(world, 100 + k, ticks) for k in range(runs)]
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    sets = {"id": drive("turtlebot3_world"), "house": drive("house"), "empty": drive("empty")}
+    if generated:
+        import tempfile
+        from worlds.generate import write_world
+        folder = Path(tempfile.mkdtemp(prefix="wary-calibrate-"))
+        for seed in range(generated):
+            path = folder / f"indoor_{seed}.xml"
+            write_world(seed, path)
+            sets[f"indoor_{seed}"] = drive(str(path))
+    rng = np.random.default_rng(0)
+    for kind in CORRUPTIONS:
+        sets[kind] = (corrupt(kind, sets["id"][0], rng), sets["id"][1])
+    return sets
+
+
+def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
+    """The policy's mean command, sigmas and every estimator's u for each scan."""
+    import torch
+    from common.robot import RANGE_MIN
+    from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+    from navpolicy.network import summarize
+    from navpolicy.preprocess import preprocess
+    from navpolicy.uncertainty import ESTIMATORS, hidden_collapsed, publish_u, raise_collapsed, scan_cells
+    x = preprocess(scans, RANGE_MIN, model.net.prep)
+    xt = torch.from_numpy(x)
+    out = np.array(summarize(mc_forward_batch(model.net, xt, 20, mask_rng(seed))))
+    novelty = model.novelty.distance(scan_cells(x, model.calibration.config.cell))
+    collapsed = hidden_collapsed(model.net, xt) | (out[:, 4] < model.calibration.collapse_floor)
+    result = {"command": out[:, :2], "sigma": out[:, 2:4], "u_mc": out[:, 4], "novelty": novelty,
+              "collapsed": collapsed}
+    for name in ESTIMATORS:
+        result[name] = raise_collapsed(publish_u(name, out[:, 4], novelty, model.calibration), collapsed)
+    return result
+
+
+def cost_per_scan(model, scan: np.ndarray, repeats: int) -> dict[str, float]:
+    """ms per scan of each estimator as the policy service runs it (one scan at a time)."""
+    import torch
+    from common.robot import RANGE_MIN
+    from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+    from navpolicy.network import summarize
+    from navpolicy.preprocess import preprocess
+    from navpolicy.uncertainty import hidden_collapsed, scan_cells
+    rng = mask_rng(0)
+
+    def mc():
+        x = torch.from_numpy(preprocess(scan[None], RANGE_MIN, model.net.prep))
+        summarize(mc_forward_batch(model.net, x, 20, rng))
+        hidden_collapsed(model.net, x)
+        return x
+
+    def both():
+        x = mc()
+        model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell))
+
+    times = {}
+    for name, fn in (("mc", mc), ("novelty", both), ("combined", both)):
+        for _ in range(20):
+            fn()
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            fn()
+        times[name] = (time.perf_counter() - t0) / repeats * 1e3
+    return times
+
+
+# -- metrics ------------------------------------------------------------------------------
+
+def auroc(positive: np.ndarray, negative: np.ndarray) -> float:
+    """P(a positive scores above a negative), ties counted half (Mann-Whitney U)."""
+    scores = np.concatenate([negative, positive])
+    ranks = _average_ranks(scores)
+    n1, n0 = len(positive), len(negative)
+    return float((ranks[n0:].sum() - n1 * (n1 + 1) / 2) / (n1 * n0))
+
+
+def _average_ranks(x: np.ndarray) -> np.ndarray:
+    order = np.argsort(x, kind="mergesort")
+    ranks = np.empty(len(x))
+    ranks[order] = np.arange(1, len(x) + 1)
+    values, inverse, counts = np.unique(x, return_inverse=True, return_counts=True)
+    sums = np.bincount(inverse, weights=ranks)
+    return (sums / counts)[inverse]
+
+
+def spearman(a: np.ndarray, b: np.ndarray) -> float:
+    ra, rb = _average_ranks(a), _average_ranks(b)
+    return float(np.corrcoef(ra, rb)[0, 1])
+
+
+def risk_coverage(u: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """Mean error of the states kept when keeping the lowest-u first, at each coverage."""
+    kept = error[np.argsort(u, kind="mergesort")]
+    return np.cumsum(kept) / np.arange(1, len(kept) + 1)
+
+
+def aurc(u: np.ndarray, error: np.ndarray) -> float:
+    return float(risk_coverage(u, error).mean())
+
+
+def gaussian_calibration(sigma: np.ndarray, residual: np.ndarray) -> dict:
+    """NLL per component and the shares of |residual| within 1 and 2 sigma (0.683 and 0.954
+    for a calibrated Gaussian)."""
+    s = np.maximum(sigma, 1e-6)
+    z = np.abs(residual) / s
+    nll = 0.5 * np.log(2 * np.pi * s ** 2) + 0.5 * z ** 2
+    return {"nll": float(nll.mean()), "within_1_sigma": float((z <= 1).mean()),
+            "within_2_sigma": float((z <= 2).mean())}
+
+
+def evaluate(sets: dict, model, seed: int) -> dict:
+    from navpolicy.uncertainty import ESTIMATORS
+    per_set = {name: estimate(model, scans, seed) for name, (scans, _) in sets.items()}
+    errors = {name: np.abs(per_set[name]["command"] - labels).sum(axis=1) for name, (_, labels) in sets.items()}
+    pooled_error = np.concatenate(list(errors.values()))
+    results = {}
+    for est in ESTIMATORS:
+        pooled_u = np.concatenate([per_set[name][est] for name in sets])
+        results[est] = {
+            "auroc": {name: auroc(per_set[name][est], per_set["id"][est]) for name in sets if name != "id"},
+            "spearman_pooled": spearman(pooled_u, pooled_error),
+            "spearman_id": spearman(per_set["id"][est], errors["id"]),
+            "aurc": aurc(pooled_u, pooled_error),
+            "mean_u": {name: float(per_set[name][est].mean()) for name in sets},
+        }
+    oracle = aurc(pooled_error, pooled_error)
+    for est in ESTIMATORS:
+        results[est]["aurc_over_oracle"] = results[est]["aurc"] / oracle
+    residual = np.concatenate([per_set[n]["command"] - sets[n][1] for n in sets])
+    sigma = np.concatenate([per_set[n]["sigma"] for n in sets])
+    results["mc"]["gaussian"] = gaussian_calibration(sigma, residual)
+    sizes = {name: len(labels) for name, (_, labels) in sets.items()}
+    mean_error = {name: float(e.mean()) for name, e in errors.items()}
+    collapsed = {name: float(per_set[name]["collapsed"].mean()) for name in sets}
+    return {"estimators": results, "oracle_aurc": oracle, "states": sizes, "mean_error": mean_error,
+            "collapsed_share": collapsed, "_per_set": per_set, "_errors": errors}
+
+
+# -- report -------------------------------------------------------------------------------
+
+TARGETS = ("AUROC >= 0.95 unfamiliar worlds; >= 0.90 near shifts (corrupted sensors); "
+           "Spearman(u, error) >= 0.6 pooled and inside id; AURC within 1.5x the oracle; <= 1.5 ms a scan")
+
+
+def markdown(report: dict, command: str, machine: str) -> str:
+    ests = report["estimators"]
+    shifted = list(next(iter(ests.values()))["auroc"])
+    lines = [f"# wary calibrate", "", f"`{command}` on {machine}; model `{report['model']}`.", "",
+             f"Targets (issue 15): {TARGETS}.", "",
+             "| estimator | " + " | ".join(f"AUROC {s}" for s in shifted)
+             + " | Spearman pooled | Spearman id | AURC / oracle | ms a scan |",
+             "|" + "---|" * (len(shifted) + 5)]
+    for name, r in ests.items():
+        lines.append(f"| {name} | " + " | ".join(f"{r['auroc'][s]:.3f}" for s in shifted)
+                     + f" | {r['spearman_pooled']:.3f} | {r['spearman_id']:.3f} | "
+                       f"{r['aurc_over_oracle']:.2f} | {report['cost_ms'][name]:.2f} |")
+    g = ests["mc"]["gaussian"]
+    lines += ["", f"MC dropout's (sigma_v, sigma_w) as a Gaussian predictive spread: NLL {g['nll']:.2f}, "
+                  f"{g['within_1_sigma']:.1%} of errors within 1 sigma (0.683 if calibrated), "
+                  f"{g['within_2_sigma']:.1%} within 2 (0.954).", "",
+              "| set | states | mean error | collapsed | " + " | ".join(f"mean u {e}" for e in ests) + " |",
+              "|" + "---|" * (4 + len(ests))]
+    for s, n in report["states"].items():
+        lines.append(f"| {s} | {n} | {report['mean_error'][s]:.3f} | {report['collapsed_share'][s]:.1%} | "
+                     + " | ".join(f"{ests[e]['mean_u'][s]:.3f}" for e in ests) + " |")
+    lines += ["", "Error: |v - v_expert| + |w - w_expert| of the policy's MC mean. AURC: mean over coverages of "
+                  "the mean error of the states kept, lowest u first; the oracle keeps the lowest error first.",
+              "Figures: roc.png (pooled unfamiliar worlds against id), risk_coverage.png, reliability.png."]
+    return "\n".join(lines) + "\n"
+
+
+def plots(report: dict, sets: dict, out: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    per_set, errors = report["_per_set"], report["_errors"]
+    unfamiliar = [s for s in sets if s not in ("id",) + CORRUPTIONS]
+    ests = list(report["estimators"])
+    fig, ax = plt.subplots(figsize=(5, 5))
+    for est in ests:
+        neg = per_set["id"][est]
+        pos = np.concatenate([per_set[s][est] for s in unfamiliar])
+        thresholds = np.unique(np.concatenate([neg, pos]))[::-1]
+        tpr = [(pos >= t).mean() for t in thresholds]
+        fpr = [(neg >= t).mean() for t in thresholds]
+        ax.plot([0] + fpr, [0] + tpr, label=f"{est} (AUROC {auroc(pos, neg):.2f})")
+    ax.plot([0, 1], [0, 1], "k:", lw=1)
+    ax.set_xlabel("false positive rate (id states flagged)")
+    ax.set_ylabel(f"true positive rate ({', '.join(unfamiliar)})")
+    ax.legend(fontsize=8)
+    ax.set_title("unfamiliar worlds against the training world")
+    fig.tight_layout()
+    fig.savefig(out / "roc.png", dpi=110)
+    plt.close(fig)
+
+    pooled_error = np.concatenate([errors[s] for s in sets])
+    fig, ax = plt.subplots(figsize=(6, 4))
+    coverage = np.arange(1, len(pooled_error) + 1) / len(pooled_error)
+    for est in ests:
+        u = np.concatenate([per_set[s][est] for s in sets])
+        ax.plot(coverage, risk_coverage(u, pooled_error), label=est)
+    ax.plot(coverage, risk_coverage(pooled_error, pooled_error), "k--", label="oracle")
+    ax.set_xlabel("coverage (share of states kept, lowest u first)")
+    ax.set_ylabel("mean error of the states kept")
+    ax.legend(fontsize=8)
+    ax.set_title("risk-coverage, every set pooled")
+    fig.tight_layout()
+    fig.savefig(out / "risk_coverage.png", dpi=110)
+    plt.close(fig)
+
+    residual = np.abs(np.concatenate([per_set[s]["command"] - sets[s][1] for s in sets]))
+    sigma = np.maximum(np.concatenate([per_set[s]["sigma"] for s in sets]), 1e-6)
+    ks = np.linspace(0.25, 3, 12)
+    from math import erf
+    expected = [erf(k / math.sqrt(2)) for k in ks]
+    fig, ax = plt.subplots(figsize=(5, 5))
+    for i, label in enumerate(("v", "w")):
+        ax.plot(expected, [(residual[:, i] <= k * sigma[:, i]).mean() for k in ks], "o-", label=f"sigma_{label}")
+    ax.plot([0, 1], [0, 1], "k:", lw=1)
+    ax.set_xlabel("expected share within k sigma (Gaussian)")
+    ax.set_ylabel("observed share of |error| within k sigma")
+    ax.legend(fontsize=8)
+    ax.set_title("MC dropout's spread as a predictive sigma")
+    fig.tight_layout()
+    fig.savefig(out / "reliability.png", dpi=110)
+    plt.close(fig)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--model", help="the model file to judge (default: the shipped models/default.pt)")
+    p.add_argument("--generated", type=int, default=3, metavar="N",
+                   help="procedural indoor worlds among the unfamiliar sets (default 3)")
+    p.add_argument("--seed", type=int, default=0, help="dropout masks' seed (default 0)")
+    p.add_argument("--quick", action="store_true",
+                   help="2 short drives a world, one generated world: the suite's form")
+    p.add_argument("--out", default="runs/calibrate", metavar="DIR",
+                   help="where calibrate.json, report.md and the plots go (default runs/calibrate)")
+
+
+def run(args: argparse.Namespace) -> int:
+    import torch
+    from wary.stress import machine_line
+    from navpolicy.modelfile import DEFAULT_MODEL, ModelError, load_model
+    torch.set_num_threads(1)
+    try:
+        model = load_model(args.model or DEFAULT_MODEL)
+    except ModelError as exc:
+        print(f"wary calibrate: {exc}", file=sys.stderr)
+        return 2
+    if model.calibration is None:
+        print(f"wary calibrate: model {model.name} has no novelty reference and calibration; retrain it "
+              f"with this version (wary train) to judge the novelty estimators", file=sys.stderr)
+        return 2
+    if args.generated < 0:
+        print(f"wary calibrate: --generated must be 0 or more, got {args.generated}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.monotonic()
+    print("wary calibrate: driving the expert for the state sets ...", file=sys.stderr, flush=True)
+    sets = state_sets(args.quick, 1 if args.quick else args.generated)
+    print(f"wary calibrate: {sum(len(l) for _, l in sets.values())} states in {len(sets)} sets "
+          f"({time.monotonic() - t0:.0f} s); estimating ...", file=sys.stderr, flush=True)
+    report = evaluate(sets, model, args.seed)
+    report["model"] = model.name
+    report["cost_ms"] = cost_per_scan(model, sets["id"][0][0], 50 if args.quick else 500)
+    command = "wary calibrate " + " ".join(sys.argv[2:]) if len(sys.argv) > 2 else "wary calibrate"
+    machine = machine_line()
+    (out / "report.md").write_text(markdown(report, command, machine))
+    plots(report, sets, out)
+    public = {k: v for k, v in report.items() if not k.startswith("_")}
+    (out / "calibrate.json").write_text(json.dumps({**public, "command": command, "machine": machine}, indent=1))
+    print((out / "report.md").read_text())
+    print(f"wary calibrate: {out / 'report.md'}, calibrate.json, roc.png, risk_coverage.png, reliability.png "
+          f"({time.monotonic() - t0:.0f} s)")
+    return 0

@@ -1,0 +1,26 @@
+"""Expert-labelled states: the scripted expert driving a world, every scan with its label.
+
+No Zenoh: the sim and the expert's controller in one loop, seeded, so a set of states is a
+pure function of (world, seed, ticks). `wary calibrate` and `wary stress` draw from it.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from common.robot import RANGE_MAX, RANGE_MIN
+from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
+from services.expert.controller import command_from_scan
+
+
+def expert_drive(world: str, seed: int, ticks: int) -> tuple[np.ndarray, np.ndarray]:
+    """(scans (ticks, beams) float32, expert labels (ticks, 2) float32) of the expert
+    driving from a seeded random pose in `world`."""
+    sim = Simulation(world, random_spawn(world, np.random.default_rng(seed)), seed=seed)
+    scans, labels = [], []
+    for _ in range(ticks):
+        ranges = sim.scan()
+        v, w = command_from_scan(ranges, ANGLE_MIN, ANGLE_INCREMENT, RANGE_MIN, RANGE_MAX)
+        scans.append(ranges)
+        labels.append((v, w))
+        sim.step(v, w)
+    return np.array(scans, dtype=np.float32), np.array(labels, dtype=np.float32)
