@@ -14,9 +14,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 
 import zenoh
+
+from common.keys import check_robot
 
 DEFAULT_ROBOT = "tb3"
 LOOPBACK_LISTEN = "tcp/127.0.0.1:0"
@@ -32,10 +35,26 @@ def _env_list(name: str) -> list[str]:
     return [e.strip() for e in os.environ.get(name, "").split(",") if e.strip()]
 
 
+def robot_name(text: str) -> str:
+    """argparse type of --robot: a bad name ends the program with one line (argparse's own
+    error would print the whole usage block). Also applied to a default from NAV_ROBOT."""
+    try:
+        return check_robot(text)
+    except ValueError as exc:
+        print(f"error: --robot: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+
+
+def add_robot_arg(parser, default: str = DEFAULT_ROBOT, env: bool = False) -> None:
+    """--robot NAME, validated; with env=True its default comes from NAV_ROBOT (services)."""
+    parser.add_argument("--robot", type=robot_name, default=os.environ.get("NAV_ROBOT", default) if env else default,
+                        help="robot name, the keys' nav/<robot>/ prefix: letters, digits, _ and - "
+                             + ("(env NAV_ROBOT, " if env else "(") + f"default {default})")
+
+
 def add_bus_args(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("bus (the contract's common options)")
-    g.add_argument("--robot", default=os.environ.get("NAV_ROBOT", DEFAULT_ROBOT),
-                   help="robot this instance serves; keys start nav/<robot>/ (env NAV_ROBOT, default tb3)")
+    add_robot_arg(g, env=True)
     g.add_argument("--connect", action="append", default=None, metavar="ENDPOINT",
                    help="Zenoh endpoint to connect to, e.g. tcp/127.0.0.1:7447 or "
                         "unixsock-stream/<dir>/zenoh.sock; repeatable (env NAV_CONNECT, comma-separated)")

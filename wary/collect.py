@@ -26,6 +26,7 @@ import signal
 import sys
 from pathlib import Path
 
+from common.bus import add_robot_arg
 from wary import up
 from wary.train import command_line
 
@@ -37,7 +38,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--spawns", type=int, default=1, help="runs from as many spawns (default 1)")
     p.add_argument("--spawn", metavar="X,Y,YAW", help="the first run's pose; write --spawn=X,Y,YAW")
     p.add_argument("--out", required=True, help="folder for the runs (created)")
-    p.add_argument("--robot", default="tb3", help="robot name (default tb3)")
+    add_robot_arg(p)
 
 
 def spawn_plan(world: str, count: int, seed: int, first: str | None = None) -> list[dict]:

@@ -37,6 +37,7 @@ import shutil
 import sys
 from pathlib import Path
 
+from common.bus import add_robot_arg
 from wary.collect import launch, sim_argv, spawn_plan
 from wary.train import add_training_arguments, command_line, configs
 
@@ -59,7 +60,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="folder of the rounds (created)")
     p.add_argument("--final", help="also write the last round's model here (e.g. models/default.pt)")
     p.add_argument("--name", default="dagger", help="model names: NAME-rK (default dagger)")
-    p.add_argument("--robot", default="tb3", help="robot name (default tb3)")
+    add_robot_arg(p)
     add_training_arguments(p)
 
 

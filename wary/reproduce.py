@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from common.bus import add_robot_arg
 from wary.collect import launch, sim_argv, spawn_plan
 
 TB3 = "turtlebot3_world"
@@ -93,7 +94,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true",
                    help="every duration and epoch count shortened: the whole pipeline in minutes")
     p.add_argument("--out", default=None, help="report folder (default reports/full or reports/quick)")
-    p.add_argument("--robot", default="tb3", help="robot name (default tb3)")
+    add_robot_arg(p)
     p.add_argument("--rrd", action="store_true",
                    help="also a rerun recording run.rrd beside each run.mcap (about 5 s and 1 MB a run)")
     p.add_argument("--report-only", action="store_true",

@@ -26,6 +26,7 @@ import threading
 import time
 from pathlib import Path
 
+from common.bus import add_robot_arg
 from wary.compose import COMPOSE_FILE, ROOT, ComposeError
 from wary.up import Launcher, open_rendezvous, plan_services
 
@@ -41,7 +42,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episode", type=float, default=120.0, metavar="S",
                    help="simulated seconds per episode before the next world and spawn (default 120)")
     p.add_argument("--seed", type=int, default=0, help="seed of the spawns and the sims' noise (default 0)")
-    p.add_argument("--robot", default="soak", help="robot name, the keys' nav/<robot>/ prefix (default soak)")
+    add_robot_arg(p, "soak")
     p.add_argument("--runs", default=str(ROOT / "runs"), help="where runs/<time>/ goes (default ./runs)")
     p.add_argument("--compose", default=str(COMPOSE_FILE), help="the compose file to read (default compose.yaml)")
 

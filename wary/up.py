@@ -28,6 +28,7 @@ import threading
 import time
 from pathlib import Path
 
+from common.bus import add_robot_arg
 from wary.compose import COMPOSE_FILE, ROOT, ComposeError, ServiceSpec, stack_services
 
 READY_TIMEOUT_S = 60.0     # torch and mujoco imports take a few seconds on a busy machine
@@ -67,7 +68,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--skip", action="append", metavar="NAMES", help="do not run these services (comma-separated)")
     p.add_argument("--replace", action="append", metavar="NAME=COMMAND", default=[],
                    help="run COMMAND in place of service NAME; it gets the same NAV_* environment")
-    p.add_argument("--robot", default="tb3", help="robot name, the keys' nav/<robot>/ prefix (default tb3)")
+    add_robot_arg(p)
     p.add_argument("--runs", default=str(ROOT / "runs"), help="where runs/<time>/ goes (default ./runs)")
     p.add_argument("--compose", default=str(COMPOSE_FILE), help="the compose file to read (default compose.yaml)")
     p.add_argument("--rerun", choices=["save", "spawn", "web"],
