@@ -5,12 +5,17 @@ services started as `python -m services.<name>` connected to that endpoint.
 """
 from __future__ import annotations
 
+import fcntl
 import json
 import os
+import pty
 import queue
+import select
 import signal
+import struct
 import subprocess
 import sys
+import termios
 import time
 from pathlib import Path
 
@@ -116,6 +121,38 @@ class ServiceProcess:
         if not self._log_file.closed:
             self._log_file.flush()
         return self.log.read_text()
+
+
+def in_terminal(argv: list[str], timeout: float = 120.0, env: dict | None = None) -> tuple[int, str]:
+    """Run argv with stdin, stdout and stderr on a pseudo-terminal, as a person at a terminal
+    would (isatty() is true): (exit code, everything it wrote). The suite's other runs pipe
+    their output, so a program's terminal-only path is exercised only here."""
+    master, slave = pty.openpty()
+    # A new pseudo-terminal is 0 x 0; a person's has a size (progress bars fit to it).
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    proc = subprocess.Popen(argv, cwd=ROOT, stdin=slave, stdout=slave, stderr=slave,
+                            env={**os.environ, **(env or {})})
+    os.close(slave)
+    out, end = b"", time.monotonic() + timeout
+    try:
+        while time.monotonic() < end:
+            ready, _, _ = select.select([master], [], [], 0.5)
+            if not ready:
+                if proc.poll() is not None:
+                    break
+                continue
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:   # EIO: the child closed the terminal's other end
+                break
+            if not chunk:
+                break
+            out += chunk
+        else:
+            proc.kill()
+    finally:
+        os.close(master)
+    return proc.wait(timeout=10), out.decode(errors="replace")
 
 
 @pytest.fixture
