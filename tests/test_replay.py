@@ -160,3 +160,50 @@ def test_into_stack_lockstep_waits_for_each_answer(bus, tmp_path):
     assert proc.wait(timeout=30) == 0, proc.stderr.read()
     assert seen == list(range(8))
     assert "not answered" not in proc.stderr.read()
+
+
+# -- replay never destroys a file -----------------------------------------------------------
+
+def test_an_output_that_is_the_input_is_refused_and_the_recording_kept(tmp_path):
+    run = tmp_path / "copy.mcap"
+    write_run(run)
+    before = run.read_bytes()
+    proc = wary(str(run), "--save", str(run))
+    assert proc.returncode != 0 and "would overwrite the recording" in proc.stderr, proc.stderr
+    assert run.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["copy.mcap"]
+
+
+def test_replaying_an_rrd_leaves_it_as_it_was(tmp_path):
+    run = tmp_path / "run.mcap"
+    write_run(run)
+    assert wary(str(run)).returncode == 0
+    rrd = tmp_path / "run.rrd"
+    before = rrd.read_bytes()
+    proc = wary(str(rrd))        # its default output, run.rrd, is the input itself
+    assert proc.returncode != 0 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert rrd.read_bytes() == before
+
+
+def test_a_failed_replay_leaves_no_file_and_an_existing_output_untouched(tmp_path):
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(b"not an mcap file at all" * 100)
+    proc = wary(str(bad))
+    assert proc.returncode != 0 and str(bad) in proc.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.mcap"], "no .rrd, no temporary file"
+    kept = tmp_path / "kept.rrd"
+    kept.write_bytes(b"an earlier replay")
+    assert wary(str(bad), "--save", str(kept)).returncode != 0
+    assert kept.read_bytes() == b"an earlier replay"
+
+
+def test_spawn_without_a_display_says_so_in_one_line_at_once(tmp_path):
+    run = tmp_path / "run.mcap"
+    write_run(run)
+    env = {k: v for k, v in __import__("os").environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "wary.cli", "replay", str(run), "--spawn"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60, env=env)
+    assert proc.returncode != 0 and time.monotonic() - t0 < 30
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no display" in lines[0] and "--serve-web" in lines[0], proc.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.mcap"]

@@ -13,6 +13,11 @@ yellow, else grey) and collisions; plots show policy against final commands, unc
 against the arbiter's 0.10 / 0.15 thresholds, sigma_v and sigma_w, risk and alpha; a text
 log carries episode and collision events and stale / invalid commands.
 
+The recording is read through before anything is written; the .rrd is written under a
+temporary name beside it and renamed when complete, so a failed replay leaves no file and
+an output that is the recording itself is refused. --spawn needs a display (DISPLAY or
+WAYLAND_DISPLAY); without one, --serve-web serves the viewer to a browser instead.
+
 --connect takes either kind of address: a rerun URL (`rerun+http://...`) is the viewer to
 stream to; anything else is a Zenoh endpoint for --into-stack.
 
@@ -24,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import threading
 import time
@@ -305,16 +311,37 @@ def _rerun_urls(args) -> tuple[list[str], list[str]]:
     return [v for v in values if "://" in v], [v for v in values if "://" not in v]
 
 
+class ViewerError(RuntimeError):
+    """A viewer that cannot open; the message is one line saying why and what to do instead."""
+
+
+def spawn_viewer(stream) -> None:
+    """rerun's native viewer, listening on GRPC_PORT for `stream`; ViewerError if it cannot open."""
+    import rerun as rr
+
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise ViewerError("no display (DISPLAY and WAYLAND_DISPLAY are unset), so the native viewer cannot "
+                          "open: use --serve-web (wary up --rerun web), or save an .rrd and open it elsewhere")
+    # The viewer ships in the same environment as this Python, which need not be on PATH.
+    beside = Path(sys.executable).with_name("rerun")
+    try:
+        rr.spawn(connect=False, port=GRPC_PORT, recording=stream,
+                 executable_path=str(beside) if beside.exists() else None)
+    except RuntimeError as exc:
+        raise ViewerError(f"cannot start rerun's viewer: {str(exc).strip().splitlines()[0]}") from None
+
+
 def open_stream(recording_id: str, save: str | None = None, spawn: bool = False, serve_web: bool = False,
                 urls: tuple[str, ...] | list[str] = ()):
-    """A rerun stream with the blueprint, to a file and/or viewers (all that are asked for)."""
+    """A rerun stream with the blueprint, to a file and/or viewers (all that are asked for);
+    ViewerError when a native viewer is asked for and cannot open."""
     import rerun as rr
 
     stream = rr.RecordingStream("wary", recording_id=recording_id)
     sinks = [rr.FileSink(save)] if save else []
     urls = list(urls)
     if spawn:
-        rr.spawn(connect=False, port=GRPC_PORT)
+        spawn_viewer(stream)
         urls.append(GRPC_URL)
     sinks += [rr.GrpcSink(u) for u in urls]
     if serve_web:
@@ -335,19 +362,47 @@ def live_view(mode: str, run_dir: Path) -> RerunLogger:
 
 
 def to_rerun(path: Path, args) -> int:
-    from common.messages import MessageError
-    from common.recording import decode, episodes, read_messages
+    """The recording into rerun. The input is read through before any output is opened, and
+    the .rrd is written under a temporary name and renamed at the end, so a failed replay
+    leaves no file and never touches one that was there."""
+    from common.recording import episodes, read_messages
     urls, _ = _rerun_urls(args)
     viewer = args.spawn or args.serve_web or bool(urls)
     save = args.save or (str(path.with_suffix(".rrd")) if args.save == "" or not viewer else None)
-    stream = open_stream(path.stem, save, args.spawn, args.serve_web, urls)
+    if save and (Path(save).resolve() == path.resolve() or (Path(save).exists() and os.path.samefile(save, path))):
+        print(f"error: {save}: the output would overwrite the recording it replays; name another with "
+              f"--save OUT.rrd" + ("" if path.suffix == ".mcap" else f" (is {path} an .mcap recording?)"),
+              file=sys.stderr)
+        return 2
+    total = sum(1 for _ in read_messages(path, args.keys, args.start, args.end))
+    if total == 0:
+        print(f"error: {path}: no messages to replay" + (" on --keys / between --start and --end"
+              if args.keys or args.start is not None or args.end is not None else ""), file=sys.stderr)
+        return 1
+    first = episodes(path)[:1]
+    partial = Path(save).with_name(f".{Path(save).name}.partial") if save else None
+    try:
+        stream = open_stream(path.stem, str(partial) if partial else None, args.spawn, args.serve_web, urls)
+    except ViewerError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        return _log_recording(path, args, stream, first, total, save, partial)
+    finally:
+        if partial is not None:
+            partial.unlink(missing_ok=True)
+
+
+def _log_recording(path: Path, args, stream, first: list[dict], total: int, save: str | None,
+                   partial: Path | None) -> int:
+    from common.messages import MessageError
+    from common.recording import decode, read_messages
     logger = RerunLogger(stream)
     # The world is known from the metadata even when the file starts after the episode event.
-    for meta in episodes(path)[:1]:
+    for meta in first:
         stamp = meta.get("stamp")
         stream.set_time(TIMELINE, duration=float(stamp) if isinstance(stamp, (int, float)) else 0.0)
         logger.show_world(str(meta["world"]))
-    total = sum(1 for _ in read_messages(path, args.keys, args.start, args.end))
     progress, bad = Progress("replay", total), 0
     for rec in read_messages(path, args.keys, args.start, args.end):
         try:
@@ -357,20 +412,24 @@ def to_rerun(path: Path, args) -> int:
         else:
             logger.log(rec.key, msg)
         progress.step()
-    stream.flush()
     shown = ", ".join(f"{n} {t}" for t, n in sorted(logger.counts.items())) or "nothing"
     print(f"replayed {progress.done} messages in {progress.elapsed():.1f} s: {shown}"
           + (f"; {bad} that break the contract left out" if bad else ""), file=sys.stderr)
-    if save:
-        print(f"wrote {save}", file=sys.stderr)
     if args.serve_web:
+        stream.flush()
         print(f"web viewer: {WEB_URL} (Ctrl-C to stop)", file=sys.stderr)
         try:
             while True:
                 time.sleep(1.0)
         except KeyboardInterrupt:
             pass
-    logger.close()
+    try:
+        logger.close()
+    except RuntimeError as exc:   # a viewer that went away; the file sink is closed all the same
+        print(f"warning: rerun viewer: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
+    if save:
+        partial.replace(save)
+        print(f"wrote {save}", file=sys.stderr)
     return 0
 
 
