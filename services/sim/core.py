@@ -121,6 +121,11 @@ class Simulation:
         if gap < 0:
             raise SpawnError(f"spawn ({self.spawn[0]}, {self.spawn[1]}) puts the robot inside "
                              f"{self._robot.labels[nearest]} in world {self.world}")
+        home = worlds.default_spawn(world)
+        if (_enclosed(self.model, self.data, self._robot, home[0], home[1])
+                and not _enclosed(self.model, self.data, self._robot, self.spawn[0], self.spawn[1])):
+            raise SpawnError(f"spawn ({self.spawn[0]}, {self.spawn[1]}) is outside the walls of world "
+                             f"{self.world} (its own spawn is ({home[0]}, {home[1]}))")
         # Farthest any collision geom reaches from the robot's origin (its rotation centre).
         origin = self.data.xpos[self._robot.body]
         self._reach = max((float(np.linalg.norm(self.data.geom_xpos[h, :2] - origin[:2]) + self.model.geom_rbound[h])
