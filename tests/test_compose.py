@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from wary.compose import COMPOSE_FILE, ROOT, ComposeError, stack_services
-from wary import up
+from wary import stack, up
 
 DOC = yaml.safe_load(COMPOSE_FILE.read_text())
 
@@ -63,32 +63,38 @@ def test_a_dependency_cycle_is_named(tmp_path):
         stack_services(bad)
 
 
-def _args(*argv):
+def _plan(*argv):
+    """What the launcher plans for `wary up ARGV`."""
     p = argparse.ArgumentParser()
     up.add_arguments(p)
-    return p.parse_args(list(argv))
+    return stack.plan_services(up.config_from(p.parse_args(list(argv))))
 
 
 def test_plan_appends_sim_options_and_uses_this_python():
-    plan = {s.name: s for s in up.plan_services(_args("--world", "house", "--lockstep", "--spawn=-3,1,0",
-                                                      "--duration", "5"))}
+    plan = {s.name: s for s in _plan("--world", "house", "--lockstep", "--spawn=-3,1,0", "--duration", "5")}
     sim = plan["sim"].command
     assert sim[0] == sys.executable
-    assert sim[-4:] == ["--world=house", "--spawn=-3,1,0", "--duration=5.0", "--lockstep"]
-    assert plan["arbiter"].command[-1] == f"--deadline={up.LOCKSTEP_ARBITER_DEADLINE_S}"
+    assert sim[-5:] == ["--world=house", "--spawn=-3,1,0", "--seed=0", "--duration=5", "--lockstep"]
+    assert plan["arbiter"].command[-1] == "--deadline=0.5"
+    # One --seed seeds the sim's LiDAR noise and the policy's dropout masks (issue 13, item 6).
+    assert plan["policy"].command[-1] == "--seed=0"
 
 
 def test_plan_passes_a_zero_seed_but_not_a_zero_duration():
-    sim = next(s for s in up.plan_services(_args("--seed", "0", "--duration", "0")) if s.name == "sim").command
+    sim = next(s for s in _plan("--seed", "0", "--duration", "0") if s.name == "sim").command
     assert "--seed=0" in sim and not any(a.startswith("--duration") for a in sim)
 
 
 def test_plan_only_skip_and_replace():
-    plan = up.plan_services(_args("--skip", "sim", "--replace", "expert=python my_expert.py --fast"))
+    plan = _plan("--skip", "sim", "--replace", "expert=python my_expert.py --fast")
     assert "sim" not in [s.name for s in plan]
     expert = next(s for s in plan if s.name == "expert")
     assert expert.command == [sys.executable, "my_expert.py", "--fast"]
-    assert [s.name for s in up.plan_services(_args("--only", "expert"))] == ["expert"]
+    # wary up's options for a replaced service, except those its command sets itself.
+    policy = next(s for s in _plan("--seed", "4", "--replace", "policy=python -m services.policy --seed 7")
+                  if s.name == "policy").command
+    assert policy == [sys.executable, "-m", "services.policy", "--seed", "7"]
+    assert [s.name for s in _plan("--only", "expert")] == ["expert"]
 
 
 @pytest.mark.parametrize("argv, problem", [
@@ -98,4 +104,4 @@ def test_plan_only_skip_and_replace():
 ])
 def test_plan_errors_say_what_was_wrong(argv, problem):
     with pytest.raises(ComposeError, match=problem):
-        up.plan_services(_args(*argv))
+        _plan(*argv)

@@ -1,7 +1,7 @@
 """Faults injected into a running stack: real processes over real Zenoh, wall clock, MuJoCo.
 
 One stack for the module (starting torch and MuJoCo costs seconds on this machine): a
-router process (the launcher's own rendezvous, `wary.up.open_rendezvous`) that every
+router process (the launcher's own rendezvous, `wary.stack.open_rendezvous`) that every
 service and the test connect to, policy, safety, arbiter, expert, recorder and a sim
 paced by the wall clock in turtlebot3_world. Each test injects one fault, asserts what the
 stack does, then repairs it by starting the killed service again and waits until the robot
@@ -31,7 +31,7 @@ from tests.conftest import ROOT, Bus, ServiceProcess, take
 # which peers are connected to it.
 ROUTER = """
 import sys, msgpack
-from wary.up import open_rendezvous
+from wary.stack import open_rendezvous
 s, endpoint = open_rendezvous(sys.argv[1])
 peers = s.declare_queryable("test/rendezvous/peers")
 print(endpoint, flush=True)

@@ -1,10 +1,14 @@
 """`wary up` end to end: the whole stack from compose.yaml as real processes over real Zenoh."""
 import json
+import os
+import re
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+import pytest
 
 from common.recording import read_messages
 
@@ -51,15 +55,21 @@ def test_expert_drives_when_it_replaces_the_loop(tmp_path):
     assert f["mean_speed"] > 0.1 and "mean_final_speed" not in f   # no arbiter ran
 
 
-def test_ctrl_c_stops_every_service_cleanly(tmp_path):
+def two_services_up(tmp_path, robot: str) -> tuple[subprocess.Popen, str]:
+    """`wary up` of safety and expert until both are ready: the process and what it printed."""
     proc = subprocess.Popen([sys.executable, "-m", "wary.cli", "up", "--runs", str(tmp_path), "--duration", "0",
-                             "--only", "safety,expert", "--robot", "upint"],
+                             "--only", "safety,expert", "--robot", robot],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     deadline = time.time() + 60
     seen = ""
-    while time.time() < deadline and seen.count("ready (robot upint)") < 2:
+    while time.time() < deadline and seen.count(f"ready (robot {robot})") < 2:
         seen += proc.stdout.readline()
-    assert seen.count("ready (robot upint)") == 2, seen
+    assert seen.count(f"ready (robot {robot})") == 2, seen
+    return proc, seen
+
+
+def test_ctrl_c_stops_every_service_cleanly(tmp_path):
+    proc, seen = two_services_up(tmp_path, "upint")
     proc.send_signal(signal.SIGINT)
     out, _ = proc.communicate(timeout=30)
     assert proc.returncode == 0, seen + out
@@ -71,3 +81,95 @@ def test_bad_options_fail_before_anything_starts(tmp_path):
     done = wary_up(tmp_path, "--only", "nosuch")
     assert done.returncode == 2 and "unknown service 'nosuch'" in done.stderr
     assert not any(tmp_path.iterdir())
+
+
+# -- checked before anything starts (issue 13, item 5) ---------------------------------------
+
+@pytest.mark.parametrize("args, says", [
+    (["--world", "/nowhere/world.xml"], "does not exist"),
+    (["--spawn=0,0,0"], "inside pillar"),                 # turtlebot3_world's centre pillar
+    (["--spawn=5,5,0"], "outside the walls"),             # beyond its hexagonal wall
+    (["--duration", "-5"], "--duration"),
+    (["--model", "GARBAGE"], "--model"),
+])
+def test_bad_run_options_are_refused_before_any_process_starts(tmp_path, args, says):
+    garbage = tmp_path / "garbage.pt"
+    garbage.write_bytes(b"this is not a model" * 50)
+    runs = tmp_path / "runs"
+    done = wary_up(runs, "--lockstep", *[str(garbage) if a == "GARBAGE" else a for a in args], timeout=120)
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1 and lines[0].startswith("wary up: error:"), done.stderr
+    assert says in lines[0], lines[0]
+    assert "$ " not in done.stdout, "no service was started"
+    assert not runs.exists() or not any(runs.iterdir()), "a run that never started leaves no folder"
+
+
+def test_a_run_whose_ticks_were_mostly_stops_fails_saying_why(tmp_path):
+    # No policy: the arbiter's every tick is a stale stop.
+    done = wary_up(tmp_path, "--lockstep", "--duration", "2", "--robot", "upstops",
+                   "--only", "sim,safety,arbiter,recorder")
+    assert done.returncode == 1, done.stdout[-3000:] + done.stderr[-2000:]
+    stops = re.search(r"(\d+) of 11 ticks were stops \(stale (\d+), invalid 0\)", done.stderr)
+    assert stops and int(stops[1]) == int(stops[2]) >= 10, done.stderr
+    assert "run summary" in done.stdout
+
+
+# -- reproducible from its own command (issue 13, item 6) ------------------------------------
+
+# Fields that carry wall-clock time, not the run's: the policy's inference time.
+WALL_CLOCK_FIELDS = {"policy": {"infer_ms"}}
+
+
+def _messages(path: Path) -> dict[str, list]:
+    import msgpack
+
+    out: dict[str, list] = {}
+    for r in read_messages(path):
+        topic = r.key.rsplit("/", 1)[-1]
+        if topic in WALL_CLOCK_FIELDS:
+            msg = msgpack.unpackb(r.data)
+            out.setdefault(r.key, []).append({k: v for k, v in msg.items() if k not in WALL_CLOCK_FIELDS[topic]})
+        else:
+            out.setdefault(r.key, []).append(r.data)
+    return out
+
+
+def test_the_same_lockstep_command_and_seed_give_the_same_recording(tmp_path):
+    argv = ["--lockstep", "--duration", "4", "--seed", "3", "--robot", "uprepro", "--skip", "trainer"]
+    runs = []
+    for k in range(2):
+        done = wary_up(tmp_path / f"r{k}", *argv)
+        assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+        runs.append(only_run(tmp_path / f"r{k}"))
+    a, b = (_messages(r / "run.mcap") for r in runs)
+    assert len(a["nav/uprepro/policy"]) == 21 and a.keys() == b.keys()
+    for key in a:
+        assert a[key] == b[key], key
+    for run in runs:
+        assert json.loads((run / "config.json").read_text())["seeds"] == {"sim": 3, "policy": 3}
+
+
+# -- a killed launcher takes its services with it (issue 13, item 7) -------------------------
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")     # a zombie has ended; only its parent's wait is missing
+
+
+def test_services_end_when_the_launcher_is_killed(tmp_path):
+    proc, seen = two_services_up(tmp_path, "upkill")
+    assert "NAV_CONNECT=unixsock-stream/" in seen     # what another terminal joins the stack with
+    children = [int(p) for p in Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()]
+    assert len(children) == 2 and all(_alive(pid) for pid in children)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(10)
+    end = time.time() + 5
+    while time.time() < end and any(_alive(pid) for pid in children):
+        time.sleep(0.1)
+    left = [pid for pid in children if _alive(pid)]
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    assert not left, f"services still running 5 s after their launcher was killed: {left}"

@@ -30,3 +30,21 @@ def test_live_rrd_matches_the_recording_of_the_same_run(tmp_path):
     proc = wary(str(run / "run.mcap"), "--save", str(replayed))
     assert proc.returncode == 0, proc.stderr
     assert live == rrd_rows(replayed)
+
+
+def test_a_native_viewer_without_a_display_costs_neither_the_summary_nor_the_files(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    done = subprocess.run([sys.executable, "-m", "wary.cli", "up", "--runs", str(tmp_path), "--lockstep",
+                           "--duration", "2", "--robot", "upspawn", "--only", "sim,expert,recorder",
+                           "--rerun", "spawn"], cwd=ROOT, capture_output=True, text=True, timeout=240, env=env)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+    said = [line for line in done.stdout.splitlines() if "no display" in line]
+    assert len(said) == 1 and "without a live view" in said[0], done.stdout[-3000:]
+    run = only_run(tmp_path)
+    assert "run summary" in done.stdout and (run / "run.mcap").is_file() and (run / "summary.json").is_file()

@@ -8,8 +8,8 @@
   6 recorder    sustained messages/s written without loss; bytes per simulated second
   7 fleet       robots nav/tb3_0 ... served by one --fleet policy at 5 Hz
 
-Sections 3, 4 and 7 start the real services with the launcher of `wary up` (compose.yaml's
-commands). Each figure is a median, p99, min and max; the JSON also holds the CPU, the
+Sections 3, 4 and 7 start the real services with the stack launcher (wary/stack.py,
+compose.yaml's commands). Each figure is a median, p99, min and max; the JSON also holds the CPU, the
 versions and the load average (other work on the machine skews every figure: rerun on a
 quiet machine before quoting one). --quick runs every section briefly, to prove the
 harness, not to measure.
@@ -31,7 +31,6 @@ import socket
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,6 +38,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from wary import stack as launcher
 from wary.compose import ROOT
 
 SECTIONS = ("inference", "transport", "latency", "lockstep", "training", "recorder", "fleet")
@@ -244,69 +244,36 @@ def bench_transport(plan: Plan, progress: Progress) -> dict:
 
 
 # -- the stack (sections 3, 4, 6 and 7) ------------------------------------------------
-class Stack:
-    """Services from compose.yaml started by `wary up`'s launcher on a rendezvous of their
+class Stack(launcher.Stack):
+    """Services from compose.yaml started by the stack launcher on a rendezvous of their
     own; the sim is started once per run, with that run's options, so one set of services
     serves every run. The services' lines go to their logs in the run folder only."""
 
     def __init__(self, run_dir: Path, robot: str, only: list[str], extra: dict[str, list[str]] | None = None):
-        from wary import up
-
-        class QuietLauncher(up.Launcher):
-            def say(self, name: str, line: str) -> None:
-                pass   # the progress line stays readable; every line is in run_dir/<name>.log
-
-        parser = argparse.ArgumentParser()
-        up.add_arguments(parser)
-        # --duration 0: the sim gets each run's duration from run_sim instead.
-        args = parser.parse_args(["--robot", robot, "--duration", "0", "--only", ",".join(only)])
-        self.robot, self.run_dir = robot, run_dir
+        super().__init__(robot, run_dir)
         run_dir.mkdir(parents=True, exist_ok=True)
-        specs = up.plan_services(args, run_dir)
-        for spec in specs:
-            spec.command += (extra or {}).get(spec.name, [])
+        # duration 0: the sim gets each run's duration from run_sim instead.
+        specs = launcher.plan_services(launcher.StackConfig(
+            robot=robot, duration=0, only=tuple(only), options={k: tuple(v) for k, v in (extra or {}).items()}),
+            run_dir)
         self.sim = next((s for s in specs if s.name == "sim"), None)
         self.services = [s for s in specs if s.name != "sim"]
-        self._sock_dir = tempfile.mkdtemp(prefix="wary-bench-")
-        self.session, self.endpoint = up.open_rendezvous(self._sock_dir)
-        self.launcher = QuietLauncher(robot, self.session, run_dir)
-        self.inbox: queue.SimpleQueue = queue.SimpleQueue()
-        self._watch = self.session.declare_subscriber(
-            f"nav/{robot}/**", lambda s: self.inbox.put((str(s.key_expr), s.payload.to_bytes(), time.monotonic())))
 
     def __enter__(self) -> "Stack":
+        super().__enter__()
         try:
             for spec in self.services:
-                self.launcher.start(spec, self.endpoint)
+                self.start(spec)
             for spec in self.services:
-                self.launcher.wait_alive(spec.name)
+                self.wait_alive(spec.name)
         except BaseException:
             self.close()
             raise
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def close(self) -> None:
-        import shutil
-
-        if self.session.is_closed():
-            return
-        self.codes = self.launcher.stop_all()
-        self._watch.undeclare()
-        self.session.close()
-        shutil.rmtree(self._sock_dir, ignore_errors=True)
-
-    def drain(self) -> list[tuple[str, bytes, float]]:
-        out = []
-        while not self.inbox.empty():
-            out.append(self.inbox.get())
-        return out
-
     def cpu_seconds(self) -> dict[str, float]:
         """CPU time (user + system) each running service has used so far, from /proc (Linux)."""
-        used = {name: process_cpu_seconds(proc.pid) for name, proc in self.launcher.procs.items()}
+        used = {name: process_cpu_seconds(proc.pid) for name, proc in self.procs.items()}
         return {name: seconds for name, seconds in used.items() if seconds is not None}
 
     def run_sim(self, options: list[str], timeout: float, cpu: dict | None = None) -> list[tuple[str, bytes, float]]:
@@ -316,15 +283,11 @@ class Stack:
         # A fresh arbiter per run: the new sim counts from seq 0 again, and the arbiter drops
         # a policy or risk that overtakes its scan when that seq was closed in the last run.
         arbiter = next((s for s in self.services if s.name == "arbiter"), None)
-        if arbiter is not None and "sim" in self.launcher.procs:
-            old = self.launcher.procs["arbiter"]
-            old.send_signal(signal.SIGTERM)
-            old.wait(10)
-            self.launcher.start(arbiter, self.endpoint)
-            self.launcher.wait_alive("arbiter")
+        if arbiter is not None and "sim" in self.procs:
+            self.restart(arbiter)
         self.drain()
-        self.launcher.start(self.sim.with_command(self.sim.command + options), self.endpoint)
-        sim, end = self.launcher.procs["sim"], time.monotonic() + timeout
+        self.start(self.sim.with_command(self.sim.command + options))
+        sim, end = self.procs["sim"], time.monotonic() + timeout
         try:
             if cpu is None:
                 sim.wait(timeout)
@@ -343,15 +306,10 @@ class Stack:
         except subprocess.TimeoutExpired:
             raise RuntimeError(f"sim {' '.join(options)} did not finish within {timeout:.0f} s "
                                f"(see {self.run_dir / 'sim.log'})") from None
-        if self.launcher.procs["sim"].returncode != 0:
-            raise RuntimeError(f"sim exited with {self.launcher.procs['sim'].returncode} (see {self.run_dir / 'sim.log'})")
+        if self.procs["sim"].returncode != 0:
+            raise RuntimeError(f"sim exited with {self.procs['sim'].returncode} (see {self.run_dir / 'sim.log'})")
         time.sleep(0.5)   # the answers to the last scan are still on their way
         return self.drain()
-
-    def status(self, service: str) -> dict | None:
-        from common.health import query_status
-
-        return query_status(self.session, self.robot, service)
 
 
 def process_cpu_seconds(pid: int) -> float | None:

@@ -1,7 +1,7 @@
 """Record expert demonstrations: the scripted expert drives, the recorder records.
 
-Each run is `wary up --only sim,expert,recorder --lockstep` with the sim driven by the
-expert (`--drive expert`), so every scan has the expert's command for its seq and the run
+Each run is the stack launcher's (wary/stack.py) sim, expert and recorder in lockstep with
+the sim driven by the expert (`--drive expert`), so every scan has the expert's command for its seq and the run
 goes as fast as the machine allows (197 simulated seconds take a few wall seconds).
 
 The expert is memoryless: from one spawn it settles into a limit cycle and shows the same
@@ -10,7 +10,7 @@ run 0 from --spawn (or the world's own spawn), run k >= 1 from
 services.sim.core.random_spawn(world, numpy.random.default_rng([seed, k])), each with LiDAR
 noise seed `seed + k`. Same arguments, same scans and labels.
 
-    OUT/run-00/run.mcap ...   one `wary up` run folder per spawn (logs, summary.json)
+    OUT/run-00/run.mcap ...   one run folder per spawn (logs, summary.json, config.json)
     OUT/collect.json          spawns, seeds, files, samples and the command line
 
 examples:
@@ -21,13 +21,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
-import signal
 import sys
 from pathlib import Path
 
 from common.bus import add_robot_arg
-from wary import up
+from wary.stack import StackConfig, one_run
 from wary.train import command_line
 
 
@@ -53,35 +51,11 @@ def spawn_plan(world: str, count: int, seed: int, first: str | None = None) -> l
     return plan
 
 
-def launch(out: Path, name: str, up_argv: list[str]) -> Path:
-    """One `wary up` run into out/name/ (its own run folder); returns the folder.
-
-    wary up names its folder by the time and takes over SIGINT/SIGTERM while it runs; here
-    the folder is renamed, and the handlers put back so Ctrl-C still reaches the caller."""
-    staging = out / f".{name}"
-    parser = argparse.ArgumentParser()
-    up.add_arguments(parser)
-    args = parser.parse_args(up_argv + ["--runs", str(staging)])
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        code = up.run(args)
-    finally:
-        for s, h in handlers.items():
-            signal.signal(s, h)
-    folders = [p for p in staging.iterdir() if p.is_dir()] if staging.exists() else []
-    if code != 0 or len(folders) != 1 or not (folders[0] / "run.mcap").exists():
-        raise RuntimeError(f"wary up failed (status {code}); its logs are in {staging}")
-    target = out / name
-    shutil.rmtree(target, ignore_errors=True)
-    folders[0].rename(target)
-    staging.rmdir()
-    return target
-
-
-def sim_argv(world: str, duration: float, run: dict, robot: str) -> list[str]:
-    argv = ["--world", world, "--duration", str(duration), "--seed", str(run["sim_seed"]),
-            "--lockstep", "--robot", robot]
-    return argv + ([f"--spawn={run['spawn']}"] if run["spawn"] else [])
+def expert_run(world: str, duration: float, planned: dict, robot: str) -> StackConfig:
+    """One demonstration run: the expert drives the sim in lockstep while the recorder records."""
+    return StackConfig(world=world, duration=duration, seed=planned["sim_seed"], spawn=planned["spawn"],
+                       lockstep=True, robot=robot, only=("sim", "expert", "recorder"),
+                       options={"sim": ("--drive", "expert")})
 
 
 def run(args: argparse.Namespace) -> int:
@@ -97,17 +71,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"\nwary collect: run {k + 1}/{args.spawns}, spawn {planned['spawn'] or 'the world default'}, "
               f"sim seed {planned['sim_seed']}", flush=True)
         try:
-            folder = launch(out, f"run-{k:02d}", ["--only", "sim,expert,recorder", "--replace",
-                                                   "sim=python -m services.sim --drive expert"]
-                            + sim_argv(args.world, args.duration, planned, args.robot))
-            data = extract(folder / "run.mcap", cache=None)
+            result = one_run(expert_run(args.world, args.duration, planned, args.robot), out / f"run-{k:02d}")
+            data = extract(result.recording, cache=None)
         except (RuntimeError, DatasetError) as exc:
             print(f"wary collect: error: {exc}", file=sys.stderr)
             return 1
-        summary = json.loads((folder / "summary.json").read_text())["figures"]
-        runs.append({**planned, "recording": str(folder / "run.mcap"), "samples": len(data),
+        runs.append({**planned, "recording": str(result.recording), "samples": len(data),
                      "extraction": data.report.as_dict(), "sha256": data.sources[0]["sha256"],
-                     "collisions": summary.get("collisions"), "distance_m": summary.get("distance_m")})
+                     "collisions": result.figures.get("collisions"), "distance_m": result.figures.get("distance_m")})
     record = {"world": args.world, "duration": args.duration, "seed": args.seed, "runs": runs,
               "samples": sum(r["samples"] for r in runs),
               "command": command_line()}

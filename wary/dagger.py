@@ -1,7 +1,7 @@
 """DAgger: the learner drives, the expert labels what it saw, the worthwhile labels are kept.
 
-Each round: deploy the current model in the full stack (`wary up --lockstep`, sim driven by
-cmd_vel, policy with that --model and a seeded MC dropout), the expert labelling every scan
+Each round: deploy the current model in the full stack (the stack launcher in lockstep, sim
+driven by cmd_vel, policy with that --model and MC dropout seeded like the sim), the expert labelling every scan
 (nav/<r>/expert, the stack's own), the recorder recording. From the recording every visited
 scan is paired with its expert label and the policy's u (common.dataset). The gate keeps:
 
@@ -14,7 +14,7 @@ retrained from scratch (the seed's recipe), as the seed did. Without --model, ro
 trains the first model on --data alone.
 
     OUT/round-0/model.pt            (only without --model)
-    OUT/round-K/run/                the `wary up` run folder (run.mcap, logs, summary.json)
+    OUT/round-K/run-NN/             the run folders (run.mcap, logs, summary.json, config.json)
     OUT/round-K/labels.npz          the labels kept this round (a dataset `wary train` reads)
     OUT/round-K/model.pt            the model retrained on everything so far
     OUT/round-K/round.json          u of every visited state, which were uncertain, kept, the card
@@ -38,7 +38,8 @@ import sys
 from pathlib import Path
 
 from common.bus import add_robot_arg
-from wary.collect import launch, sim_argv, spawn_plan
+from wary.collect import spawn_plan
+from wary.stack import StackConfig, one_run
 from wary.train import add_training_arguments, command_line, configs
 
 GATES = ("uncertainty", "uniform", "all")
@@ -126,17 +127,16 @@ def run(args: argparse.Namespace) -> int:
             print(f"\nwary dagger: round {k}/{args.rounds}, run {j + 1}/{args.spawns}: {model['path']} drives, "
                   f"spawn {planned['spawn'] or 'the world default'}", flush=True)
             try:
-                run_dir = launch(folder, f"run-{j:02d}", [
-                    "--only", "sim,policy,safety,arbiter,expert,recorder",
-                    "--replace", f"policy=python -m services.policy --seed {planned['sim_seed']}",
-                    "--model", model["path"]] + sim_argv(args.world, args.duration, planned, args.robot))
-                visited.append(dataset.extract(run_dir / "run.mcap", options, data.prep, cache=None))
+                result = one_run(StackConfig(
+                    world=args.world, duration=args.duration, seed=planned["sim_seed"], spawn=planned["spawn"],
+                    lockstep=True, model=model["path"], robot=args.robot,
+                    only=("sim", "policy", "safety", "arbiter", "expert", "recorder")), folder / f"run-{j:02d}")
+                visited.append(dataset.extract(result.recording, options, data.prep, cache=None))
             except (RuntimeError, dataset.DatasetError) as exc:
                 print(f"wary dagger: error: {exc}", file=sys.stderr)
                 return 1
-            figures = json.loads((run_dir / "summary.json").read_text())["figures"]
-            runs.append({**planned, "recording": str(run_dir / "run.mcap"), "visited": len(visited[-1]),
-                         "figures": figures})
+            runs.append({**planned, "recording": str(result.recording), "visited": len(visited[-1]),
+                         "figures": result.figures})
         seen = dataset.concat(visited)
         keep, uncertain = gate(seen.u, args.gate, args.u_threshold, args.budget, rng)
         labels = seen.subset(keep)

@@ -1,7 +1,7 @@
 """Reproduce the seed's study end to end, and answer the questions it left open.
 
-Every step is one of the project's own commands (`wary collect`, `wary train`, `wary dagger`,
-`wary up` through collect.launch) with recorded seeds; what they leave behind (recordings,
+Every step is one of the project's own commands (`wary collect`, `wary train`, `wary dagger`)
+or a run of the stack launcher (wary/stack.py), with recorded seeds; what they leave behind (recordings,
 model cards, round records) is read back with common.recording and common.dataset, and
 wary.report turns it into report.md, PNG figures and metrics.json.
 
@@ -45,14 +45,15 @@ from pathlib import Path
 import numpy as np
 
 from common.bus import add_robot_arg
-from wary.collect import launch, sim_argv, spawn_plan
+from wary.collect import spawn_plan
+from wary.stack import StackConfig, one_run
 
 TB3 = "turtlebot3_world"
 WORLDS = ("empty", "house", TB3)
 DEPLOY_SEED = 500        # spawn plan and LiDAR noise of every evaluation run (collection uses 0..)
 Q1_DEPLOY_SEED = 700
 GATES = ("uncertainty", "uniform", "all")
-STACK = "sim,policy,safety,arbiter,expert,recorder"
+STACK = ("sim", "policy", "safety", "arbiter", "expert", "recorder")
 MC_SAMPLES = 20          # the seed's T
 U_GATE = 0.20            # the seed's DAgger gate
 THRESHOLD_QUANTILES = (0.90, 0.99)   # learned tau_m, tau_h: u quantiles on familiar states
@@ -293,23 +294,23 @@ class Study:
         key = (world, str(model), mode, deterministic, str(matrix), run["spawn"], run["sim_seed"], duration, lockstep)
         if key in self.runs:
             return self.runs[key]
-        policy = f"policy=python -m services.policy --seed {run['sim_seed']}" + (" --deterministic" if deterministic else "")
-        argv = ["--only", STACK, "--replace", policy, "--model", str(model), "--mode", mode]
+        options = {"policy": ("--deterministic",) if deterministic else ()}
         if matrix is not None:
-            argv += ["--replace", f"arbiter=python -m services.arbiter --matrix {matrix}"]
-        sim = sim_argv(world, duration, run, self.robot)
-        argv += sim if lockstep else [a for a in sim if a != "--lockstep"]
+            options["arbiter"] = ("--matrix", str(matrix))
+        config = StackConfig(world=world, spawn=run["spawn"], seed=run["sim_seed"], duration=duration,
+                             lockstep=lockstep, model=str(model), mode=mode, robot=self.robot, only=STACK,
+                             options=options)
+        folder = self.out / "runs" / name
         for attempt in (1, 2):     # once more after a failed stack, as command() does
             try:
                 with self.quiet(name):
-                    folder = launch(self.out / "runs", name, argv)
+                    one_run(config, folder)
                 break
             except RuntimeError:
                 if attempt == 2:
                     raise
                 self.m.setdefault("retries", []).append(name)
                 self.say(f"    run {name} failed; running it again")
-                shutil.rmtree(self.out / "runs" / f".{name}", ignore_errors=True)
         if self.rrd:
             self.command("wary.replay", [str(folder / "run.mcap"), "--save", str(folder / "run.rrd")], f"{name}-rrd")
         figures = json.loads((folder / "summary.json").read_text())["figures"]

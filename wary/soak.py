@@ -1,6 +1,6 @@
 """Soak test: the full stack in lockstep for hours of simulated time, cycling worlds and spawns.
 
-The services of compose.yaml start once, through `wary up`'s launcher and rendezvous, and
+The services of compose.yaml start once, through the stack launcher (wary/stack.py), and
 run for the whole soak; only the sim is started afresh for each episode, in the next of
 empty, house and turtlebot3_world, at a seeded random spawn (services.sim.core.random_spawn),
 for --episode simulated seconds. At the end it prints, and writes to runs/<time>/soak.json:
@@ -17,18 +17,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import queue
-import shutil
-import signal
 import sys
-import tempfile
-import threading
 import time
 from pathlib import Path
 
 from common.bus import add_robot_arg
-from wary.compose import COMPOSE_FILE, ROOT, ComposeError
-from wary.up import Launcher, open_rendezvous, plan_services
+from wary.compose import COMPOSE_FILE, ROOT
+from wary.stack import LaunchError, Stack, StackConfig, interrupt_on_signals, plan_services, print_line
 
 WORLDS = ("empty", "house", "turtlebot3_world")
 # RSS is sampled this far into the first episode (imports done, buffers warm) and this far
@@ -73,101 +68,86 @@ def episodes(total_s: float, episode_s: float, seed: int):
 
 
 def run(args: argparse.Namespace) -> int:
-    from common.health import query_status
     from common.messages import MessageError, decode_contract
 
     total = args.hours * 3600 + args.minutes * 60
     if not total > 0 or not args.episode > 0:
         print("wary soak: error: give a positive --hours or --minutes, and --episode", file=sys.stderr)
         return 2
-    plan = argparse.Namespace(compose=args.compose, only=None, skip=None, replace=[], world=None, spawn=None,
-                              seed=None, duration=0, lockstep=True, mode=None, samples=None, model=None)
     run_dir = Path(args.runs) / time.strftime("%Y-%m-%dT%H-%M-%S")
     try:
-        specs = plan_services(plan, run_dir)
-    except ComposeError as exc:
+        # The sim is started afresh for each episode, with that episode's options after these.
+        specs = plan_services(StackConfig(robot=args.robot, duration=0, lockstep=True, compose=Path(args.compose)),
+                              run_dir)
+    except LaunchError as exc:
         print(f"wary soak: error: {exc}", file=sys.stderr)
         return 2
     sim_spec = next(s for s in specs if s.name == "sim")
     services = [s for s in specs if s.name != "sim"]
     run_dir.mkdir(parents=True, exist_ok=True)
-    sock_dir = tempfile.mkdtemp(prefix="wary-soak-")
-    session, endpoint = open_rendezvous(sock_dir)
-    inbox: queue.SimpleQueue = queue.SimpleQueue()
-    watch = session.declare_subscriber(f"nav/{args.robot}/**",
-                                       lambda s: inbox.put((str(s.key_expr), s.payload.to_bytes())))
-    launcher = Launcher(args.robot, session, run_dir)
-    interrupted = threading.Event()
-    signal.signal(signal.SIGINT, lambda *_: interrupted.set())
-    signal.signal(signal.SIGTERM, lambda *_: interrupted.set())
     counts = {"ticks": 0, "ok": 0, "stale": 0, "invalid": 0, "collisions": 0, "undecodable": 0}
     rss_start: dict[str, float | None] = {}
     rss_end: dict[str, float | None] = {}
     sim_rejected: list[int | None] = []
     failure, plan_of_episodes = None, list(episodes(total, args.episode, args.seed))
     t0 = time.monotonic()
-    try:
-        for spec in services:
-            launcher.start(spec, endpoint)
-        for spec in services:
-            launcher.wait_alive(spec.name)
-        for n, (world, (x, y, yaw), duration) in enumerate(plan_of_episodes):
-            if interrupted.is_set():
-                break
-            launcher.say("soak", f"episode {n + 1}/{len(plan_of_episodes)}: {world} from "
-                                 f"({x:.2f}, {y:.2f}, {yaw:.2f}) for {duration:g} s")
-            launcher.start(sim_spec.with_command(sim_spec.command + [
-                "--world", world, f"--spawn={x},{y},{yaw}", f"--duration={duration}",
-                f"--seed={args.seed + n}"]), endpoint)
-            sampled = False
-            while not interrupted.is_set():
-                try:
-                    key, payload = inbox.get(timeout=0.1)
-                except queue.Empty:
-                    key = None
-                if key is not None:
-                    topic = key.rsplit("/", 1)[-1]
-                    try:
-                        msg = decode_contract(key, payload)
-                    except MessageError:
-                        counts["undecodable"] += 1
-                        continue
-                    if msg is None:
-                        continue
-                    if topic == "scan":
-                        counts["ticks"] += 1
-                        first = n == 0 and not rss_start and msg["stamp"] >= min(WARM_S, duration / 2)
-                        last = n == len(plan_of_episodes) - 1 and msg["stamp"] >= duration - min(WARM_S, duration / 2)
-                        if first:
-                            rss_start.update({name: rss_mib(p.pid) for name, p in launcher.procs.items()})
-                        if last and not rss_end:
-                            rss_end.update({name: rss_mib(p.pid) for name, p in launcher.procs.items()})
-                        # Near its end, while it still answers (it exits at --duration).
-                        if not sampled and msg["stamp"] >= duration - 1.0:
-                            st = query_status(session, args.robot, "sim", timeout=1.0)
-                            sim_rejected.append(st["rejected"] if st else None)
-                            sampled = True
-                    elif topic == "cmd_vel":
-                        counts[msg["reason"]] += 1
-                    elif topic == "collision":
-                        counts["collisions"] += 1
-                gone = launcher.exited()
-                if gone.get("sim") == 0 and key is None:
-                    break     # the episode ran its --duration, and its last messages are counted
-                if gone:
-                    name, code = next(iter(gone.items()))
-                    failure = f"{name} exited with status {code}"
+    with interrupt_on_signals() as interrupted, Stack(args.robot, run_dir, print_line) as stack:
+        try:
+            for spec in services:
+                stack.start(spec)
+            for spec in services:
+                stack.wait_alive(spec.name)
+            for n, (world, (x, y, yaw), duration) in enumerate(plan_of_episodes):
+                if interrupted.is_set():
                     break
-            if failure:
-                break
-        statuses = {s.name: query_status(session, args.robot, s.name, timeout=2.0) for s in services}
-    except ComposeError as exc:
-        failure, statuses = str(exc), {}
-    finally:
-        watch.undeclare()
-        codes = launcher.stop_all()
-        session.close()
-        shutil.rmtree(sock_dir, ignore_errors=True)
+                stack.say("soak", f"episode {n + 1}/{len(plan_of_episodes)}: {world} from "
+                                  f"({x:.2f}, {y:.2f}, {yaw:.2f}) for {duration:g} s")
+                stack.start(sim_spec.with_command(sim_spec.command + [
+                    "--world", world, f"--spawn={x},{y},{yaw}", f"--duration={duration}",
+                    f"--seed={args.seed + n}"]))
+                sampled = False
+                while not interrupted.is_set():
+                    got = stack.next_message(0.1)
+                    if got is not None:
+                        key, payload, _ = got
+                        topic = key.rsplit("/", 1)[-1]
+                        try:
+                            msg = decode_contract(key, payload)
+                        except MessageError:
+                            counts["undecodable"] += 1
+                            continue
+                        if msg is None:
+                            continue
+                        if topic == "scan":
+                            counts["ticks"] += 1
+                            first = n == 0 and not rss_start and msg["stamp"] >= min(WARM_S, duration / 2)
+                            last = n == len(plan_of_episodes) - 1 and msg["stamp"] >= duration - min(WARM_S, duration / 2)
+                            if first:
+                                rss_start.update({name: rss_mib(p.pid) for name, p in stack.procs.items()})
+                            if last and not rss_end:
+                                rss_end.update({name: rss_mib(p.pid) for name, p in stack.procs.items()})
+                            # Near its end, while it still answers (it exits at --duration).
+                            if not sampled and msg["stamp"] >= duration - 1.0:
+                                st = stack.status("sim", timeout=1.0)
+                                sim_rejected.append(st["rejected"] if st else None)
+                                sampled = True
+                        elif topic == "cmd_vel":
+                            counts[msg["reason"]] += 1
+                        elif topic == "collision":
+                            counts["collisions"] += 1
+                    gone = stack.exited()
+                    if gone.get("sim") == 0 and got is None:
+                        break     # the episode ran its --duration, and its last messages are counted
+                    if gone:
+                        name, code = next(iter(gone.items()))
+                        failure = f"{name} exited with status {code}"
+                        break
+                if failure:
+                    break
+            statuses = {s.name: stack.status(s.name) for s in services}
+        except LaunchError as exc:
+            failure, statuses = str(exc), {}
+    codes = stack.codes
     rejected = {name: (st or {}).get("rejected") for name, st in statuses.items()}
     rejected["sim"] = sum(r for r in sim_rejected if r is not None) if sim_rejected else None
     figures = {"simulated_s": total, "episodes": len(plan_of_episodes), "wall_s": round(time.monotonic() - t0, 1),

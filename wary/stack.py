@@ -1,0 +1,496 @@
+"""The one stack launcher: compose.yaml's services as local processes, from typed options.
+
+Every command that runs the stack (`up`, `collect`, `dagger`, `soak`, `bench`, `reproduce`)
+describes what it wants as a `StackConfig` and hands it here; none of them parses or fakes
+another command's arguments.
+
+- `plan_services(config, run_dir)`: compose's services, in depends_on order, with the
+  config's options appended to each service's command (argparse keeps the last value, so
+  they override compose's defaults).
+- `check(config)`: every option that can be judged before a process starts (robot name,
+  duration, world, spawn, model file); `LaunchError` with one line naming what is wrong.
+- `Stack`: a rendezvous (a router-mode Zenoh session on a private unix socket, the local
+  stand-in for compose's router), the services started on it, a watch on nav/<robot>/**,
+  and stopping them all. A service ends with its launcher even when the launcher is
+  SIGKILLed (Linux's parent-death signal).
+- `run(config, run_dir)`: one run to the sim's --duration: check, start, watch, stop, the
+  summary in run_dir/summary.json (with every seed in force). `RunResult` says how it went.
+"""
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import json
+import math
+import os
+import queue
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from common.bus import DEFAULT_ROBOT
+from common.keys import check_robot
+from wary.compose import COMPOSE_FILE, ROOT, ComposeError, ServiceSpec, stack_services
+
+READY_TIMEOUT_S = 60.0     # torch and mujoco imports take a few seconds on a busy machine
+STOP_TIMEOUT_S = 5.0
+RECORDS_TO_THE_END = ("recorder",)   # stopped after every other service
+MODES = ("full", "uncertainty", "safety", "passthrough")
+
+# In lockstep, simulated time waits for the stack, so the arbiter's wall-clock deadline
+# only needs to fire before the sim's own (1 s): a generous one keeps a loaded machine from
+# turning a slow answer into a stale stop, which would make a rerun differ from its run.
+LOCKSTEP_ARBITER_DEADLINE_S = 0.5
+# A run in which more than this share of the ticks were stops did not drive: it fails.
+MOST_TICKS = 0.5
+
+
+class LaunchError(ComposeError):
+    """What stops a run before or while it starts; the message is one line."""
+
+
+@dataclass
+class StackConfig:
+    """What to run: compose.yaml's services, with these options given to them."""
+    world: str | None = None          # sim --world (None: compose's)
+    spawn: str | None = None          # sim --spawn=X,Y,YAW (None: the world's own)
+    seed: int = 0                     # sim --seed (LiDAR noise) and policy --seed (dropout masks)
+    duration: float = 60.0            # simulated seconds, then the sim ends the run; 0: until stopped
+    lockstep: bool = False            # the sim waits for each command (and the arbiter's deadline is 0.5 s)
+    mode: str | None = None           # arbiter --mode (None: compose's)
+    model: str | None = None          # policy --model (None: the shipped one)
+    samples: int | None = None        # policy --samples
+    robot: str = DEFAULT_ROBOT
+    only: tuple[str, ...] = ()        # run only these services
+    skip: tuple[str, ...] = ()        # do not run these
+    replace: dict[str, str] = field(default_factory=dict)            # service -> command run in its place
+    options: dict[str, tuple[str, ...]] = field(default_factory=dict)  # service -> more options for it
+    compose: Path = COMPOSE_FILE
+    rerun: str | None = None          # save | spawn | web: a live rerun view of the run
+
+    def seeds(self) -> dict[str, int]:
+        """Every seed in force, by the service that uses it."""
+        return {"sim": self.seed, "policy": self.seed}
+
+
+def _service_options(config: StackConfig, service: str, run_dir: Path | None) -> list[str]:
+    """The config's options for one service, as command-line text."""
+    c = config
+    out: dict[str, list[str]] = {
+        "sim": ([f"--world={c.world}"] if c.world else []) + ([f"--spawn={c.spawn}"] if c.spawn else [])
+               + [f"--seed={c.seed}"] + ([f"--duration={c.duration:g}"] if c.duration else [])
+               + (["--lockstep"] if c.lockstep else []),
+        "policy": [f"--seed={c.seed}"] + ([f"--samples={c.samples}"] if c.samples is not None else [])
+                  + ([f"--model={c.model}"] if c.model else []),
+        "arbiter": ([f"--mode={c.mode}"] if c.mode else [])
+                   + ([f"--deadline={LOCKSTEP_ARBITER_DEADLINE_S}"] if c.lockstep else []),
+        "recorder": [f"--out={run_dir}"] if run_dir is not None else [],
+    }
+    return out.get(service, [])
+
+
+def plan_services(config: StackConfig, run_dir: Path | None = None) -> list[ServiceSpec]:
+    """The services to start, in order, with the config's options applied; LaunchError if
+    one is unknown. The recorder writes into `run_dir` instead of compose's volume."""
+    specs = stack_services(Path(config.compose))
+    known = {s.name for s in specs}
+    for name in [*config.only, *config.skip, *config.replace, *config.options]:
+        if name not in known:
+            raise LaunchError(f"unknown service '{name}': {config.compose} has {', '.join(sorted(known))}")
+    chosen = []
+    for spec in specs:
+        if (config.only and spec.name not in config.only) or spec.name in config.skip:
+            continue
+        options = _service_options(config, spec.name, run_dir)
+        if spec.name in config.replace:
+            spec = spec.with_command(config.replace[spec.name])
+            # A replacement's own options win: it was written for this run.
+            own = {arg.split("=", 1)[0] for arg in spec.command if arg.startswith("--")}
+            options = [o for o in options if o.split("=", 1)[0] not in own]
+        spec.command += options + list(config.options.get(spec.name, ()))
+        if spec.command[0] == "python":
+            spec.command[0] = sys.executable
+        chosen.append(spec)
+    if not chosen:
+        raise LaunchError("no service left to run")
+    return chosen
+
+
+def _option(command: list[str], flag: str) -> str | None:
+    """The last value of `flag` in a command line (`--flag V` or `--flag=V`), as argparse reads it."""
+    value = None
+    for i, arg in enumerate(command):
+        if arg == flag and i + 1 < len(command):
+            value = command[i + 1]
+        elif arg.startswith(flag + "="):
+            value = arg.split("=", 1)[1]
+    return value
+
+
+def check(config: StackConfig, specs: list[ServiceSpec]) -> None:
+    """What can be judged before any process starts; LaunchError naming the first problem.
+
+    The world and spawn are judged by the sim's own Simulation (inside the world's walls,
+    not in an obstacle), the model by the policy's own loader, each as the service that
+    gets them would: from the very command it will be started with."""
+    try:
+        check_robot(config.robot)
+    except ValueError as exc:
+        raise LaunchError(f"--robot: {exc}") from None
+    if not (math.isfinite(config.duration) and config.duration >= 0):
+        raise LaunchError(f"--duration must be 0 (until stopped) or a positive number of simulated seconds, "
+                          f"got {config.duration:g}")
+    if config.samples is not None and config.samples < 1:
+        raise LaunchError(f"--samples must be at least 1, got {config.samples}")
+    if config.seed < 0:
+        raise LaunchError(f"--seed must be 0 or more, got {config.seed}")
+    if config.mode is not None and config.mode not in MODES:
+        raise LaunchError(f"unknown --mode {config.mode!r} (known: {', '.join(MODES)})")
+    by_name = {s.name: s for s in specs}
+    if "sim" in by_name and "services.sim" in by_name["sim"].command:
+        from services.sim.core import Simulation, SpawnError
+        from services.sim.service import _parse_spawn
+        from services.sim.world import WorldError
+
+        command = by_name["sim"].command
+        world = _option(command, "--world") or "turtlebot3_world"
+        spawn = _option(command, "--spawn")
+        try:
+            Simulation(world, spawn=_parse_spawn(spawn) if spawn else None)
+        except (WorldError, SpawnError, ValueError) as exc:
+            raise LaunchError(f"sim: {exc}") from None
+    if "policy" in by_name and config.model:
+        from services.policy.modelfile import ModelError, load_model
+
+        try:
+            load_model(config.model)
+        except (ModelError, OSError) as exc:
+            raise LaunchError(f"--model: {exc}") from None
+
+
+def _die_with_parent(parent: int):
+    """A preexec_fn: the child gets SIGTERM when the process that started it dies, even by
+    SIGKILL (Linux's PR_SET_PDEATHSIG; elsewhere nothing). The signal follows the thread that
+    forked, so services are started from the launcher's main thread only."""
+    if not sys.platform.startswith("linux"):
+        return None
+    prctl = ctypes.CDLL(None, use_errno=True).prctl   # resolved before the fork, not in the child
+    pr_set_pdeathsig = 1
+
+    def arm() -> None:
+        prctl(pr_set_pdeathsig, signal.SIGTERM)
+        if os.getppid() != parent:    # the launcher died before the signal was armed
+            os.kill(os.getpid(), signal.SIGTERM)
+    return arm
+
+
+def open_rendezvous(sock_dir: str):
+    """A router-mode session on a private unix socket: the local stand-in for compose's router."""
+    import zenoh
+
+    endpoint = f"unixsock-stream/{sock_dir}/zenoh.sock"
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"router"')
+    conf.insert_json5("listen/endpoints", json.dumps([endpoint]))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    return zenoh.open(conf), endpoint
+
+
+def print_line(name: str, line: str) -> None:
+    """A service's line on the console, its name in front (the `say` of wary up and soak)."""
+    print(f"{name:<8}| {line}", flush=True)
+
+
+class Stack:
+    """A rendezvous, services started on it as child processes, and a watch on nav/<robot>/**.
+
+    `say(name, line)` shows each service's lines (None: only its log in run_dir). Use it as a
+    context manager: leaving it stops every service, then closes the rendezvous."""
+
+    def __init__(self, robot: str, run_dir: Path, say=None):
+        self.robot, self.run_dir = robot, run_dir
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.codes: dict[str, int | None] = {}
+        self._say = say
+        self._print_lock = threading.Lock()
+        self.inbox: queue.SimpleQueue = queue.SimpleQueue()
+        self.session = self.endpoint = self._watch = None
+
+    def __enter__(self) -> "Stack":
+        self._sock_dir = tempfile.mkdtemp(prefix="wary-")
+        self.session, self.endpoint = open_rendezvous(self._sock_dir)
+        self._watch = self.session.declare_subscriber(
+            f"nav/{self.robot}/**",
+            lambda s: self.inbox.put((str(s.key_expr), s.payload.to_bytes(), time.monotonic())))
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self.session is None or self.session.is_closed():
+            return
+        self.codes = self.stop_all()
+        self._watch.undeclare()   # only now: the answers to the sim's last scan come as it stops
+        self.session.close()
+        shutil.rmtree(self._sock_dir, ignore_errors=True)
+
+    def say(self, name: str, line: str) -> None:
+        if self._say is not None:
+            with self._print_lock:
+                self._say(name, line)
+
+    def start(self, spec: ServiceSpec) -> None:
+        env = dict(os.environ)
+        env.update(spec.environment)
+        env.update(NAV_ROBOT=self.robot, NAV_CONNECT=self.endpoint, PYTHONUNBUFFERED="1")
+        env.pop("NAV_LISTEN", None)   # compose's container address; locally the loopback default
+        self.say(spec.name, "$ " + " ".join(spec.command))
+        try:
+            proc = subprocess.Popen(spec.command, cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                    start_new_session=True, text=True, bufsize=1,
+                                    preexec_fn=_die_with_parent(os.getpid()))
+        except OSError as exc:
+            raise LaunchError(f"{spec.name}: cannot start {spec.command[0]!r}: {exc}") from None
+        self.procs[spec.name] = proc
+        log = open(self.run_dir / f"{spec.name}.log", "w")
+        threading.Thread(target=self._pump, args=(spec.name, proc, log), daemon=True).start()
+
+    def _pump(self, name: str, proc: subprocess.Popen, log) -> None:
+        with log:
+            for line in proc.stdout:
+                log.write(line)
+                self.say(name, line.rstrip())
+
+    def wait_alive(self, name: str, timeout: float = READY_TIMEOUT_S) -> None:
+        key = f"nav/{self.robot}/alive/{name}"
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if self.procs[name].poll() is not None:
+                raise LaunchError(f"{name} exited with status {self.procs[name].returncode} before it was "
+                                  f"ready: see {self.run_dir / (name + '.log')}")
+            if any(r.ok is not None for r in self.session.liveliness().get(key, timeout=0.5)):
+                return
+            time.sleep(0.1)
+        raise LaunchError(f"{name} did not declare {key} within {timeout:.0f} s")
+
+    def start_in_order(self, specs: list[ServiceSpec], interrupted: threading.Event | None = None) -> None:
+        """Each service once those it depends on (service_healthy) are alive, as compose does."""
+        for spec in specs:
+            for dep, condition in spec.depends_on.items():
+                if dep in self.procs and condition == "service_healthy":
+                    self.wait_alive(dep)
+            if interrupted is not None and interrupted.is_set():
+                return
+            self.start(spec)
+
+    def restart(self, spec: ServiceSpec) -> None:
+        """SIGTERM the running one, then start `spec` in its place and wait until it is alive."""
+        old = self.procs.get(spec.name)
+        if old is not None and old.poll() is None:
+            old.send_signal(signal.SIGTERM)
+            old.wait(STOP_TIMEOUT_S)
+        self.start(spec)
+        self.wait_alive(spec.name)
+
+    def next_message(self, timeout: float):
+        """(key, payload, receipt time) of the next message watched, or None after `timeout`."""
+        try:
+            return self.inbox.get(timeout=timeout)
+        except queue.Empty:
+            return None
+
+    def drain(self) -> list[tuple[str, bytes, float]]:
+        out = []
+        while not self.inbox.empty():
+            out.append(self.inbox.get())
+        return out
+
+    def exited(self) -> dict[str, int]:
+        return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
+
+    def status(self, service: str, timeout: float = 2.0) -> dict | None:
+        from common.health import query_status
+
+        return query_status(self.session, self.robot, service, timeout)
+
+    def stop_all(self) -> dict[str, int | None]:
+        """SIGTERM in reverse start order (the sim first, so nothing ticks on half a stack),
+        except that the recorder goes last, so it keeps the answers to the sim's last scan."""
+        codes: dict[str, int | None] = {}
+        order = sorted(reversed(list(self.procs.items())), key=lambda item: item[0] in RECORDS_TO_THE_END)
+        for name, proc in order:
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)
+                try:
+                    proc.wait(timeout=STOP_TIMEOUT_S)
+                except subprocess.TimeoutExpired:
+                    self.say(name, f"did not stop within {STOP_TIMEOUT_S:.0f} s of SIGTERM: killed")
+                    proc.kill()
+                    proc.wait()
+            codes[name] = proc.returncode
+        return codes
+
+
+@contextlib.contextmanager
+def interrupt_on_signals():
+    """An Event set by SIGINT or SIGTERM while the block runs; the caller's handlers after it."""
+    interrupted = threading.Event()
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in handlers:
+        signal.signal(s, lambda *_: interrupted.set())
+    try:
+        yield interrupted
+    finally:
+        for s, h in handlers.items():
+            signal.signal(s, h)
+
+
+@dataclass
+class RunResult:
+    run_dir: Path
+    figures: dict
+    exit_codes: dict[str, int | None]
+    failure: str | None        # why the run failed (a service, a start-up, most ticks stops), else None
+    table: str                 # the summary as printed
+    wall_s: float
+
+    @property
+    def ok(self) -> bool:
+        return self.failure is None and all(code == 0 for code in self.exit_codes.values())
+
+    @property
+    def recording(self) -> Path:
+        return self.run_dir / "run.mcap"
+
+
+def _stops_verdict(figures: dict) -> str | None:
+    """Why a run in which most ticks were stops failed, or None."""
+    stops = figures.get("stops")
+    ticks = figures.get("ticks", 0)
+    if not stops or not ticks or sum(stops.values()) <= MOST_TICKS * ticks:
+        return None
+    return (f"{sum(stops.values())} of {ticks} ticks were stops (stale {stops['stale']}, invalid "
+            f"{stops['invalid']}): the arbiter did not get the policy's and the safety's answers in time, "
+            f"or could not use them; see policy.log, safety.log and arbiter.log")
+
+
+class _LiveView:
+    """`--rerun` while the stack runs; a viewer's failure costs the view, never the run."""
+
+    def __init__(self, mode: str, run_dir: Path, say):
+        from wary.replay import ViewerError, live_view
+
+        self.say, self.logger = say, None
+        try:
+            self.logger = live_view(mode, run_dir)
+        except ViewerError as exc:
+            say("wary", f"rerun: {exc}; the run goes on without a live view (wary replay its run.mcap later)")
+
+    def log(self, key: str, msg: dict) -> None:
+        if self.logger is None:
+            return
+        try:
+            self.logger.log(key, msg)
+        except Exception as exc:   # the viewer's sinks raise when it went away
+            self._drop(exc)
+
+    def close(self) -> None:
+        if self.logger is not None:
+            try:
+                self.logger.close()
+            except Exception as exc:
+                self._drop(exc)
+
+    def _drop(self, exc: Exception) -> None:
+        self.say("wary", f"rerun: the live view stopped: {str(exc).strip().splitlines()[0]}")
+        self.logger = None
+
+
+def run(config: StackConfig, run_dir: Path, say=None) -> RunResult:
+    """One run of the stack to the sim's --duration (or until SIGINT/SIGTERM) into run_dir.
+
+    Raises LaunchError, before anything starts or a folder is made, for what `check` refuses.
+    `say(name, line)` shows progress and the services' lines (None: quiet; all in the logs)."""
+    from common.messages import MessageError, decode_contract
+    from wary.summary import RunSummary
+
+    specs = plan_services(config, run_dir)
+    check(config, specs)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.json").write_text(json.dumps(
+        {**asdict(config), "compose": str(config.compose), "seeds": config.seeds(),
+         "services": [s.command for s in specs]}, indent=2, default=str))
+    shout = say or (lambda name, line: None)
+    live = _LiveView(config.rerun, run_dir, shout) if config.rerun else None
+    summary = RunSummary(measure_latency=not config.lockstep)
+
+    def take(key: str, payload: bytes, t_recv: float) -> None:
+        try:
+            msg = decode_contract(key, payload)
+        except MessageError:
+            return   # the services count what they reject; the summary only reads
+        if msg is None:
+            return
+        summary.add(key.rsplit("/", 1)[-1], msg, t_recv)
+        if live is not None:
+            live.log(key, msg)
+
+    failure = None
+    t0 = time.monotonic()
+    with interrupt_on_signals() as interrupted, Stack(config.robot, run_dir, say) as stack:
+        shout("wary", f"{len(specs)} services ({', '.join(s.name for s in specs)}), run folder {run_dir}")
+        shout("wary", f"NAV_CONNECT={stack.endpoint}")
+        try:
+            stack.start_in_order(specs, interrupted)
+            while not interrupted.is_set():
+                got = stack.next_message(0.1)
+                if got is not None:
+                    take(*got)
+                gone = stack.exited()
+                if gone:
+                    if gone.get("sim") == 0:
+                        break     # the sim ran its --duration: the run is over
+                    name, code = next(iter(gone.items()))
+                    failure = f"{name} exited with status {code}; stopping the stack"
+                    break
+        except LaunchError as exc:
+            failure = str(exc)
+        finally:
+            stack.close()
+            for got in stack.drain():
+                take(*got)
+    recordings = sorted(run_dir.glob("*.mcap"))
+    if len(recordings) == 1:
+        recordings[0].rename(run_dir / "run.mcap")
+    figures = summary.figures()
+    failure = failure or _stops_verdict(figures)
+    (run_dir / "summary.json").write_text(json.dumps(
+        {"figures": figures, "exit_codes": stack.codes, "failure": failure, "seeds": config.seeds(),
+         "services": [s.command for s in specs]}, indent=2))
+    result = RunResult(run_dir, figures, stack.codes, failure, summary.table(), time.monotonic() - t0)
+    if live is not None:
+        live.close()   # last: a viewer that hangs or fails cannot cost the summary or the files
+    return result
+
+
+def one_run(config: StackConfig, run_dir: Path, say=None) -> RunResult:
+    """`run` into a folder of its own that is replaced whole (collect, dagger, reproduce);
+    RuntimeError naming the logs when the run did not complete."""
+    shutil.rmtree(run_dir, ignore_errors=True)
+    try:
+        result = run(config, run_dir, say)
+    except LaunchError as exc:
+        raise RuntimeError(str(exc)) from None
+    if not result.ok or not result.recording.exists():
+        raise RuntimeError(f"the stack's run failed ({result.failure or result.exit_codes}); "
+                           f"its logs are in {run_dir}")
+    return result
+
