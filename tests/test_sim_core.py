@@ -176,6 +176,15 @@ def test_spawn_inside_an_obstacle_is_refused():
         Simulation("empty", spawn=(0.0, math.nan, 0.0))
 
 
+def test_spawn_outside_the_walls_of_a_walled_in_world_is_refused():
+    # turtlebot3_world's hexagonal wall is about 2.3 m from its centre; house is 15 x 10.5 m.
+    with pytest.raises(SpawnError, match="outside the walls"):
+        Simulation("turtlebot3_world", spawn=(5.0, 5.0, 0.0))
+    with pytest.raises(SpawnError, match="outside the walls"):
+        Simulation("house", spawn=(30.0, 0.0, 0.0))
+    assert Simulation("empty", spawn=(30.0, 0.0, 0.0)).pose()[0] == pytest.approx(30.0, abs=1e-6)
+
+
 def test_random_spawn_is_seeded_collision_free_and_inside_the_arena():
     poses = [random_spawn("turtlebot3_world", np.random.default_rng(s)) for s in range(8)]
     assert poses[0] == random_spawn("turtlebot3_world", np.random.default_rng(0))
