@@ -17,7 +17,7 @@ import pytest
 
 from common import robot as tb3
 from services.expert.controller import command_from_scan
-from services.sim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
+from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
 from tests.conftest import ROOT
 from worlds.generate import generate_world, write_world
 

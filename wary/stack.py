@@ -154,9 +154,9 @@ def check(config: StackConfig, specs: list[ServiceSpec]) -> None:
         raise LaunchError(f"unknown --mode {config.mode!r} (known: {', '.join(MODES)})")
     by_name = {s.name: s for s in specs}
     if "sim" in by_name and "services.sim" in by_name["sim"].command:
-        from services.sim.core import Simulation, SpawnError
+        from navsim.core import Simulation, SpawnError
         from services.sim.service import _parse_spawn
-        from services.sim.world import WorldError
+        from navsim.world import WorldError
 
         command = by_name["sim"].command
         world = _option(command, "--world") or "turtlebot3_world"
@@ -166,7 +166,7 @@ def check(config: StackConfig, specs: list[ServiceSpec]) -> None:
         except (WorldError, SpawnError, ValueError) as exc:
             raise LaunchError(f"sim: {exc}") from None
     if "policy" in by_name and config.model:
-        from services.policy.modelfile import ModelError, load_model
+        from navpolicy.modelfile import ModelError, load_model
 
         try:
             load_model(config.model)
