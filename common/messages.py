@@ -152,6 +152,7 @@ POLICY = Message("policy", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT),
                             # the arbiter's thresholds apply to.
                             Field("u_mc", FLOAT, min_value=0.0, optional=True),
                             Field("novelty", FLOAT, min_value=0.0, optional=True),
+                            Field("sensor", FLOAT, min_value=0.0, optional=True),
                             Field("collapsed", BOOL, optional=True),
                             Field("uncertainty", STR, optional=True)))
 RISK = Message("risk", (SEQ, STAMP, Field("risk", FLOAT, min_value=0.0), Field("level", STR, choices=LEVELS),

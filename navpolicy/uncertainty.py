@@ -8,8 +8,17 @@
   Euclidean distance to its k nearest training scans (preprocessed, min-pooled to cells of
   4 beams so an obstacle is never averaged away). The reference scans are stored in the
   model file at training time. It tells unfamiliar worlds apart almost perfectly.
-- `combined`: the larger of the two, each divided by its value at the calibration quantile
-  (the 90th percentile over the held-out split of the training data). Either alone raises u.
+- `combined`: the largest of the two, each divided by its value at the calibration quantile
+  (the 90th percentile over the held-out split of the training data), and of the sensor's
+  score. Any one alone raises u.
+
+The sensor's score says whether the scan looks like any the LiDAR gave in training: the
+roughness of neighbouring in-range beams (median absolute difference: five times the range
+noise doubles it), the share of neighbouring in-range beams with identical readings (a
+stuck sector) and the share of NaN beams (none in training; 2% is allowed). Each is divided
+by its largest value over the held-out split, so every training-like scan scores at most 1.
+Distances to the training scans miss all three: noise and dropped beams move a scan by
+less than the spread between training scans.
 
 `novelty` and `combined` are published on the scale of the seed's matrix: a held-out
 training-world state at the calibration quantile of the estimator's score gets u = 0.10
@@ -73,6 +82,26 @@ class NoveltyIndex:
         return np.sqrt(nearest).mean(axis=1).astype(np.float64)
 
 
+# NaN beams a training-like scan may have: the simulated LiDAR always returns a reading.
+NAN_ALLOWANCE = 0.02
+# The least repeat share a scan may score against (a held-out split with no repeats at all
+# would otherwise make one coincidence an alarm).
+REPEATS_ALLOWANCE = 0.02
+
+
+def sensor_stats(x: np.ndarray) -> np.ndarray:
+    """(B, 2): roughness and repeat share of neighbouring in-range beams of preprocessed scans."""
+    x = np.asarray(x, dtype=np.float32)
+    nxt = np.roll(x, -1, axis=1)
+    pair = (x < 1.0) & (nxt < 1.0)          # both beams returned within range (ring order)
+    diff = np.where(pair, np.abs(nxt - x), np.nan)
+    counts = pair.sum(axis=1)
+    with np.errstate(all="ignore"):
+        rough = np.where(counts > 0, np.nanmedian(np.where(counts[:, None] > 0, diff, 0.0), axis=1), 0.0)
+    repeats = np.where(counts > 0, ((diff == 0) & pair).sum(axis=1) / np.maximum(counts, 1), 0.0)
+    return np.stack([rough, repeats], axis=1).astype(np.float64)
+
+
 @dataclass(frozen=True)
 class Calibration:
     """What the card records: the quantiles that put each score on the matrix's scale."""
@@ -81,19 +110,29 @@ class Calibration:
     collapse_floor: float
     held_out: int
     config: NoveltyConfig = NoveltyConfig()
+    roughness_max: float = MIN_SCALE
+    repeats_max: float = REPEATS_ALLOWANCE
 
     def as_card(self, estimator: str) -> dict:
         return {"estimator": estimator, "estimators": list(ESTIMATORS),
                 "mc_at_quantile": self.mc_at_quantile, "novelty_at_quantile": self.novelty_at_quantile,
                 "collapse_floor": self.collapse_floor, "held_out": self.held_out,
+                "roughness_max": self.roughness_max, "repeats_max": self.repeats_max,
                 "novelty": asdict(self.config),
                 "fitted_on": "the training run's held-out split: novelty against the training split's scans"}
+
+    def sensor_score(self, x: np.ndarray, nan_share: np.ndarray) -> np.ndarray:
+        """(B,) how unlike the training LiDAR's scans each is: <= 1 for every held-out one."""
+        stats = sensor_stats(x)
+        return np.maximum.reduce([stats[:, 0] / self.roughness_max, stats[:, 1] / self.repeats_max,
+                                  np.asarray(nan_share, dtype=np.float64) / NAN_ALLOWANCE])
 
     @classmethod
     def from_card(cls, card: dict) -> "Calibration":
         cal = cls(float(card["mc_at_quantile"]), float(card["novelty_at_quantile"]),
-                  float(card["collapse_floor"]), int(card["held_out"]), NoveltyConfig(**card["novelty"]))
-        for name in ("mc_at_quantile", "novelty_at_quantile"):
+                  float(card["collapse_floor"]), int(card["held_out"]), NoveltyConfig(**card["novelty"]),
+                  float(card["roughness_max"]), float(card["repeats_max"]))
+        for name in ("mc_at_quantile", "novelty_at_quantile", "roughness_max", "repeats_max"):
             value = getattr(cal, name)
             if not (math.isfinite(value) and value >= MIN_SCALE):
                 raise ValueError(f"{name} must be a finite number >= {MIN_SCALE}, got {value}")
@@ -120,14 +159,17 @@ def fit(net: PolicyNet, x_train: np.ndarray, x_held: np.ndarray, seed: int,
     novelty = NoveltyIndex(reference, config.k).distance(scan_cells(x_held, config.cell))
     u = mc_u(net, x_held, samples, seed)
     floor = config.floor_fraction * float(np.quantile(u, 0.01))
+    stats = sensor_stats(x_held)
     # A scale of zero (a network whose passes always agree) would divide by zero: such a net
     # is collapsed everywhere, which the hidden-layer check reports; its scores stay finite.
     return reference, Calibration(max(float(np.quantile(u, config.quantile)), MIN_SCALE),
                                   max(float(np.quantile(novelty, config.quantile)), MIN_SCALE),
-                                  floor, len(x_held), config)
+                                  floor, len(x_held), config,
+                                  max(float(stats[:, 0].max()), MIN_SCALE),
+                                  max(float(stats[:, 1].max()), REPEATS_ALLOWANCE))
 
 
-def publish_u(estimator: str, u_mc: np.ndarray, novelty: np.ndarray | None,
+def publish_u(estimator: str, u_mc: np.ndarray, novelty: np.ndarray | None, sensor: np.ndarray | None,
               calibration: Calibration | None) -> np.ndarray:
     """The u the arbiter's thresholds apply to, for each scan."""
     if estimator == "mc":
@@ -135,7 +177,8 @@ def publish_u(estimator: str, u_mc: np.ndarray, novelty: np.ndarray | None,
     novelty_scaled = np.asarray(novelty) / calibration.novelty_at_quantile
     if estimator == "novelty":
         return U_MEDIUM * novelty_scaled
-    return U_MEDIUM * np.maximum(np.asarray(u_mc) / calibration.mc_at_quantile, novelty_scaled)
+    return U_MEDIUM * np.maximum.reduce([np.asarray(u_mc) / calibration.mc_at_quantile, novelty_scaled,
+                                         np.asarray(sensor)])
 
 
 def raise_collapsed(u: np.ndarray, collapsed: np.ndarray) -> np.ndarray:

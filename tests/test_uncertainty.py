@@ -38,9 +38,30 @@ def test_cells_keep_the_nearest_return_of_each_group_of_beams():
 def test_the_published_scale_puts_the_calibration_quantile_on_the_medium_threshold():
     cal = Calibration(mc_at_quantile=0.05, novelty_at_quantile=2.0, collapse_floor=0.001, held_out=100)
     u_mc, novelty = np.array([0.05, 0.0, 0.075, 0.01]), np.array([0.0, 2.0, 0.0, 3.0])
-    assert publish_u("mc", u_mc, novelty, cal) == pytest.approx(u_mc)
-    assert publish_u("novelty", u_mc, novelty, cal) == pytest.approx([0.0, 0.10, 0.0, 0.15])
-    assert publish_u("combined", u_mc, novelty, cal) == pytest.approx([0.10, 0.10, 0.15, 0.15])
+    sensor = np.array([0.0, 0.0, 0.0, 0.0])
+    assert publish_u("mc", u_mc, novelty, sensor, cal) == pytest.approx(u_mc)
+    assert publish_u("novelty", u_mc, novelty, sensor, cal) == pytest.approx([0.0, 0.10, 0.0, 0.15])
+    assert publish_u("combined", u_mc, novelty, sensor, cal) == pytest.approx([0.10, 0.10, 0.15, 0.15])
+    # A scan unlike the training LiDAR's (score 2: twice the worst held-out one) alone: 0.20.
+    assert publish_u("combined", u_mc * 0, novelty * 0, np.array([2.0, 0, 0, 0]), cal)[0] == pytest.approx(0.20)
+
+
+def test_the_sensor_score_sees_noise_a_stuck_sector_and_missing_beams():
+    rng = np.random.default_rng(0)
+    angles = np.arange(360) * 2 * math.pi / 360
+    walls = (1.5 + 0.5 * np.cos(2 * angles)).astype(np.float32)        # a smooth room, metres
+    def scans(sigma):
+        return (walls + rng.normal(0, sigma, (50, 360))).astype(np.float32)
+    held = scans(0.01) / 3.5                      # preprocessed: ranges / 3.5
+    torch.manual_seed(0)
+    _, cal = fit(PolicyNet().eval(), held, held, seed=0)
+    assert (cal.sensor_score(held, np.zeros(50)) <= 1.0 + 1e-9).all()
+    noisy = scans(0.05) / 3.5                     # five times the range noise
+    assert (cal.sensor_score(noisy, np.zeros(50)) > 2.0).all()
+    stuck = held.copy()
+    stuck[:, 100:190] = stuck[:, 100:101]          # a quarter of the beams frozen
+    assert (cal.sensor_score(stuck, np.zeros(50)) > 5.0).all()
+    assert cal.sensor_score(held[:1], np.array([0.25]))[0] == pytest.approx(0.25 / 0.02)
     assert raise_collapsed(np.array([0.0, 0.2]), np.array([True, True])) == pytest.approx([0.15, 0.2])
 
 

@@ -94,11 +94,12 @@ def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
     xt = torch.from_numpy(x)
     out = np.array(summarize(mc_forward_batch(model.net, xt, 20, mask_rng(seed))))
     novelty = model.novelty.distance(scan_cells(x, model.calibration.config.cell))
+    sensor = model.calibration.sensor_score(x, np.isnan(scans).mean(axis=1))
     collapsed = hidden_collapsed(model.net, xt) | (out[:, 4] < model.calibration.collapse_floor)
     result = {"command": out[:, :2], "sigma": out[:, 2:4], "u_mc": out[:, 4], "novelty": novelty,
               "collapsed": collapsed}
     for name in ESTIMATORS:
-        result[name] = raise_collapsed(publish_u(name, out[:, 4], novelty, model.calibration), collapsed)
+        result[name] = raise_collapsed(publish_u(name, out[:, 4], novelty, sensor, model.calibration), collapsed)
     return result
 
 
@@ -121,6 +122,7 @@ def cost_per_scan(model, scan: np.ndarray, repeats: int) -> dict[str, float]:
     def both():
         x = mc()
         model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell))
+        model.calibration.sensor_score(x.numpy(), np.isnan(scan[None]).mean(axis=1))
 
     times = {}
     for name, fn in (("mc", mc), ("novelty", both), ("combined", both)):

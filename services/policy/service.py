@@ -224,7 +224,8 @@ class Policy:
             results = [(float(v), float(w), 0.0, 0.0, None) for v, w in deterministic_forward(net, x).tolist()]
         else:
             results = summarize(mc_forward_batch(net, x, self.samples, self.rng))
-            results, extra = self.uncertainty(x, results)
+            nan_share = [float(np.isnan(r).mean()) for _, (_, r) in checked]
+            results, extra = self.uncertainty(x, nan_share, results)
         infer_ms = (time.perf_counter() - t0) * 1e3
         self.batches += 1
         self.largest_batch = max(self.largest_batch, len(checked))
@@ -239,20 +240,22 @@ class Policy:
                                   "infer_ms": infer_ms, "batch": len(checked), **more}))
         return answers
 
-    def uncertainty(self, x: torch.Tensor, results: list[tuple]) -> tuple[list[tuple], list[dict]]:
+    def uncertainty(self, x: torch.Tensor, nan_share: list[float],
+                    results: list[tuple]) -> tuple[list[tuple], list[dict]]:
         """results with u replaced by the estimator's (collapse raised), and each scan's
-        extra fields: u_mc, novelty (with a reference), collapsed, uncertainty."""
-        model = self.model
+        extra fields: u_mc, novelty and sensor (with a calibrated model), collapsed, uncertainty."""
+        model, cal = self.model, self.model.calibration
         u_mc = np.array([r[4] for r in results])
-        novelty = model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell)) \
-            if model.novelty is not None else None
         collapsed = hidden_collapsed(model.net, x)
-        if model.calibration is not None:
-            collapsed |= u_mc < model.calibration.collapse_floor
-        u = raise_collapsed(publish_u(self.estimator, u_mc, novelty, model.calibration), collapsed)
+        novelty = sensor = None
+        if cal is not None:
+            novelty = model.novelty.distance(scan_cells(x.numpy(), cal.config.cell))
+            sensor = cal.sensor_score(x.numpy(), nan_share)
+            collapsed |= u_mc < cal.collapse_floor
+        u = raise_collapsed(publish_u(self.estimator, u_mc, novelty, sensor, cal), collapsed)
         out = [(v, w, sv, sw, float(ui)) for (v, w, sv, sw, _), ui in zip(results, u)]
         extra = [{"u_mc": float(um), "collapsed": bool(c), "uncertainty": self.estimator,
-                  **({"novelty": float(novelty[i])} if novelty is not None else {})}
+                  **({"novelty": float(novelty[i]), "sensor": float(sensor[i])} if cal is not None else {})}
                  for i, (um, c) in enumerate(zip(u_mc, collapsed))]
         return out, extra
 
