@@ -41,9 +41,9 @@ import numpy as np
 from wary import stack as launcher
 from wary.compose import ROOT
 
-SECTIONS = ("inference", "transport", "latency", "lockstep", "training", "recorder", "fleet")
+SECTIONS = ("inference", "safety", "transport", "latency", "lockstep", "training", "recorder", "fleet")
 # Run order: the in-process sections first, then the stack's (one set of services, up once).
-RUN_ORDER = ("inference", "transport", "training", "latency", "lockstep", "recorder", "fleet")
+RUN_ORDER = ("inference", "safety", "transport", "training", "latency", "lockstep", "recorder", "fleet")
 STACK_SECTIONS = {"latency", "lockstep", "recorder"}
 BEAMS = 360
 ROBOT = "bench"
@@ -51,6 +51,8 @@ ROBOT = "bench"
 TARGETS = [
     ("inference", "mc_t20_ms", "median", "<=", 1.0, "180-200 ms per prediction"),
     ("inference", "speedup", "value", ">=", 3.0, ""),
+    ("safety", "shield_ms", "median", "<=", 0.3, ""),
+    ("safety", "policy_u_combined_ms", "median", "<=", 1.5, ""),
     ("latency", "latency_5hz_ms", "p99", "<=", 10.0, "5 Hz"),
     ("latency", "highest_rate_hz", "value", ">=", 50.0, "5 Hz"),
     ("lockstep", "real_time_factor", "value", ">=", 50.0, ""),
@@ -157,6 +159,53 @@ def bench_inference(plan: Plan, progress: Progress) -> dict:
     figures["speedup"] = value(figures["naive_t20_ms"]["median"] / figures["mc_t20_ms"]["median"], "x",
                                note="median naive loop / median batched pass")
     return figures
+
+
+def bench_safety(plan: Plan, progress: Progress) -> dict:
+    """The shield's cost per scan (its sweep on real scans of turtlebot3_world, where points
+    are near) and the policy's whole per-scan cost with each uncertainty estimator."""
+    import torch
+
+    from common.robot import RANGE_MIN
+    from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+    from navpolicy.modelfile import DEFAULT_MODEL, load_model
+    from navpolicy.network import summarize
+    from navpolicy.preprocess import preprocess
+    from navpolicy.uncertainty import hidden_collapsed, scan_cells
+    from navsim.core import ANGLE_INCREMENT, ANGLE_MIN
+    from services.arbiter.shield import shield_command
+    from wary.states import expert_drive
+
+    torch.set_num_threads(1)
+    scans, labels = expert_drive("turtlebot3_world", 7, 64)
+    model = load_model(str(DEFAULT_MODEL))
+    g = mask_rng(0)
+
+    def policy_pass(ranges, with_novelty: bool):
+        x = torch.from_numpy(preprocess(ranges[None], RANGE_MIN, model.net.prep))
+        summarize(mc_forward_batch(model.net, x, 20, g))
+        hidden_collapsed(model.net, x)
+        if with_novelty and model.calibration is not None:
+            model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell))
+            model.calibration.sensor_score(x.numpy(), np.isnan(ranges[None]).mean(axis=1))
+
+    paths = {"shield_ms": lambda k: shield_command(float(labels[k][0]) + 0.05, float(labels[k][1]), scans[k],
+                                                   ANGLE_MIN, ANGLE_INCREMENT),
+             "policy_u_mc_ms": lambda k: policy_pass(scans[k], False),
+             "policy_u_combined_ms": lambda k: policy_pass(scans[k], True)}
+    times = {name: [] for name in paths}
+    for k in range(len(scans)):
+        for f in paths.values():
+            f(k)
+    rounds = max(200, plan.inference_rounds // 2)
+    for i in range(rounds):
+        for name, f in paths.items():
+            t0 = time.perf_counter()
+            f(i % len(scans))
+            times[name].append((time.perf_counter() - t0) * 1e3)
+        if i % 200 == 0:
+            progress.step(f"{i}/{rounds} rounds")
+    return {name: stats(v, "ms") for name, v in times.items()}
 
 
 # -- 2 transport -----------------------------------------------------------------------
@@ -651,6 +700,7 @@ def run(args: argparse.Namespace) -> int:
                     stack.__enter__()
                 figures = {
                     "inference": lambda: bench_inference(plan, progress),
+                    "safety": lambda: bench_safety(plan, progress),
                     "transport": lambda: bench_transport(plan, progress),
                     "latency": lambda: bench_latency(stack, plan, progress),
                     "lockstep": lambda: bench_lockstep(stack, plan, progress),
