@@ -167,9 +167,6 @@ EPISODE = Message("episode", (Field("event", STR, choices=("start", "end")), STA
 MODEL = Message("model", (Field("model", STR), Field("path", STR), Field("sha256", STR),
                           Field("metrics", MAP)))
 
-# What a drive command must carry for the sim: cmd_vel and expert share seq/stamp/v/w.
-DRIVE = {"cmd_vel": CMD_VEL, "expert": EXPERT}
-
 
 def scan_ranges(msg: dict) -> np.ndarray:
     """The beams of a decoded scan as float32 (a read-only view of the payload)."""

@@ -5,25 +5,33 @@ It owns what the contract asks of every service besides its own job: the livelin
 contract's counters, SIGTERM/SIGINT handling (stop the worker, close the session, exit 0
 within 2 s), and the hand-off of samples from Zenoh's threads to the service's one worker.
 
+Each service declares, at its top, the keys it reads and writes (a `Node`, as a dora-rs node
+declares its inputs and outputs): for each input its message, queue size and overflow
+policy. The runtime subscribes from that declaration, and its worker-side reads decode each
+payload, count and reject the malformed ones (`rejected`), and hand the service only
+decoded messages; its publishers encode and validate what the service sends.
+
 Zenoh runs subscriber callbacks on its own threads. A callback here only appends the raw
 payload to a bounded per-input queue (the Inbox) and returns; all decoding, maths and
 publishing happen on the worker (the main thread). Each input chooses what happens when
 its queue is full:
 
-- `drop_oldest` (a ring): for control inputs. A command computed from an old scan is
+- `RING` (drop oldest): for control inputs. A command computed from an old scan is
   worse than none, so when the worker falls behind the oldest samples go (and are counted
   in `dropped`); the arbiter then stops the robot as `stale`.
-- `block` (a FIFO): for inputs where every sample matters (the recorder). The callback
+- `FIFO` (block): for inputs where every sample matters (the recorder). The callback
   waits for room, which pushes back on Zenoh and, with a BLOCK publisher, on the sender.
 
 Typical service:
 
-    with open_session(args) as session, ServiceRuntime("safety", args.robot, session) as rt:
-        rt.subscribe(keys.topic(args.robot, "scan"), capacity=8)
-        risk = rt.publisher(keys.topic(args.robot, "risk"))
+    NODE = Node("safety", inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=16)},
+                outputs={"risk": Output("nav/{robot}/risk", RISK)})
+
+    with open_session(args) as session, ServiceRuntime(NODE, args.robot, session) as rt:
+        risk = rt.publisher("risk")
         rt.set_ready()
         for sample in rt.samples():
-            ...
+            risk.put({"seq": sample.msg["seq"], ...})
 """
 from __future__ import annotations
 
@@ -36,16 +44,54 @@ import signal
 import sys
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator
 
 import zenoh
 
 from common import keys
-from common.messages import MessageError, pack_map
+from common.messages import Message, MessageError, pack_map
 
 # A worker waiting for input wakes at least this often to notice a stop request.
 _WAKE_S = 0.1
+# An input's overflow policy: a ring drops its oldest sample, a FIFO blocks the producer.
+RING, FIFO = "drop_oldest", "block"
+# Requests a declared queryable holds before Zenoh's thread waits.
+REQUEST_QUEUE = 16
+
+
+@dataclass(frozen=True)
+class Input:
+    key: str                  # key expression; "{robot}" stands for the robot served
+    message: Message | None   # what each payload must be; None: kept raw (the recorder)
+    capacity: int
+    overflow: str = RING
+
+
+@dataclass(frozen=True)
+class Output:
+    key: str                  # "{robot}" stands for the robot served
+    message: Message
+
+
+@dataclass(frozen=True)
+class Node:
+    """What a service reads and writes. Queryables are request/reply keys beyond status."""
+    service: str
+    inputs: dict[str, Input] = field(default_factory=dict)
+    outputs: dict[str, Output] = field(default_factory=dict)
+    queryables: dict[str, str] = field(default_factory=dict)
+
+    def only(self, *names: str) -> "Node":
+        """The node reading only these of its inputs (an option picks among alternatives)."""
+        unknown = set(names) - set(self.inputs)
+        if unknown:
+            raise KeyError(f"{self.service} declares no input {', '.join(sorted(unknown))}")
+        return replace(self, inputs={n: self.inputs[n] for n in names})
+
+    def with_key(self, name: str, key: str) -> "Node":
+        """The node reading input `name` on another key expression (the recorder's --keys)."""
+        return replace(self, inputs={**self.inputs, name: replace(self.inputs[name], key=key)})
 
 
 def setup_logging(service: str) -> logging.Logger:
@@ -56,10 +102,11 @@ def setup_logging(service: str) -> logging.Logger:
 
 @dataclass
 class Sample:
-    input: str          # the input's name (its key unless given one)
+    input: str          # the input's name in the node's declaration
     key: str            # the key the sample arrived on
     payload: bytes
     t_recv: float       # time.monotonic() when Zenoh handed it over
+    msg: dict | None = None   # the decoded message (None for an input declared raw)
 
 
 class Inbox:
@@ -76,8 +123,8 @@ class Inbox:
         self.closed = False
 
     def add_input(self, name: str, capacity: int, overflow: str) -> None:
-        if overflow not in ("drop_oldest", "block"):
-            raise ValueError(f"overflow must be drop_oldest or block, not {overflow!r}")
+        if overflow not in (RING, FIFO):
+            raise ValueError(f"overflow must be {RING} or {FIFO}, not {overflow!r}")
         self._queues[name] = collections.deque()
         self._capacity[name] = capacity
         self._overflow[name] = overflow
@@ -87,7 +134,7 @@ class Inbox:
         q, cap = self._queues[name], self._capacity[name]
         with self._cond:
             if len(q) >= cap:
-                if self._overflow[name] == "drop_oldest":
+                if self._overflow[name] == RING:
                     q.popleft()
                     self.dropped += 1
                 else:
@@ -136,25 +183,27 @@ class Inbox:
 
 
 class Publisher:
-    """A Zenoh publisher that counts what it sends in the service's `published`."""
+    """A Zenoh publisher of one declared output: encodes (and so validates) each message and
+    counts it in the service's `published`."""
 
-    def __init__(self, runtime: "ServiceRuntime", key: str):
-        self.key = key
+    def __init__(self, runtime: "ServiceRuntime", key: str, message: Message):
+        self.key, self.message = key, message
         self._rt = runtime
         self._pub = runtime.session.declare_publisher(
             key, congestion_control=zenoh.CongestionControl.BLOCK, express=True)
 
-    def put(self, payload: bytes) -> None:
+    def put(self, msg: dict) -> None:
+        payload = self.message.encode(msg)
         # Counted first, so a status query racing the subscriber never sees it missing.
         self._rt.published += 1
         self._pub.put(payload)
 
 
 class ServiceRuntime:
-    def __init__(self, service: str, robot: str, session: zenoh.Session,
+    def __init__(self, node: Node, robot: str, session: zenoh.Session,
                  status_extra: Callable[[], dict] | None = None):
-        self.service, self.robot, self.session = service, robot, session
-        self.log = setup_logging(service)
+        self.node, self.service, self.robot, self.session = node, node.service, robot, session
+        self.log = setup_logging(self.service)
         self.status_extra = status_extra
         self.stop_requested = threading.Event()
         self.inbox = Inbox(self.stop_requested)
@@ -162,6 +211,8 @@ class ServiceRuntime:
         self.received = self.published = self.rejected = 0
         self.last_seq: int | None = None
         self._subscribers: list = []
+        self._served: list[tuple] = []   # (queryable, its request thread)
+        self._old_handlers: dict = {}
         self._token = None
         self._last_reject_log = 0.0
         self._rejects_unlogged = 0
@@ -169,23 +220,29 @@ class ServiceRuntime:
         # Python queue, not inside Zenoh (a thread inside Zenoh at exit can abort the
         # process) and not by polling (100 wake-ups a second in every service cost CPU).
         self._queries: queue.SimpleQueue = queue.SimpleQueue()
-        self._queryable = session.declare_queryable(keys.status(robot, service), self._queries.put)
+        self._queryable = session.declare_queryable(keys.status(robot, self.service), self._queries.put)
         self._status_done = threading.Event()
         self._status_thread = threading.Thread(target=self._serve_status, name="status", daemon=True)
         self._status_thread.start()
+        for name, spec in node.inputs.items():
+            self._subscribe(name, spec)
 
     # -- lifecycle ---------------------------------------------------------------------
     def __enter__(self) -> "ServiceRuntime":
-        for sig in (signal.SIGTERM, signal.SIGINT):
-            signal.signal(sig, self._on_signal)
+        self._old_handlers = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
         return self
 
     def __exit__(self, *exc) -> None:
+        for sig, handler in self._old_handlers.items():
+            signal.signal(sig, handler)
         self.inbox.close()
         if self._token is not None:
             self._token.undeclare()
         for sub in self._subscribers:
             sub.undeclare()
+        for queryable, thread in self._served:
+            queryable.undeclare()
+            thread.join(1.0)
         self._status_done.set()
         self._queries.put(None)   # wakes the status thread
         self._status_thread.join(1.0)
@@ -217,38 +274,85 @@ class ServiceRuntime:
         self.log.info("ready (robot %s)", self.robot)
 
     # -- inputs and outputs ------------------------------------------------------------
-    def subscribe(self, key: str, capacity: int = 16, overflow: str = "drop_oldest",
-                  name: str | None = None) -> str:
-        """Route samples on `key` (a key expression) into the inbox; returns the input's name."""
-        name = name or key
-        self.inbox.add_input(name, capacity, overflow)
+    def key(self, template: str, robot: str | None = None) -> str:
+        return template.format(robot=robot or self.robot)
+
+    def _subscribe(self, name: str, spec: Input) -> None:
+        self.inbox.add_input(name, spec.capacity, spec.overflow)
         inbox = self.inbox
 
         def on_sample(sample: zenoh.Sample) -> None:
             inbox.put(name, str(sample.key_expr), sample.payload.to_bytes())
 
-        self._subscribers.append(self.session.declare_subscriber(key, on_sample))
-        return name
+        self._subscribers.append(self.session.declare_subscriber(self.key(spec.key), on_sample))
 
-    def publisher(self, key: str) -> Publisher:
-        return Publisher(self, key)
+    def publisher(self, output: str, robot: str | None = None) -> Publisher:
+        """A publisher of the declared output, on `robot`'s key (default the robot served)."""
+        spec = self.node.outputs[output]
+        return Publisher(self, self.key(spec.key, robot), spec.message)
 
     def samples(self, timeout: float | None = None) -> Iterator[Sample | None]:
-        """Samples in arrival order until a stop; with a timeout, None when none came in time."""
+        """Decoded samples in arrival order until a stop; with a timeout, None when none
+        came in time."""
         while self.running:
-            sample = self.inbox.get(timeout)
+            sample = self.next_sample(timeout)
             if sample is not None:
-                self.received += 1
                 yield sample
             elif timeout is not None and self.running:
                 yield None
 
-    def next_sample(self, timeout: float, after_stop: bool = False) -> Sample | None:
-        """The next sample within `timeout` s; `after_stop` lets a draining service read on."""
-        sample = (self.inbox.get_nowait() if after_stop else self.inbox.get(timeout))
-        if sample is not None:
+    def next_sample(self, timeout: float | None, after_stop: bool = False) -> Sample | None:
+        """The next decoded sample within `timeout` s (None: until a stop); malformed ones
+        on the way are rejected. `after_stop` lets a draining service read on."""
+        end = None if timeout is None else time.monotonic() + timeout
+        while True:
+            if after_stop:
+                sample = self.inbox.get_nowait()
+            else:
+                sample = self.inbox.get(None if end is None else max(0.0, end - time.monotonic()))
+            if sample is None:
+                return None
             self.received += 1
-        return sample
+            message = self.node.inputs[sample.input].message
+            if message is None:
+                return sample
+            try:
+                sample.msg = message.decode(sample.payload, sample.key)
+            except MessageError as exc:
+                self.reject(exc)
+                continue
+            return sample
+
+    def serve(self, queryable: str, answer: Callable[[bytes], dict]) -> None:
+        """Answer the declared queryable on a thread of its own: `answer(payload)` gives the
+        reply's map, or raises ValueError, which is rejected and replied as {"error": ...}.
+        A request is counted in `received` whatever becomes of it."""
+        key = self.key(self.node.queryables[queryable])
+        handle = self.session.declare_queryable(key, zenoh.handlers.FifoChannel(REQUEST_QUEUE))
+
+        def serve_requests() -> None:
+            try:
+                for query in handle.handler:
+                    try:
+                        self.received += 1
+                        payload = query.payload.to_bytes() if query.payload is not None else b""
+                        try:
+                            reply = answer(payload)
+                        except ValueError as exc:
+                            self.reject(f"{key}: {exc}")
+                            query.reply_err(pack_map({"error": str(exc)}))
+                        else:
+                            query.reply(key, pack_map(reply))
+                    except Exception as exc:   # a reply that fails must not end the thread
+                        self.log.warning("request on %s failed: %s", key, exc)
+                    finally:
+                        query.drop()
+            except Exception:
+                pass   # the queryable or the session closed: the service is stopping
+
+        thread = threading.Thread(target=serve_requests, name=f"requests-{queryable}", daemon=True)
+        self._served.append((handle, thread))
+        thread.start()
 
     def reject(self, error: MessageError | str) -> None:
         """Count a payload that broke the contract; log it, at most once a second."""

@@ -330,26 +330,26 @@ def test_flood_of_garbage_every_service_keeps_answering_and_memory_is_bounded(st
 # after --delay s (above the arbiter's 0.1 s deadline), which also delays the scan after it.
 SLOW_POLICY = """
 import argparse, time
-from common import keys
 from common.bus import add_bus_args, open_session
 from common.messages import POLICY, SCAN
-from common.runtime import ServiceRuntime
+from common.runtime import Input, Node, Output, ServiceRuntime
 p = argparse.ArgumentParser()
 p.add_argument("--delay", type=float)
 add_bus_args(p)
 a = p.parse_args()
-with open_session(a) as s, ServiceRuntime("policy", a.robot, s) as rt:
-    rt.subscribe(keys.topic(a.robot, "scan"), capacity=8)
-    out = rt.publisher(keys.topic(a.robot, "policy"))
+node = Node("policy", inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=8)},
+            outputs={"policy": Output("nav/{robot}/policy", POLICY)})
+with open_session(a) as s, ServiceRuntime(node, a.robot, s) as rt:
+    out = rt.publisher("policy")
     rt.set_ready()
     for sample in rt.samples():
-        scan = SCAN.decode(sample.payload)
+        scan = sample.msg
         if scan["seq"] % 3 == 0:
             time.sleep(a.delay)
         rt.last_seq = scan["seq"]
-        out.put(POLICY.encode({"seq": scan["seq"], "stamp": scan["stamp"], "v": 0.1, "w": 0.0,
-                               "sigma_v": 0.01, "sigma_w": 0.01, "u": 0.014, "samples": 20,
-                               "model": "slow", "infer_ms": a.delay * 1e3}))
+        out.put({"seq": scan["seq"], "stamp": scan["stamp"], "v": 0.1, "w": 0.0,
+                 "sigma_v": 0.01, "sigma_w": 0.01, "u": 0.014, "samples": 20,
+                 "model": "slow", "infer_ms": a.delay * 1e3})
 """
 
 

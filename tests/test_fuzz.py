@@ -250,7 +250,7 @@ def test_sim_drives_with_every_decodable_command(sim, drive, cmd):
     payload = cmd if isinstance(cmd, bytes) else msgpack.packb(
         {**VALID[drive], **{k: cmd[k] for k in ("seq", "stamp", "v", "w")}})
     try:
-        msg = m.DRIVE[drive].decode(payload, f"nav/r/{drive}")
+        msg = m.BY_TOPIC[drive].decode(payload, f"nav/r/{drive}")
     except m.MessageError:
         return
     sim.step(float(msg["v"]), float(msg["w"]))

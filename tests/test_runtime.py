@@ -1,12 +1,15 @@
-"""common.runtime's inbox and common.bus's configuration, without a network."""
+"""common.runtime's inbox and declared inputs and outputs, and common.bus's configuration."""
 import json
 import threading
 import time
 
+import msgpack
 import pytest
+import zenoh
 
 from common.bus import LOOPBACK_LISTEN, endpoints, zenoh_config
-from common.runtime import Inbox
+from common.messages import RISK, SCAN, MessageError
+from common.runtime import FIFO, Inbox, Input, Node, Output, ServiceRuntime
 
 
 def test_inbox_delivers_in_arrival_order_across_inputs():
@@ -70,3 +73,62 @@ def test_config_is_peer_without_multicast_and_listens_on_loopback_by_default():
     assert json.loads(conf.get_json("connect/endpoints")) == ["tcp/127.0.0.1:7447"]
     assert json.loads(conf.get_json("scouting/multicast/enabled")) is False
     assert json.loads(zenoh_config([], ["tcp/127.0.0.1:9"], scout=True).get_json("scouting/multicast/enabled"))
+
+
+def _peer(endpoint: str) -> zenoh.Session:
+    return zenoh.open(zenoh_config([endpoint], []))
+
+
+SCAN_OK = {"seq": 3, "stamp": 0.6, "angle_min": 0.0, "angle_increment": 0.1, "range_min": 0.12,
+           "range_max": 3.5, "ranges": b"\x00\x00\x80\x3f" * 4}
+
+
+def test_declared_inputs_reach_the_worker_decoded_and_malformed_ones_are_rejected(bus):
+    node = Node("probe", inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=16),
+                                 "raw": Input("nav/{robot}/raw", None, capacity=4, overflow=FIFO)},
+                outputs={"risk": Output("nav/{robot}/risk", RISK)})
+    with _peer(bus.endpoint) as session, ServiceRuntime(node, "r1", session) as rt:
+        assert bus_linked(bus, "nav/r1/scan") and bus_linked(bus, "nav/r1/raw")
+        for payload in (b"\xc1", msgpack.packb({"seq": 1}), msgpack.packb(SCAN_OK)):
+            bus.put("nav/r1/scan", payload)
+        bus.put("nav/r1/raw", b"\xc1")
+        got = {s.input: s for s in (rt.next_sample(2.0), rt.next_sample(2.0)) if s is not None}
+        assert set(got) == {"scan", "raw"}
+        assert got["scan"].msg["seq"] == 3 and got["scan"].msg["ranges"] == SCAN_OK["ranges"]
+        assert got["raw"].msg is None and got["raw"].payload == b"\xc1"   # a raw input is kept as it came
+        st = rt.status()
+        assert (st["received"], st["rejected"]) == (4, 2)
+
+
+def test_publishers_exist_only_for_declared_outputs_and_refuse_what_breaks_the_contract(bus):
+    node = Node("probe", outputs={"risk": Output("nav/{robot}/risk", RISK)})
+    with _peer(bus.endpoint) as session, ServiceRuntime(node, "r2", session) as rt:
+        risk = rt.publisher("risk")
+        assert risk.key == "nav/r2/risk" and rt.publisher("risk", "r9").key == "nav/r9/risk"
+        with pytest.raises(KeyError):
+            rt.publisher("cmd_vel")
+        with pytest.raises(MessageError):
+            risk.put({"seq": 1, "stamp": 0.2, "risk": 0.5, "level": "severe", "min_range": 1.0,
+                      "bearing": 0.0, "profile": "paper"})
+        assert rt.published == 0
+
+
+def test_a_node_picks_among_its_declared_inputs_by_name():
+    node = Node("sim", inputs={"cmd_vel": Input("nav/{robot}/cmd_vel", None, 16),
+                               "expert": Input("nav/{robot}/expert", None, 16)})
+    assert list(node.only("expert").inputs) == ["expert"]
+    assert node.with_key("expert", "nav/a/expert").inputs["expert"].key == "nav/a/expert"
+    with pytest.raises(KeyError, match="no input joystick"):
+        node.only("joystick")
+
+
+def bus_linked(bus, key: str, timeout: float = 5.0) -> bool:
+    """True once the test bus's publisher on `key` matches the runtime's subscriber."""
+    pub = bus._pubs.setdefault(key, bus.session.declare_publisher(
+        key, congestion_control=zenoh.CongestionControl.BLOCK))
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if pub.matching_status.matching:
+            return True
+        time.sleep(0.02)
+    return False

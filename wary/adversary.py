@@ -11,15 +11,19 @@ from __future__ import annotations
 
 import argparse
 
-from common import keys
 from common.bus import add_bus_args, open_session
-from common.messages import POLICY, SCAN, MessageError, scan_ranges
-from common.runtime import ServiceRuntime
+from common.messages import POLICY, SCAN, scan_ranges
+from common.runtime import Input, Node, Output, ServiceRuntime
 from wary.stress import Run, make_policy
 
 # The adversaries that need no model and no other world: a function of the scan and the tick.
 STACK_ADVERSARIES = ("nearest", "straight", "swing", "reverse")
 SCAN_RING = 16
+
+# The service name the stack waits for and the arbiter's inputs expect.
+NODE = Node("policy",
+            inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_RING)},
+            outputs={"policy": Output("nav/{robot}/policy", POLICY)})
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -39,21 +43,15 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     policy = make_policy(args.policy, Run("turtlebot3_world", args.policy, args.seed, 0.0, True))
-    # The service name the stack waits for and the arbiter's inputs expect.
-    with open_session(args) as session, ServiceRuntime("policy", args.robot, session) as rt:
-        scan_key = rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_RING)
-        publisher = rt.publisher(keys.topic(args.robot, "policy"))
+    with open_session(args) as session, ServiceRuntime(NODE, args.robot, session) as rt:
+        publisher = rt.publisher("policy")
         rt.set_ready()
         for sample in rt.samples():
-            try:
-                scan = SCAN.decode(sample.payload, scan_key)
-            except MessageError as exc:
-                rt.reject(exc)
-                continue
+            scan = sample.msg
             v, w, u = policy(scan_ranges(scan), scan["range_min"], scan["seq"])
-            publisher.put(POLICY.encode({"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w,
-                                         "sigma_v": 0.0, "sigma_w": 0.0, "u": u, "samples": 1,
-                                         "model": f"adversary-{args.policy}", "infer_ms": 0.0}))
+            publisher.put({"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w,
+                           "sigma_v": 0.0, "sigma_w": 0.0, "u": u, "samples": 1,
+                           "model": f"adversary-{args.policy}", "infer_ms": 0.0})
             rt.last_seq = scan["seq"]
     return 0
 

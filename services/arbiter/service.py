@@ -3,7 +3,7 @@
     python -m services.arbiter [--deadline S] [--mode MODE] [--matrix FILE] [--shield on|off] [bus options]
 
 The pairing is in pairing.py, the decision in decision.py, the shield in shield.py; this
-file decodes, feeds them and publishes. One worker thread: it waits for input at most until the earliest open tick's
+file declares the keys, feeds them and publishes. One worker thread: it waits for input at most until the earliest open tick's
 deadline, so stale stops go out on time without a timer thread.
 """
 from __future__ import annotations
@@ -12,10 +12,9 @@ import argparse
 import math
 import time
 
-from common import keys
 from common.bus import add_bus_args, open_session
-from common.messages import CMD_VEL, EPISODE, POLICY, RISK, SCAN, MessageError
-from common.runtime import ServiceRuntime
+from common.messages import CMD_VEL, EPISODE, POLICY, RISK, SCAN
+from common.runtime import Input, Node, Output, ServiceRuntime
 from services.arbiter.decision import (MATRIX_FILE_HELP, MODES, DecisionMatrix, MatrixError,
                                        apply_shield, command_for, load_matrix)
 from services.arbiter.shield import WORDS as SHIELD_WORDS
@@ -30,6 +29,13 @@ DEFAULT_DEADLINE_S = 0.1
 # seq (the sim holds or times out to zero); losing a policy or risk makes that seq stale.
 # Either way the robot stops, never acts late.
 RING = 16
+
+NODE = Node("arbiter",
+            inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=RING),
+                    "policy": Input("nav/{robot}/policy", POLICY, capacity=RING),
+                    "risk": Input("nav/{robot}/risk", RISK, capacity=RING),
+                    "episode": Input("nav/{robot}/episode", EPISODE, capacity=RING)},
+            outputs={"cmd_vel": Output("nav/{robot}/cmd_vel", CMD_VEL)})
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -80,11 +86,8 @@ def main(argv: list[str] | None = None) -> int:
                 "early_inputs": pairing.early_inputs}
 
     with open_session(args) as session, \
-            ServiceRuntime("arbiter", args.robot, session, status_extra) as rt:
-        inputs = {rt.subscribe(keys.topic(args.robot, name), capacity=RING): (name, message)
-                  for name, message in (("scan", SCAN), ("policy", POLICY), ("risk", RISK))}
-        episodes = rt.subscribe(keys.topic(args.robot, "episode"), capacity=RING)
-        publisher = rt.publisher(keys.topic(args.robot, "cmd_vel"))
+            ServiceRuntime(NODE, args.robot, session, status_extra) as rt:
+        publisher = rt.publisher("cmd_vel")
 
         def publish(ticks: list[Tick]) -> None:
             for tick in ticks:
@@ -92,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
                 if cmd.reason == "ok":
                     cmd = apply_shield(cmd, tick.scan, tick.period, enforce=args.shield == "on")
                     shielded[cmd.shield] += args.shield == "on"
-                publisher.put(CMD_VEL.encode({"seq": tick.seq, "stamp": tick.stamp, **vars(cmd)}))
+                publisher.put({"seq": tick.seq, "stamp": tick.stamp, **vars(cmd)})
                 reasons[cmd.reason] += 1
                 rt.last_seq = tick.seq
 
@@ -105,21 +108,12 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             # Judge each input by when it arrived, not when the worker got to it.
             publish(pairing.expire(sample.t_recv))
-            if sample.input == episodes:
-                try:
-                    if EPISODE.decode(sample.payload, sample.input)["event"] == "start":
-                        pairing.new_episode()
-                except MessageError as exc:
-                    rt.reject(exc)
-                continue
-            name, message = inputs[sample.input]
-            try:
-                msg = message.decode(sample.payload, sample.input)
-            except MessageError as exc:
-                rt.reject(exc)
-                continue
-            if name == "scan":
+            msg = sample.msg
+            if sample.input == "episode":
+                if msg["event"] == "start":
+                    pairing.new_episode()
+            elif sample.input == "scan":
                 publish(pairing.scan(msg["seq"], msg["stamp"], sample.t_recv, msg))
             else:
-                publish(getattr(pairing, name)(msg))
+                publish(getattr(pairing, sample.input)(msg))
     return 0

@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import argparse
 
-from common import keys
 from common.bus import add_bus_args, open_session
-from common.messages import EXPERT, SCAN, MessageError, scan_ranges
-from common.runtime import ServiceRuntime
+from common.messages import EXPERT, SCAN, scan_ranges
+from common.runtime import Input, Node, Output, ServiceRuntime
 from services.expert.controller import ExpertParams, command_from_scan
 from services.expert.teleop import BANNER, BANNER_EVERY, QUIT_KEYS, Keyboard, TeleopCommand, apply_key, say
 
@@ -21,6 +20,10 @@ from services.expert.teleop import BANNER, BANNER_EVERY, QUIT_KEYS, Keyboard, Te
 # input is a small ring: when the worker lags, the oldest scans go. Eight, not fewer, so a
 # burst of malformed payloads is still seen (and counted as rejected) rather than dropped.
 SCAN_RING = 8
+
+NODE = Node("expert",
+            inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_RING)},
+            outputs={"expert": Output("nav/{robot}/expert", EXPERT)})
 # How long the teleop loop waits for a scan before it looks at the keyboard again.
 TELEOP_POLL_S = 0.02
 
@@ -54,9 +57,8 @@ def serve(args: argparse.Namespace, keyboard: Keyboard | None) -> int:
         return {"mode": "teleop" if keyboard else "scripted"}
 
     with open_session(args) as session, \
-            ServiceRuntime("expert", args.robot, session, status_extra) as rt:
-        scan_key = rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_RING)
-        publisher = rt.publisher(keys.topic(args.robot, "expert"))
+            ServiceRuntime(NODE, args.robot, session, status_extra) as rt:
+        publisher = rt.publisher("expert")
         rt.set_ready()
         if keyboard:
             say(BANNER)
@@ -76,11 +78,7 @@ def serve(args: argparse.Namespace, keyboard: Keyboard | None) -> int:
             sample = rt.next_sample(TELEOP_POLL_S if keyboard else 0.1)
             if sample is None:
                 continue
-            try:
-                scan = SCAN.decode(sample.payload, scan_key)
-            except MessageError as exc:
-                rt.reject(exc)
-                continue
+            scan = sample.msg
             if keyboard:
                 v, w = teleop.v, teleop.w
             else:
@@ -88,5 +86,5 @@ def serve(args: argparse.Namespace, keyboard: Keyboard | None) -> int:
                                          scan["range_min"], scan["range_max"], params)
             # Before the put, so a status query answered once the command is out sees its seq.
             rt.last_seq = scan["seq"]
-            publisher.put(EXPERT.encode({"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w}))
+            publisher.put({"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w})
     return 0

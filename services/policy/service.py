@@ -24,8 +24,8 @@ import torch
 
 from common import keys
 from common.bus import add_bus_args, open_session
-from common.messages import MODEL, POLICY, SCAN, MessageError, scan_ranges
-from common.runtime import Publisher, Sample, ServiceRuntime, setup_logging
+from common.messages import MODEL, POLICY, SCAN, scan_ranges
+from common.runtime import Input, Node, Output, Publisher, Sample, ServiceRuntime, setup_logging
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
@@ -42,6 +42,13 @@ POLL_S = 1.0          # how often the active model's file is checked for a chang
 # Beam geometry the network was trained on: beam 0 straight ahead, counter-clockwise, evenly
 # over a full turn. A scan laid out otherwise would be silently misread, so it is rejected.
 ANGLE_TOL = 1e-3      # relative, on the increment; absolute (rad) on angle_min
+
+# --fleet reads fleet_scans in place of scan, and writes each robot's own policy key.
+NODE = Node("policy",
+            inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_CAPACITY),
+                    "fleet_scans": Input("nav/*/scan", SCAN, capacity=FLEET_CAPACITY),
+                    "model": Input(keys.MODEL, MODEL, capacity=4)},
+            outputs={"policy": Output("nav/{robot}/policy", POLICY)})
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -146,23 +153,13 @@ class Policy:
                 self.swaps += 1
                 self.log.info("model %s -> %s (%s, sha256 %s)", old.name, result.name, reason, result.sha256[:12])
 
-    def on_announcement(self, payload: bytes, rt: ServiceRuntime) -> None:
-        try:
-            msg = MODEL.decode(payload, keys.MODEL)
-        except MessageError as exc:
-            rt.reject(exc)
-            return
+    def on_announcement(self, msg: dict) -> None:
         if msg["sha256"].lower() != self.model.sha256:
             self.loader.request(msg["path"], msg["sha256"], f"announced {msg['model']}")
 
     # -- scans -------------------------------------------------------------------------
-    def _check(self, payload: bytes, key: str, rt: ServiceRuntime):
-        """(scan, ranges) for a scan payload the model can take, or None after rejecting it."""
-        try:
-            scan = SCAN.decode(payload, key)
-        except MessageError as exc:
-            rt.reject(exc)
-            return None
+    def _check(self, scan: dict, key: str, rt: ServiceRuntime):
+        """(scan, ranges) for a scan the model can take, or None after rejecting it."""
         beams = self.model.net.config.beams
         ranges = scan_ranges(scan)
         if len(ranges) != beams:
@@ -177,7 +174,7 @@ class Policy:
 
     def usable(self, samples: list[Sample], rt: ServiceRuntime) -> list[tuple[str, tuple]]:
         """(scan key, (scan, ranges)) for each sample the model can take; the others rejected."""
-        return [(s.key, c) for s in samples if (c := self._check(s.payload, s.key, rt)) is not None]
+        return [(s.key, c) for s in samples if (c := self._check(s.msg, s.key, rt)) is not None]
 
     def answer(self, checked: list[tuple[str, tuple]], rt: ServiceRuntime) -> list[tuple[str, dict]]:
         """(scan key, policy message) for each usable scan, all in one batched forward pass."""
@@ -219,9 +216,9 @@ class Policy:
         """The answer to the scan that came on `key`, on that robot's policy key."""
         robot = keys.robot_of(key)
         if robot not in self.outs:
-            self.outs[robot] = rt.publisher(keys.topic(robot, "policy"))
+            self.outs[robot] = rt.publisher("policy", robot)
         rt.last_seq = msg["seq"]   # before the put: a status query never lags the answer
-        self.outs[robot].put(POLICY.encode(msg))
+        self.outs[robot].put(msg)
 
 
 def main(argv=None) -> None:
@@ -236,25 +233,22 @@ def main(argv=None) -> None:
     log.info("model %s (%s, sha256 %s), %s", model.name, model.path, model.sha256[:12],
              "deterministic" if args.deterministic else f"MC dropout T={policy.samples}")
     with open_session(args) as session, \
-            ServiceRuntime("policy", args.robot, session, policy.status_extra) as rt:
-        if args.fleet:
-            rt.subscribe(keys.topic("*", "scan"), capacity=FLEET_CAPACITY)
-        else:
-            rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_CAPACITY)
-            policy.outs[args.robot] = rt.publisher(keys.topic(args.robot, "policy"))
-        announcements = rt.subscribe(keys.MODEL, capacity=4, name="model")
+            ServiceRuntime(NODE.only("fleet_scans" if args.fleet else "scan", "model"),
+                           args.robot, session, policy.status_extra) as rt:
+        if not args.fleet:
+            policy.outs[args.robot] = rt.publisher("policy")
         rt.set_ready()
         for sample in rt.samples(timeout=POLL_S):
             policy.maintain()
             if sample is None:
                 continue
-            if sample.input == announcements:
-                policy.on_announcement(sample.payload, rt)
+            if sample.input == "model":
+                policy.on_announcement(sample.msg)
                 continue
             batch = [sample]
             while args.fleet and (more := rt.next_sample(0, after_stop=True)) is not None:
-                if more.input == announcements:
-                    policy.on_announcement(more.payload, rt)
+                if more.input == "model":
+                    policy.on_announcement(more.msg)
                 else:
                     batch.append(more)
             checked = policy.usable(batch, rt)

@@ -21,7 +21,7 @@ import zenoh
 
 from common import keys
 from common.bus import add_bus_args, open_session
-from common.runtime import ServiceRuntime, setup_logging
+from common.runtime import FIFO, Input, Node, ServiceRuntime, setup_logging
 from services.recorder.recorder import Recorder
 
 # Samples the recorder may hold before Zenoh is made to wait: about 25 MB of scans.
@@ -30,6 +30,9 @@ CAPACITY = 16384
 DRAIN_S = 0.7
 QUERY_TIMEOUT_S = 0.5
 
+# Every payload kept as it came, valid or not: the input is raw, and --keys moves it.
+NODE = Node("recorder", inputs={"bus": Input("nav/**", None, capacity=CAPACITY, overflow=FIFO)})
+
 
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="python -m services.recorder", description=__doc__,
@@ -37,8 +40,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--out", required=True, metavar="DIR",
                    help="folder for the recordings (created if missing); one file per run, "
                         "named by its start time, e.g. 2026-12-12T20-45-00.mcap")
-    p.add_argument("--keys", default="nav/**", metavar="EXPR",
-                   help="Zenoh key expression to record (default nav/**)")
+    p.add_argument("--keys", default=NODE.inputs["bus"].key, metavar="EXPR",
+                   help=f"Zenoh key expression to record (default {NODE.inputs['bus'].key})")
     p.add_argument("--rotate-per-episode", action="store_true",
                    help="start a new file at each episode start event")
     p.add_argument("--flush-interval", type=float, default=0.5, metavar="S",
@@ -110,8 +113,8 @@ def main(argv=None) -> int:
         raise
     try:
         with session, \
-                ServiceRuntime("recorder", args.robot, session, status_extra=rec.status) as rt:
-            rt.subscribe(args.keys, capacity=CAPACITY, overflow="block", name="bus")
+                ServiceRuntime(NODE.with_key("bus", args.keys), args.robot, session,
+                               status_extra=rec.status) as rt:
             querier = StatusQuerier(session, log)
             querier.ask(args.robot, "start")
             rt.set_ready()

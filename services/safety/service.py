@@ -2,16 +2,15 @@
 
     python -m services.safety [--risk-profile NAME] [bus options]
 
-The maths is in risk.py; this file only decodes, calls it and publishes.
+The maths is in risk.py; this file declares the keys, calls it and publishes.
 """
 from __future__ import annotations
 
 import argparse
 
-from common import keys
 from common.bus import add_bus_args, open_session
-from common.messages import RISK, SCAN, MessageError, scan_ranges
-from common.runtime import ServiceRuntime
+from common.messages import RISK, SCAN, scan_ranges
+from common.runtime import Input, Node, Output, ServiceRuntime
 from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
 
 # A risk for an old scan is of no use (the arbiter has stopped the robot for that seq
@@ -19,6 +18,10 @@ from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
 # enough that a burst (a replay, a checker) is not lost: a scan takes microseconds here, so
 # a full ring is drained long before the arbiter's deadline.
 SCAN_RING = 16
+
+NODE = Node("safety",
+            inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_RING)},
+            outputs={"risk": Output("nav/{robot}/risk", RISK)})
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -43,22 +46,17 @@ def main(argv: list[str] | None = None) -> int:
         return {"profile": profile.name, "sensor_faults": faults}
 
     with open_session(args) as session, \
-            ServiceRuntime("safety", args.robot, session, status_extra) as rt:
-        scan_key = rt.subscribe(keys.topic(args.robot, "scan"), capacity=SCAN_RING)
-        publisher = rt.publisher(keys.topic(args.robot, "risk"))
+            ServiceRuntime(NODE, args.robot, session, status_extra) as rt:
+        publisher = rt.publisher("risk")
         rt.set_ready()
         for sample in rt.samples():
-            try:
-                scan = SCAN.decode(sample.payload, scan_key)
-            except MessageError as exc:
-                rt.reject(exc)
-                continue
+            scan = sample.msg
             r = risk_from_scan(scan_ranges(scan), scan["angle_min"], scan["angle_increment"], profile)
             if r.sensor_fault:
                 faults += 1
-            publisher.put(RISK.encode({
+            rt.last_seq = scan["seq"]   # before the put: a status query never lags the answer
+            publisher.put({
                 "seq": scan["seq"], "stamp": scan["stamp"], "risk": r.risk, "level": r.level,
                 "min_range": r.min_range, "bearing": r.bearing, "profile": profile.name,
-                "nan_beams": r.nan_beams, "sensor_fault": r.sensor_fault}))
-            rt.last_seq = scan["seq"]
+                "nan_beams": r.nan_beams, "sensor_fault": r.sensor_fault})
     return 0

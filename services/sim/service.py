@@ -4,7 +4,7 @@
                            [--deadline S] [--drive cmd_vel|expert] [--rate HZ]
                            [--duration S] [--cmd-timeout S] [bus options]
 
-The physics and the LiDAR are in core.py; this file decodes commands, paces the loop and
+The physics and the LiDAR are in navsim; this file declares the keys, paces the loop and
 publishes. Configuration is checked (world loaded, spawn tested) before Zenoh opens, so a
 bad option costs one line on stderr and exit status 2, never a half-started service.
 """
@@ -15,16 +15,22 @@ import math
 import sys
 import time
 
-from common import keys
 from common import robot as tb3
 from common.bus import add_bus_args, await_live_services, open_session
-from common.messages import COLLISION, DRIVE, EPISODE, ODOM, SCAN, MessageError, pack_ranges
-from common.runtime import ServiceRuntime
+from common.messages import CMD_VEL, COLLISION, EPISODE, EXPERT, ODOM, SCAN, pack_ranges
+from common.runtime import Input, Node, Output, ServiceRuntime
 from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, SpawnError
 from navsim.world import WORLDS, WorldError
 
 # Commands queue up only if the worker stalls; the newest ones are the ones that matter.
 DRIVE_RING = 16
+
+# --drive picks which of the two drive inputs the sim reads.
+NODE = Node("sim",
+            inputs={"cmd_vel": Input("nav/{robot}/cmd_vel", CMD_VEL, capacity=DRIVE_RING),
+                    "expert": Input("nav/{robot}/expert", EXPERT, capacity=DRIVE_RING)},
+            outputs={name: Output(f"nav/{{robot}}/{name}", message) for name, message in
+                     (("scan", SCAN), ("odom", ODOM), ("collision", COLLISION), ("episode", EPISODE))})
 # Before its first scan the sim waits at most this long for its consumers to be linked
 # (see Sim.settle), then goes on regardless.
 SETTLE_S = 3.0
@@ -58,7 +64,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--deadline", type=float, default=1.0, metavar="S",
                         help="lockstep: wall seconds to wait for a scan's command before "
                              "stepping with zero velocity (default 1.0)")
-    parser.add_argument("--drive", choices=sorted(DRIVE), default="cmd_vel",
+    parser.add_argument("--drive", choices=sorted(NODE.inputs), default="cmd_vel",
                         help="key the drive commands come on (default cmd_vel)")
     parser.add_argument("--rate", type=float, default=tb3.CONTROL_RATE, metavar="HZ",
                         help=f"control periods per simulated second (default {tb3.CONTROL_RATE:g})")
@@ -87,13 +93,10 @@ class SimService:
 
     def __init__(self, sim: Simulation, rt: ServiceRuntime, args: argparse.Namespace):
         self.sim, self.rt, self.args = sim, rt, args
-        robot = args.robot
-        self.drive_key = rt.subscribe(keys.topic(robot, args.drive), capacity=DRIVE_RING)
-        self.drive = DRIVE[args.drive]
-        self.scan_pub = rt.publisher(keys.topic(robot, "scan"))
-        self.odom_pub = rt.publisher(keys.topic(robot, "odom"))
-        self.collision_pub = rt.publisher(keys.topic(robot, "collision"))
-        self.episode_pub = rt.publisher(keys.topic(robot, "episode"))
+        self.scan_pub = rt.publisher("scan")
+        self.odom_pub = rt.publisher("odom")
+        self.collision_pub = rt.publisher("collision")
+        self.episode_pub = rt.publisher("episode")
         self.commands = 0          # drive commands applied
         self.missed = 0            # lockstep periods with no command in time
         self.ignored = 0           # valid commands for a seq other than the one awaited
@@ -144,13 +147,6 @@ class SimService:
         self._episode("end", reason)
 
     # -- commands ----------------------------------------------------------------------
-    def _decode(self, sample) -> dict | None:
-        try:
-            return self.drive.decode(sample.payload, self.drive_key)
-        except MessageError as exc:
-            self.rt.reject(exc)
-            return None
-
     def _command_for(self, seq: int) -> tuple[float, float]:
         """Lockstep: the command for scan `seq`, or a stop once the deadline passes."""
         end = time.monotonic() + self.args.deadline
@@ -159,9 +155,9 @@ class SimService:
             if left <= 0:
                 break
             sample = self.rt.next_sample(left)
-            msg = None if sample is None else self._decode(sample)
-            if msg is None:
+            if sample is None:
                 continue
+            msg = sample.msg
             if msg["seq"] == seq:
                 self.commands += 1
                 return float(msg["v"]), float(msg["w"])
@@ -177,9 +173,8 @@ class SimService:
             if left <= 0:
                 break
             sample = self.rt.next_sample(left)
-            msg = None if sample is None else self._decode(sample)
-            if msg is not None:
-                newest = (float(msg["v"]), float(msg["w"])), sample.t_recv
+            if sample is not None:
+                newest = (float(sample.msg["v"]), float(sample.msg["w"])), sample.t_recv
         if newest is not None:
             self.commands += 1
         return newest
@@ -190,25 +185,25 @@ class SimService:
         seq, stamp = sim.seq, sim.stamp
         x, y, yaw = sim.pose()
         v, w = sim.velocity()
-        self.scan_pub.put(SCAN.encode({
+        self.scan_pub.put({
             "seq": seq, "stamp": stamp, "angle_min": ANGLE_MIN, "angle_increment": ANGLE_INCREMENT,
-            "range_min": tb3.RANGE_MIN, "range_max": tb3.RANGE_MAX, "ranges": pack_ranges(sim.scan())}))
-        self.odom_pub.put(ODOM.encode({"seq": seq, "stamp": stamp, "x": x, "y": y, "yaw": yaw,
-                                       "v": v, "w": w, "clearance": sim.clearance()}))
+            "range_min": tb3.RANGE_MIN, "range_max": tb3.RANGE_MAX, "ranges": pack_ranges(sim.scan())})
+        self.odom_pub.put({"seq": seq, "stamp": stamp, "x": x, "y": y, "yaw": yaw,
+                           "v": v, "w": w, "clearance": sim.clearance()})
         self.rt.last_seq = seq
 
     def _collision(self, other: str) -> None:
         # Reported with the seq and stamp of the first scan taken after the contact began.
         x, y, _ = self.sim.pose()
         self.collisions += 1
-        self.collision_pub.put(COLLISION.encode({"seq": self.sim.seq, "stamp": self.sim.stamp,
-                                                 "x": x, "y": y, "other": other}))
+        self.collision_pub.put({"seq": self.sim.seq, "stamp": self.sim.stamp,
+                                "x": x, "y": y, "other": other})
         self.rt.log.info("collision with %s at (%.2f, %.2f), seq %d", other, x, y, self.sim.seq)
 
     def _episode(self, event: str, reason: str) -> None:
-        self.episode_pub.put(EPISODE.encode({"event": event, "stamp": self.sim.stamp,
-                                             "world": self.args.world, "seed": self.args.seed,
-                                             "reason": reason, "spawn": list(self.sim.spawn)}))
+        self.episode_pub.put({"event": event, "stamp": self.sim.stamp,
+                              "world": self.args.world, "seed": self.args.seed,
+                              "reason": reason, "spawn": list(self.sim.spawn)})
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -220,7 +215,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     with open_session(args) as session:
         service = None
-        with ServiceRuntime("sim", args.robot, session, lambda: service.status() if service else {}) as rt:
+        with ServiceRuntime(NODE.only(args.drive), args.robot, session,
+                            lambda: service.status() if service else {}) as rt:
             service = SimService(sim, rt, args)
             rt.set_ready()
             service.run()

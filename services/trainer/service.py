@@ -12,8 +12,8 @@ Jobs run one at a time on the main thread, in arrival order; nav/<r>/trainer/sta
 their state, epoch and losses. A finished job's model is written to DIR/<name>.pt and
 announced on nav/model (model, path, sha256, metrics), which the policy swaps to.
 
-Threads: Zenoh's thread only queues the query (a FifoChannel); the request thread reads it,
-checks it, extracts the data and replies; the main thread trains. A request never waits
+Threads: Zenoh's thread only queues the query; the runtime's request thread hands it to
+`Trainer.submit`, which checks it and extracts the data, and replies; the main thread trains. A request never waits
 for a training in progress, and SIGTERM stops a training between two batches.
 """
 from __future__ import annotations
@@ -28,12 +28,10 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import zenoh
-
 from common import keys
 from common.bus import add_bus_args, open_session
-from common.messages import MODEL, MessageError, pack_map, unpack_map
-from common.runtime import ServiceRuntime
+from common.messages import MODEL, MessageError, unpack_map
+from common.runtime import Node, Output, ServiceRuntime
 from navpolicy import dataset
 from navpolicy.modelfile import save_model
 from navpolicy.training import Cancelled, Epoch, TrainConfig, model_card, train
@@ -43,9 +41,8 @@ OPTION_FIELDS = tuple(TrainConfig.__dataclass_fields__) + tuple(dataset.ExtractO
 NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 KEEP_JOBS = 20        # finished jobs listed in status
 
-
-def train_key(robot: str) -> str:
-    return f"nav/{robot}/trainer/train"
+NODE = Node("trainer", outputs={"model": Output(keys.MODEL, MODEL)},
+            queryables={"train": "nav/{robot}/trainer/train"})
 
 
 class RequestError(ValueError):
@@ -117,6 +114,7 @@ def parse_request(payload: bytes, key: str, cache) -> tuple[dict, dataset.Datase
 class Trainer:
     def __init__(self, args: argparse.Namespace):
         self.args = args
+        self.key = NODE.queryables["train"].format(robot=args.robot)
         self.out = Path(args.out).resolve()
         self.jobs: dict[str, Job] = {}
         self.pending: queue.Queue[Job] = queue.Queue()
@@ -131,38 +129,17 @@ class Trainer:
             return {"out": str(self.out), "current": self.current.id if self.current else None,
                     "queued": self.pending.qsize(), "jobs": [j.status() for j in jobs]}
 
-    def serve_requests(self, queryable, rt: ServiceRuntime) -> None:
-        """The request thread: every query answered, none ever raising out of here."""
-        key = train_key(rt.robot)
-        try:
-            for query in queryable.handler:
-                try:
-                    rt.received += 1
-                    payload = query.payload.to_bytes() if query.payload is not None else b""
-                    try:
-                        job = self.submit(payload, key)
-                    except RequestError as exc:
-                        rt.rejected += 1
-                        rt.log.warning("rejected request: %s", exc)
-                        query.reply_err(pack_map({"error": str(exc)}))
-                    else:
-                        query.reply(key, pack_map({"id": job.id, "name": job.name, "samples": job.samples}))
-                except Exception as exc:   # a reply that fails must not end the thread
-                    rt.log.warning("request failed: %s", exc)
-                finally:
-                    query.drop()
-        except Exception:
-            pass   # the session closed: the service is stopping
-
-    def submit(self, payload: bytes, key: str) -> Job:
-        request, data, config = parse_request(payload, key, self.args.cache or dataset.DEFAULT_CACHE)
+    def submit(self, payload: bytes) -> dict:
+        """The reply to a training request once its job is queued; RequestError (a
+        ValueError) when it cannot be."""
+        request, data, config = parse_request(payload, self.key, self.args.cache or dataset.DEFAULT_CACHE)
         n = next(self._ids)
         job = Job(f"{self._start}-{n}", request.get("name") or f"bc-{self._start}-{n}", data, len(data),
                   config, request)
         with self._lock:
             self.jobs[job.id] = job
         self.pending.put(job)
-        return job
+        return {"id": job.id, "name": job.name, "samples": job.samples}
 
     def run(self, job: Job, rt: ServiceRuntime, announce) -> None:
         """One job on the main thread: train, write, announce."""
@@ -175,12 +152,12 @@ class Trainer:
         try:
             result = train(job.data, job.config, on_epoch=progress, should_stop=lambda: not rt.running)
             path = self.out / f"{job.name}.pt"
-            command = f"{train_key(rt.robot)} request {json.dumps(job.request, sort_keys=True)}"
+            command = f"{self.key} request {json.dumps(job.request, sort_keys=True)}"
             job.sha256 = save_model(path, result.net, model_card(result, job.data, job.config, job.name, command))
             job.model_path, job.metrics = str(path), {**result.metrics, "wall_s": result.wall_s,
                                                        "samples": job.samples, "epochs": job.config.epochs}
-            announce.put(MODEL.encode({"model": job.name, "path": job.model_path, "sha256": job.sha256,
-                                       "metrics": job.metrics}))
+            announce.put({"model": job.name, "path": job.model_path, "sha256": job.sha256,
+                          "metrics": job.metrics})
             job.state = "done"
             rt.log.info("job %s: wrote %s (test mse %.5f), announced on %s", job.id, path,
                         result.metrics["test_mse"], keys.MODEL)
@@ -212,10 +189,9 @@ def main(argv=None) -> None:
     except OSError as exc:
         raise SystemExit(f"error: --out {args.out}: {exc.strerror}") from None
     with open_session(args) as session, \
-            ServiceRuntime("trainer", args.robot, session, trainer.status_extra) as rt:
-        announce = rt.publisher(keys.MODEL)
-        queryable = session.declare_queryable(train_key(args.robot), zenoh.handlers.FifoChannel(16))
-        threading.Thread(target=trainer.serve_requests, args=(queryable, rt), name="requests", daemon=True).start()
+            ServiceRuntime(NODE, args.robot, session, trainer.status_extra) as rt:
+        announce = rt.publisher("model")
+        rt.serve("train", trainer.submit)
         rt.set_ready()
         while rt.running:
             try:
@@ -223,4 +199,3 @@ def main(argv=None) -> None:
             except queue.Empty:
                 continue
             trainer.run(job, rt, announce)
-        queryable.undeclare()
