@@ -25,7 +25,8 @@ from common import messages as m
 from common.recording import decode as recording_decode
 from common.runtime import Sample
 from navsim.core import Simulation
-from services.arbiter.decision import MODES, DecisionMatrix, MatrixError, command_for, matrix_from_map
+from common.contract import MODES
+from services.arbiter.decision import DecisionMatrix, MatrixError, command_for, matrix_from_map
 from services.arbiter.pairing import Pairing
 from services.expert.controller import command_from_scan
 from services.recorder.recorder import publish_time
@@ -161,8 +162,13 @@ def test_policy_answers_or_rejects_every_decodable_scan(policy, scan, full_turn)
     if full_turn:   # the geometry the model takes, so the network itself is fuzzed too
         n = len(scan["ranges"]) // 4
         scan = {**scan, "angle_min": 0.0, "angle_increment": 2 * math.pi / n}
+    payload = msgpack.packb(scan)
+    try:
+        msg = m.SCAN.decode(payload, "nav/r/scan")
+    except m.MessageError:
+        return   # the runtime rejects it before the policy sees it
     rt = _Runtime()
-    out = policy.answer(policy.usable([Sample("scan", "nav/r/scan", msgpack.packb(scan), 0.0)], rt), rt)
+    out = policy.answer(policy.usable([Sample("scan", "nav/r/scan", payload, 0.0, msg)], rt), rt)
     if not out:
         assert len(rt.rejected) == 1 and rt.rejected[0].startswith("nav/r/scan")
     else:
