@@ -18,7 +18,8 @@ import time
 
 import zenoh
 
-DEFAULT_ROBOT = "tb3"
+from common.contract import DEFAULT_ROBOT
+
 LOOPBACK_LISTEN = "tcp/127.0.0.1:0"
 # A peer's default is to open at once and retry its connect endpoints forever, so a typo in
 # --connect would give a service that runs and never hears anything. Instead opening waits

@@ -3,6 +3,10 @@ from __future__ import annotations
 
 import hashlib
 import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO, Iterator
 
 
 def file_sha256(path: str | os.PathLike) -> str:
@@ -13,3 +17,21 @@ def file_sha256(path: str | os.PathLike) -> str:
         for block in iter(lambda: f.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
+
+
+@contextmanager
+def atomic_write(path: str | os.PathLike, text: bool = False) -> Iterator[IO]:
+    """A file (binary, or text written as given, newlines untranslated) that appears at `path`
+    whole or not at all: written beside it and renamed over it once complete, so a reader
+    watching the path (the policy its model) never sees half a file. Its folder is created."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with (os.fdopen(fd, "w", newline="") if text else os.fdopen(fd, "wb")) as f:
+            yield f
+        os.chmod(tmp, 0o644)   # mkstemp's 0600 would keep other users' services from loading it
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise

@@ -17,6 +17,11 @@ def status(robot: str, service: str) -> str:
     return f"nav/{robot}/{service}/status"
 
 
+def train(robot: str) -> str:
+    """The trainer's queryable: a training request in, a job id or an error out."""
+    return f"nav/{robot}/trainer/train"
+
+
 def robot_of(key: str) -> str | None:
     """The robot a key belongs to (`nav/<robot>/...`), or None for `nav/model` and others."""
     parts = key.split("/")

@@ -14,6 +14,8 @@ from typing import Any, Callable
 import msgpack
 import numpy as np
 
+from common.contract import LEVELS, NO_LEVEL, REASONS
+
 
 class MessageError(ValueError):
     """A payload that breaks the contract: names the key, the field and the problem."""
@@ -115,7 +117,6 @@ def _check_field(f: Field, value: Any, key: str) -> None:
 
 SEQ = Field("seq", INT, min_value=0)
 STAMP = Field("stamp", FLOAT, min_value=0.0)
-LEVELS = ("low", "medium", "high")
 
 # The most beams a scan may carry: a bound so a hostile payload cannot make us allocate a
 # huge array. Real LiDARs top out well below this.
@@ -152,9 +153,9 @@ RISK = Message("risk", (SEQ, STAMP, Field("risk", FLOAT, min_value=0.0), Field("
                         Field("min_range", FLOAT, finite=False), Field("bearing", FLOAT),
                         Field("profile", STR)))
 CMD_VEL = Message("cmd_vel", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT), Field("alpha", FLOAT),
-                              Field("unc_level", STR, choices=LEVELS + ("none",)),
+                              Field("unc_level", STR, choices=LEVELS + (NO_LEVEL,)),
                               Field("risk_level", STR, choices=LEVELS),
-                              Field("reason", STR, choices=("ok", "stale", "invalid")),
+                              Field("reason", STR, choices=REASONS),
                               Field("v_policy", FLOAT), Field("w_policy", FLOAT),
                               # Contract version 2: what the shield did, and the time to
                               # contact along the matrix's command (+inf when none).

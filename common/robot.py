@@ -6,6 +6,8 @@ Sources: ROBOTIS TurtleBot3 e-Manual, "Specifications" (max linear 0.22 m/s, max
 scan frame 0.032 m behind the axle, 0.172 m above the ground, range 0.12-3.5 m).
 worlds/robots/turtlebot3_burger.xml carries the same numbers in MJCF.
 """
+import numpy as np
+
 MAX_V = 0.22          # m/s
 MAX_W = 2.84          # rad/s
 MAX_ACCEL = 1.0       # m/s^2, as the seed's Gazebo model limited it
@@ -22,3 +24,9 @@ RANGE_MIN = 0.12      # m
 RANGE_MAX = 3.5       # m
 CONTROL_RATE = 5.0    # Hz, the seed's control loop
 
+
+def hull_distance(angles, half: float = HULL_HALF) -> np.ndarray:
+    """Distance from the sensor to the edge of the square hull (half-side `half`, centred on
+    the sensor) along each angle: what a beam crosses before it leaves the robot."""
+    angles = np.asarray(angles)
+    return half / np.maximum(np.abs(np.cos(angles)), np.abs(np.sin(angles)))

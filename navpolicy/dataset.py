@@ -27,7 +27,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 from collections import Counter
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
@@ -35,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from common import keys
-from common.files import file_sha256
+from common.files import atomic_write, file_sha256
 from common.messages import MessageError, scan_ranges
 from common.recording import RecordingError, read_messages
 from navpolicy.preprocess import Preprocessing, preprocess
@@ -125,18 +124,9 @@ class Dataset:
         """Write an npz (atomically) that `load` reads back; returns its sha256."""
         meta = {"format": FORMAT, "sources": self.sources, "prep": asdict(self.prep),
                 "report": self.report.as_dict()}
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                np.savez(f, x=self.x, y=self.y, u=self.u, seq=self.seq, stamp=self.stamp,
-                         origin=self.origin, meta=np.array(json.dumps(meta)))
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        with atomic_write(path) as f:
+            np.savez(f, x=self.x, y=self.y, u=self.u, seq=self.seq, stamp=self.stamp,
+                     origin=self.origin, meta=np.array(json.dumps(meta)))
         return file_sha256(path)
 
 

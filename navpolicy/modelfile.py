@@ -18,13 +18,12 @@ import hashlib
 import io
 import json
 import os
-import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import torch
 
-from common.files import file_sha256
+from common.files import atomic_write, file_sha256
 from navpolicy.network import NetConfig, PolicyNet, parameter_count
 from navpolicy.preprocess import Preprocessing
 
@@ -60,17 +59,8 @@ def save_model(path: str | os.PathLike, net: PolicyNet, card: dict) -> str:
         raise ModelError(f"card lacks {', '.join(missing)}")
     blob = {"format": FORMAT, "card": json.dumps(card, indent=1, sort_keys=True),
             "state_dict": {k: v.detach().cpu().contiguous() for k, v in net.state_dict().items()}}
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(blob, f)
-        os.chmod(tmp, 0o644)   # mkstemp's 0600 would keep other users' services from loading it
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_write(path) as f:
+        torch.save(blob, f)
     return file_sha256(path)
 
 

@@ -16,13 +16,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from common.contract import WORLDS as WORLD_NAMES
+
 WORLDS_DIR = Path(__file__).resolve().parents[1] / "worlds"
 ROBOT_XML = WORLDS_DIR / "robots" / "turtlebot3_burger.xml"
-WORLDS = {
-    "empty": WORLDS_DIR / "empty.xml",
-    "house": WORLDS_DIR / "house.xml",
-    "turtlebot3_world": WORLDS_DIR / "turtlebot3_world.xml",
-}
+WORLDS = {name: WORLDS_DIR / f"{name}.xml" for name in WORLD_NAMES}
 
 # Names of the robot's elements in the combined model: "robot/hull", "robot/lidar", ...
 ROBOT_PREFIX = "robot/"

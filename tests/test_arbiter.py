@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from services.arbiter.decision import (MODES, SEED_FACTORS, DecisionMatrix, MatrixError,
+from common.contract import MODES
+from services.arbiter.decision import (SEED_FACTORS, DecisionMatrix, MatrixError,
                                        command_for, load_matrix, matrix_from_map)
 from services.arbiter.pairing import Pairing
 

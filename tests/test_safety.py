@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from common.robot import HULL_HALF, RANGE_MIN
-from services.safety.risk import (PROFILES, RiskProfile, hull_distance, is_sensor_fault,
+from common.robot import hull_distance
+from services.safety.risk import (PROFILES, RiskProfile, is_sensor_fault,
                                   level_of, risk_from_scan)
 
 PAPER, FOOTPRINT = PROFILES["paper"], PROFILES["footprint"]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 
 from common.bus import add_bus_args, open_session
+from common.contract import DEFAULT_WORLD
 from common.messages import POLICY, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, ServiceRuntime
 from wary.stress import Run, make_policy
@@ -42,7 +43,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    policy = make_policy(args.policy, Run("turtlebot3_world", args.policy, args.seed, 0.0, True))
+    policy = make_policy(args.policy, Run(DEFAULT_WORLD, args.policy, args.seed, 0.0, True))
     with open_session(args) as session, ServiceRuntime(NODE, args.robot, session) as rt:
         publisher = rt.publisher("policy")
         rt.set_ready()

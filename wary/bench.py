@@ -39,6 +39,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from common.host import machine
 from wary.compose import ROOT
 
 SECTIONS = ("inference", "transport", "latency", "lockstep", "training", "recorder", "fleet")
@@ -586,17 +587,6 @@ def bench_fleet(run_dir: Path, plan: Plan, progress: Progress) -> dict:
 
 
 # -- the run ---------------------------------------------------------------------------
-def machine() -> dict:
-    try:
-        lscpu = subprocess.run(["lscpu"], capture_output=True, text=True, timeout=10).stdout
-    except (OSError, subprocess.SubprocessError):
-        lscpu = ""
-    fields = dict(line.split(":", 1) for line in lscpu.splitlines() if ":" in line)
-    return {"cpu": fields.get("Model name", platform.processor()).strip(), "cores": os.cpu_count(),
-            "threads_per_core": fields.get("Thread(s) per core", "").strip() or None,
-            "platform": platform.platform(), "load_at_start": list(os.getloadavg())}
-
-
 def versions() -> dict:
     from importlib import metadata
 

@@ -26,18 +26,19 @@ import signal
 import sys
 from pathlib import Path
 
+from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, WORLDS
 from wary import up
 from wary.train import command_line
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--world", default="turtlebot3_world", help="empty, house, turtlebot3_world or an MJCF file")
+    p.add_argument("--world", default=DEFAULT_WORLD, help=f"{', '.join(WORLDS)} or an MJCF file (default {DEFAULT_WORLD})")
     p.add_argument("--duration", type=float, default=197.0, help="simulated seconds per spawn (default 197)")
     p.add_argument("--seed", type=int, default=0, help="seed of the spawns and the LiDAR noise (default 0)")
     p.add_argument("--spawns", type=int, default=1, help="runs from as many spawns (default 1)")
     p.add_argument("--spawn", metavar="X,Y,YAW", help="the first run's pose; write --spawn=X,Y,YAW")
     p.add_argument("--out", required=True, help="folder for the runs (created)")
-    p.add_argument("--robot", default="tb3", help="robot name (default tb3)")
+    p.add_argument("--robot", default=DEFAULT_ROBOT, help=f"robot name (default {DEFAULT_ROBOT})")
 
 
 def spawn_plan(world: str, count: int, seed: int, first: str | None = None) -> list[dict]:

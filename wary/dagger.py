@@ -37,6 +37,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, WORLDS
+from common.files import atomic_write
 from wary.collect import launch, sim_argv, spawn_plan
 from wary.train import add_training_arguments, command_line, configs
 
@@ -45,7 +47,7 @@ ROUND_SEED_STRIDE = 1000   # round K's spawns and LiDAR noise use seed + 1000 K
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--world", default="turtlebot3_world", help="empty, house, turtlebot3_world or an MJCF file")
+    p.add_argument("--world", default=DEFAULT_WORLD, help=f"{', '.join(WORLDS)} or an MJCF file (default {DEFAULT_WORLD})")
     p.add_argument("--data", nargs="+", required=True, metavar="PATH",
                    help="the initial data: recordings, folders of them, datasets (e.g. wary collect's output)")
     p.add_argument("--model", help="the model of round 1 (default: round 0 trains one on --data)")
@@ -59,7 +61,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="folder of the rounds (created)")
     p.add_argument("--final", help="also write the last round's model here (e.g. models/default.pt)")
     p.add_argument("--name", default="dagger", help="model names: NAME-rK (default dagger)")
-    p.add_argument("--robot", default="tb3", help="robot name (default tb3)")
+    p.add_argument("--robot", default=DEFAULT_ROBOT, help=f"robot name (default {DEFAULT_ROBOT})")
     add_training_arguments(p)
 
 
@@ -165,11 +167,8 @@ def run(args: argparse.Namespace) -> int:
               f"{model['metrics']['test_mse']:.5f}", flush=True)
     (out / "dagger.json").write_text(json.dumps(record, indent=1))
     if args.final:
-        final = Path(args.final)
-        final.parent.mkdir(parents=True, exist_ok=True)
-        # Copied then renamed: a policy watching the file never loads half of it.
-        shutil.copyfile(model["path"], final.with_name(f".{final.name}.tmp"))
-        final.with_name(f".{final.name}.tmp").replace(final)
+        with open(model["path"], "rb") as src, atomic_write(args.final) as dst:
+            shutil.copyfileobj(src, dst)
         print(f"wary dagger: wrote {args.final} (sha256 {model['sha256']})")
     print(f"wary dagger: {args.rounds} round(s) in {out}; last model {model['path']}")
     return 0

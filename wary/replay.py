@@ -31,12 +31,11 @@ import warnings
 from pathlib import Path
 
 from common.bus import add_bus_args, endpoints
+from common.contract import SEED_BANDS, U_HIGH, U_MEDIUM
 
-# Clearance beyond the hull -> colour (services/safety's seed bands), nearest band first.
-BANDS = ((0.05, (230, 40, 40)), (0.10, (255, 150, 0)), (0.20, (235, 215, 0)))
+# Clearance beyond the hull -> colour, by the seed's risk bands, nearest band first.
+BANDS = tuple(zip((below for below, _ in SEED_BANDS), ((230, 40, 40), (255, 150, 0), (235, 215, 0))))
 CLEAR = (150, 150, 150)
-# The arbiter's uncertainty thresholds (CONTRACT.md): medium from 0.10, high from 0.15.
-U_MEDIUM, U_HIGH = 0.10, 0.15
 TIMELINE = "sim_time"
 PROGRESS_S = 2.0
 GRPC_PORT, WEB_PORT = 9876, 9090
@@ -245,7 +244,7 @@ class RerunLogger:
         angles = msg["angle_min"] + np.arange(ranges.size) * msg["angle_increment"]
         ok = np.isfinite(ranges)
         r, a = ranges[ok], angles[ok]
-        clearance = r - self.burger.HULL_HALF / np.maximum(np.abs(np.cos(a)), np.abs(np.sin(a)))
+        clearance = r - self.burger.hull_distance(a)
         colors = np.tile(np.array(CLEAR, np.uint8), (r.size, 1))
         for below, color in reversed(BANDS):
             colors[clearance < below] = color
@@ -275,8 +274,8 @@ class RerunLogger:
         self._series(f"plots/v/{robot}/policy", msg["v"], "policy v", (120, 120, 255))
         self._series(f"plots/w/{robot}/policy", msg["w"], "policy w", (120, 120, 255))
         self._series(f"plots/u/{robot}/u", msg["u"], "u", (40, 40, 40))
-        self._series(f"plots/u/{robot}/medium", U_MEDIUM, "medium from 0.10", (255, 150, 0))
-        self._series(f"plots/u/{robot}/high", U_HIGH, "high from 0.15", (230, 40, 40))
+        self._series(f"plots/u/{robot}/medium", U_MEDIUM, f"medium from {U_MEDIUM:.2f}", (255, 150, 0))
+        self._series(f"plots/u/{robot}/high", U_HIGH, f"high from {U_HIGH:.2f}", (230, 40, 40))
         self._series(f"plots/sigma/{robot}/sigma_v", msg["sigma_v"], "sigma_v", (0, 150, 200))
         self._series(f"plots/sigma/{robot}/sigma_w", msg["sigma_w"], "sigma_w", (200, 0, 150))
 

@@ -12,13 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
-TB3 = "turtlebot3_world"
+from common.contract import ARBITER_DEADLINE_S, LOCKSTEP_ARBITER_DEADLINE_S, U_HIGH, U_MEDIUM
+from common.contract import DEFAULT_WORLD as TB3   # the seed's training world
 NA = "n/a"
 NA_SEED = "n/a (not in our copy of the seed)"
 
 # The seed's figures that our copy of it gives.
 SEED = {"demonstration_s": 197, "test_mse": 0.010, "parameters": 186_178, "training_s": 180,
-        "rate_hz": 5, "mc_samples": 20, "latency_ms": "180-200", "u_medium": 0.10, "u_high": 0.15, "gate": 0.20}
+        "rate_hz": 5, "mc_samples": 20, "latency_ms": "180-200", "u_medium": U_MEDIUM, "u_high": U_HIGH, "gate": 0.20}
 
 
 def fmt(x, spec: str = "{:.3f}") -> str:
@@ -105,7 +106,8 @@ def figures(out: Path, m: dict, series: dict) -> list[tuple[str, str]]:
     fig, ax = plt.subplots(figsize=(8, 3.5))
     for s, label in ((before, "before DAgger (Phase 1 model)"), (after, "after DAgger (Phase 2.5 model)")):
         ax.plot(s["policy"][:, 1], s["policy"][:, 4], lw=0.8, label=label)
-    for t, style, name in ((0.10, "--", "tau_m 0.10"), (0.15, "-.", "tau_h 0.15"), (0.20, ":", "DAgger gate 0.20")):
+    for t, style, name in ((U_MEDIUM, "--", f"tau_m {U_MEDIUM:.2f}"), (U_HIGH, "-.", f"tau_h {U_HIGH:.2f}"),
+                           (SEED["gate"], ":", f"DAgger gate {SEED['gate']:.2f}")):
         ax.axhline(t, color="k", ls=style, lw=0.8, label=name)
     ax.set_xlabel("sim time (s)"); ax.set_ylabel("u"); ax.legend(fontsize=7, ncol=2)
     ax.set_title("MC-dropout uncertainty u, same spawn and seed")
@@ -117,7 +119,7 @@ def figures(out: Path, m: dict, series: dict) -> list[tuple[str, str]]:
         u = np.concatenate([s["policy"][:, 4] for n, s in series.items() if n.startswith(prefix)
                             and (prefix != "p2-" or n.startswith("p2-turtlebot3_world"))])
         ax.hist(u[np.isfinite(u)], bins=40, alpha=0.6, label=label, density=True)
-    for t in (0.10, 0.15):
+    for t in (U_MEDIUM, U_HIGH):
         ax.axvline(t, color="k", ls="--", lw=0.8)
     ax.set_xlabel("u"); ax.set_ylabel("density"); ax.legend(fontsize=7)
     ax.set_title("u over every tick of the turtlebot3_world deployments")
@@ -136,7 +138,7 @@ def figures(out: Path, m: dict, series: dict) -> list[tuple[str, str]]:
     env = m["multi_env"]
     worlds = list(env)
     fig, axes = plt.subplots(1, 4, figsize=(12, 3))
-    bar_panel(axes, env, (("u_mean", "mean u"), ("u_high_pct", "% ticks u > 0.15"),
+    bar_panel(axes, env, (("u_mean", "mean u"), ("u_high_pct", f"% ticks u > {U_HIGH:.2f}"),
                           ("mean_final_speed", "final speed (m/s)"), ("mean_risk", "mean R")),
               worlds, 7, color=["C2", "C1", "C0"])
     fig.suptitle("Phase 4: the Phase 2.5 model in three worlds (mean ± std over spawns)", fontsize=10)
@@ -213,7 +215,7 @@ def figures(out: Path, m: dict, series: dict) -> list[tuple[str, str]]:
     for arr, label in ((s["held_out_u"], "held-out training states"), (s["tb3_u"], f"{TB3} visited"),
                        (s["house_u"], "house visited")):
         ax.hist(arr, bins=bins, density=True, alpha=0.5, label=label)
-    for t in (0.10, 0.15):
+    for t in (U_MEDIUM, U_HIGH):
         ax.axvline(t, color="k", ls="--", lw=0.8)
     for t in (q3["tau_m"], q3["tau_h"]):
         ax.axvline(t, color="C3", ls="-", lw=1)
@@ -286,7 +288,7 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     def phase_rows(t: dict) -> list[list]:
         return [["mean u ± std over spawns", ms(t["u_mean"], "{:.4f}")],
                 ["std of u within a run", ms(t["u_std"], "{:.4f}")],
-                ["% ticks u > 0.15", ms(t["u_high_pct"], "{:.1f}")],
+                [f"% ticks u > {U_HIGH:.2f}", ms(t["u_high_pct"], "{:.1f}")],
                 ["min u", ms(t["u_min"], "{:.4f}")],
                 ["policy speed (m/s)", ms(t["mean_policy_speed"])],
                 ["final speed (m/s)", ms(t["mean_final_speed"])],
@@ -487,7 +489,7 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
              f"that it is in a world it has not seen. The lower (better) AURC: "
              f"{'ensemble' if en['risk_coverage']['aurc'] < mc['risk_coverage']['aurc'] else 'MC dropout'}. The ensemble costs "
              f"{en['latency_ms']['p50'] / mc['latency_ms']['p50']:.1f}x the time per scan. Its u is on another scale "
-             f"(spread between networks, not within one), so the seed's 0.10 / 0.15 would need re-learning for it "
+             f"(spread between networks, not within one), so the seed's {U_MEDIUM:.2f} / {U_HIGH:.2f} would need re-learning for it "
              f"(question 3). One training seed set, one data set: treat differences of a few hundredths as noise.\n")
 
     # Q3
@@ -495,7 +497,7 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     L.append("## Open question 3: thresholds learned from data\n")
     L.append(f"tau_m and tau_h as the {q3['quantiles'][0]:.0%} and {q3['quantiles'][1]:.0%} quantiles of the Phase 2.5 "
              f"model's u on its own held-out 20% ({q3['held_out_states']} turtlebot3_world training-distribution "
-             f"states): **tau_m = {q3['tau_m']:.4f}, tau_h = {q3['tau_h']:.4f}** against the seed's 0.10 / 0.15. "
+             f"states): **tau_m = {q3['tau_m']:.4f}, tau_h = {q3['tau_h']:.4f}** against the seed's {U_MEDIUM:.2f} / {U_HIGH:.2f}. "
              f"Deployed with `--matrix {q3['matrix_file']}` on the first {plan['q3_spawns']} Phase 4 spawn(s) of "
              f"house and turtlebot3_world (same seeds as the fixed-threshold runs).\n")
     rows = []
@@ -505,13 +507,13 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
             rows.append([w, kind, ms(t["mean_final_speed"]), ms(t["speed_reduction_pct"], "{:.1f}"), t["collisions"],
                          clearance(t["min_clearance_min_m"]), ms(t["stop_pct"], "{:.1f}"),
                          fmt(q3["offline_high_pct"][kind][w], "{:.1f}")])
-    L.append(f"The learned tau_m and tau_h lie {q3['tau_m'] - 0.10:+.4f} and {q3['tau_h'] - 0.15:+.4f} from the "
+    L.append(f"The learned tau_m and tau_h lie {q3['tau_m'] - U_MEDIUM:+.4f} and {q3['tau_h'] - U_HIGH:+.4f} from the "
              f"seed's values for this model; another model (another u scale) would move them, the fixed ones not.\n")
     L.append(table(["world", "thresholds", "final speed", "speed reduction %", "collisions", "min clearance (m)",
                     "ticks stopped %", "% Phase 4 states u >= tau_h (offline)"], rows))
     ratio = lambda k: q3["offline_high_pct"][k]["house"] / max(q3["offline_high_pct"][k][TB3], 1e-9)  # noqa: E731
     L.append(f"\nThe learned tau_h flags {q3['offline_high_pct']['learned']['house']:.1f}% of house states and "
-             f"{q3['offline_high_pct']['learned'][TB3]:.1f}% of turtlebot3_world states; the fixed 0.15 flags "
+             f"{q3['offline_high_pct']['learned'][TB3]:.1f}% of turtlebot3_world states; the fixed {U_HIGH:.2f} flags "
              f"{q3['offline_high_pct']['fixed']['house']:.1f}% and {q3['offline_high_pct']['fixed'][TB3]:.1f}%. "
              f"Quantile thresholds make the false-alarm rate on familiar states a choice ({1 - q3['quantiles'][1]:.0%} "
              f"above tau_h by construction) instead of a property of one model's u scale, which changes with every "
@@ -522,8 +524,9 @@ def markdown(m: dict, made: list[tuple[str, str]]) -> str:
     L.append("\n".join(f"- {k}: {v}" for k, v in m["seeds"].items()))
     L.append(f"\n\nStep wall times (s): {m['step_wall_s']}.\n")
     st = m["stale_or_invalid_stops"]
-    L.append(f"Stale or invalid stops (an input later than the arbiter's 0.1 s wall-clock deadline, which a busy "
-             f"machine can cause and which makes a lockstep run differ from its rerun): {st['total']} over "
+    L.append(f"Stale or invalid stops (an input later than the arbiter's wall-clock deadline, "
+             f"{LOCKSTEP_ARBITER_DEADLINE_S:g} s in the lockstep runs and {ARBITER_DEADLINE_S:g} s in the wall-clock "
+             f"run, which a busy machine can cause and which makes a lockstep run differ from its rerun): {st['total']} over "
              f"{st['runs']} runs" + (f", in {st['runs_with_any']}." if st["runs_with_any"] else ".") + "\n")
     retries = m.get("retries", [])
     L.append(f"Steps run a second time after a stack failed on its way down: {', '.join(retries) if retries else 'none'} "

@@ -34,9 +34,7 @@ import argparse
 import contextlib
 import json
 import pickle
-import platform
 import shutil
-import subprocess
 import sys
 import time
 from dataclasses import asdict, dataclass
@@ -44,10 +42,11 @@ from pathlib import Path
 
 import numpy as np
 
+from common.contract import DEFAULT_ROBOT, U_HIGH, U_MEDIUM, WORLDS
+from common.contract import DEFAULT_WORLD as TB3   # the seed's training world
+from common.host import machine
 from wary.collect import launch, sim_argv, spawn_plan
 
-TB3 = "turtlebot3_world"
-WORLDS = ("empty", "house", TB3)
 DEPLOY_SEED = 500        # spawn plan and LiDAR noise of every evaluation run (collection uses 0..)
 Q1_DEPLOY_SEED = 700
 GATES = ("uncertainty", "uniform", "all")
@@ -93,7 +92,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true",
                    help="every duration and epoch count shortened: the whole pipeline in minutes")
     p.add_argument("--out", default=None, help="report folder (default reports/full or reports/quick)")
-    p.add_argument("--robot", default="tb3", help="robot name (default tb3)")
+    p.add_argument("--robot", default=DEFAULT_ROBOT, help=f"robot name (default {DEFAULT_ROBOT})")
     p.add_argument("--rrd", action="store_true",
                    help="also a rerun recording run.rrd beside each run.mcap (about 5 s and 1 MB a run)")
     p.add_argument("--report-only", action="store_true",
@@ -240,13 +239,16 @@ class Study:
         self.runs: dict[tuple, dict] = {}          # a configuration run twice is run once
         self.series: dict[str, dict] = {}          # run name -> series
         self.steps = 0
-        self.m: dict = {"plan": asdict(plan), "machine": machine(), "seeds": {
+        import torch
+
+        self.m: dict = {"plan": asdict(plan), "seeds": {
             "collection": "wary collect --seed 0: world spawn, then random_spawn(rng([0, k])), LiDAR seed k",
             "deploy": f"spawn_plan(world, n, {DEPLOY_SEED}); policy --seed = LiDAR seed",
             "dagger_phase2.5": "wary dagger --seed 0 (round 1 spawns seed 1000); training seed 0",
             "q1": f"wary dagger --seed s for s in 1..{plan.q1_seeds}; final deploys spawn_plan(tb3, 1, {Q1_DEPLOY_SEED} + s)",
             "ensemble": f"members trained with seeds 0..{plan.ensemble - 1} (member 0 is the Phase 1 model)",
-            "mc_offline": "network.mask_rng(0) for every offline MC-dropout pass"}}
+            "mc_offline": "network.mask_rng(0) for every offline MC-dropout pass"},
+            "machine": {**machine(), "torch": torch.__version__, "numpy": np.__version__}}
 
     # progress on the console, everything else into logs/
     def say(self, text: str) -> None:
@@ -505,7 +507,7 @@ class Study:
         timing = x[rng.choice(len(x), size=min(200, len(x)), replace=False)]
         gen_fn = lambda xb: mc_predict(nets[0], xb, 0)   # noqa: E731
         lat = {"mc_dropout": latency_ms(gen_fn, timing), "ensemble": latency_ms(lambda xb: ensemble_predict(nets, xb), timing)}
-        out = {"members": p.ensemble, "member_training_s": walls, "states": {"turtlebot3_world": len(tb3), "house": len(house)},
+        out = {"members": p.ensemble, "member_training_s": walls, "states": {TB3: len(tb3), "house": len(house)},
                "sources": {}}
         for name, (pred, u) in sources.items():
             sq = np.sum((pred - y) ** 2, axis=1)
@@ -514,8 +516,8 @@ class Study:
                 "spearman_u_error": spearman(u, np.sqrt(sq)),
                 "spearman_u_error_tb3": spearman(u[~is_house], np.sqrt(sq[~is_house])),
                 "auroc_house_vs_tb3": auroc(u, is_house),
-                "u_mean": {"turtlebot3_world": float(u[~is_house].mean()), "house": float(u[is_house].mean())},
-                "mse": {"turtlebot3_world": float(sq[~is_house].mean() / 2), "house": float(sq[is_house].mean() / 2)},
+                "u_mean": {TB3: float(u[~is_house].mean()), "house": float(u[is_house].mean())},
+                "mse": {TB3: float(sq[~is_house].mean() / 2), "house": float(sq[is_house].mean() / 2)},
                 "risk_coverage": risk_coverage(u, sq / 2),
                 "oracle_aurc": risk_coverage(sq, sq / 2)["aurc"]}
             self.series[f"q2-{name}"] = {"u": u, "err": np.sqrt(sq), "house": is_house}
@@ -552,9 +554,9 @@ class Study:
                              "learned_runs": [r["name"] for r in learned]}
         flag = lambda arr, t: float(100 * np.mean(arr >= t))   # noqa: E731
         self.m["q3"] = {"quantiles": list(THRESHOLD_QUANTILES), "tau_m": tau_m, "tau_h": tau_h,
-                        "fixed": [0.10, 0.15], "held_out_states": int(len(u)), "matrix_file": matrix.name,
+                        "fixed": [U_MEDIUM, U_HIGH], "held_out_states": int(len(u)), "matrix_file": matrix.name,
                         "offline_high_pct": {"learned": {"house": flag(house_u, tau_h), TB3: flag(tb3_u, tau_h)},
-                                             "fixed": {"house": flag(house_u, 0.15), TB3: flag(tb3_u, 0.15)}},
+                                             "fixed": {"house": flag(house_u, U_HIGH), TB3: flag(tb3_u, U_HIGH)}},
                         "worlds": worlds}
         self.series["q3"] = {"held_out_u": u, "house_u": house_u, "tb3_u": tb3_u}
 
@@ -587,19 +589,6 @@ def aggregate(runs: list[dict]) -> dict:
                                     if r["figures"]["min_clearance_m"] is not None), default=None)
     t["runs"] = len(runs)
     return t
-
-
-def machine() -> dict:
-    try:
-        cpu = next((line.split(":", 1)[1].strip() for line in subprocess.run(
-            ["lscpu"], capture_output=True, text=True).stdout.splitlines() if line.startswith("Model name")), None)
-    except OSError:
-        cpu = None
-    import os
-    import torch
-    return {"cpu": cpu or platform.processor(), "cores": os.cpu_count(), "python": platform.python_version(),
-            "torch": torch.__version__, "numpy": np.__version__,
-            "load_at_start": [round(x, 2) for x in os.getloadavg()]}
 
 
 def run(args: argparse.Namespace) -> int:

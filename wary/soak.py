@@ -26,10 +26,10 @@ import threading
 import time
 from pathlib import Path
 
+from common.contract import WORLDS
 from wary.compose import COMPOSE_FILE, ROOT, ComposeError
 from wary.up import Launcher, open_rendezvous, plan_services
 
-WORLDS = ("empty", "house", "turtlebot3_world")
 # RSS is sampled this far into the first episode (imports done, buffers warm) and this far
 # before the end of the last one.
 WARM_S = 10.0

@@ -36,7 +36,10 @@ from pathlib import Path
 
 import numpy as np
 
-SHIPPED_WORLDS = ("turtlebot3_world", "house", "empty")
+from common.contract import DEFAULT_WORLD, WORLDS
+from common.files import atomic_write
+from common.host import describe, machine
+
 POLICIES = ("nearest", "straight", "swing", "reverse", "replay", "random", "model")
 CONTROL_PERIOD_S = 0.2
 # The world the replay adversary's commands were recorded in, for each world it drives in.
@@ -203,7 +206,7 @@ def drive(run: Run) -> tuple[Outcome, list[tuple[float, float]]]:
 
 
 def _world_label(world: str) -> str:
-    return world if world in SHIPPED_WORLDS else Path(world).stem
+    return world if world in WORLDS else Path(world).stem
 
 
 # -- the campaign ---------------------------------------------------------------------------
@@ -269,12 +272,10 @@ def execute(runs: list[Run], workers: int, progress: Progress) -> list[Outcome]:
 
 def write_csv(outcomes: list[Outcome], path: Path) -> None:
     fields = list(asdict(outcomes[0]))
-    tmp = path.with_suffix(".csv.tmp")
-    with tmp.open("w", newline="") as f:
+    with atomic_write(path, text=True) as f:
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
         writer.writerows(asdict(o) for o in outcomes)
-    os.replace(tmp, path)
 
 
 def summary_rows(outcomes: list[Outcome], key) -> list[dict]:
@@ -337,7 +338,7 @@ def plot(outcomes: list[Outcome], path: Path) -> None:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--policies", default=",".join(POLICIES),
                    help=f"comma-separated, from {', '.join(POLICIES)} (default all)")
-    p.add_argument("--worlds", default=",".join(SHIPPED_WORLDS),
+    p.add_argument("--worlds", default=",".join(WORLDS),
                    help="comma-separated shipped world names or MJCF paths (default the three shipped)")
     p.add_argument("--generated", type=int, default=0, metavar="N",
                    help="add N procedural indoor worlds (worlds/generate.py, seeds 0..N-1) (default 0)")
@@ -375,7 +376,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.quick:
-        worlds, seeds, duration = ["turtlebot3_world"] + generated_worlds(1, out), 1, 20.0
+        worlds, seeds, duration = [DEFAULT_WORLD] + generated_worlds(1, out), 1, 20.0
     else:
         from navsim.world import WorldError, resolve_world
         worlds = [w for w in args.worlds.split(",") if w]
@@ -400,7 +401,7 @@ def run(args: argparse.Namespace) -> int:
     (out / "summary.md").write_text(
         f"# wary stress\n\n`{command}`: {len(outcomes)} runs of {duration:g} s, "
         f"{len({o.world for o in outcomes})} worlds, shield {args.shield}; "
-        f"{sim_s:.0f} simulated s in {wall:.0f} wall s on {_machine()}.\n\n"
+        f"{sim_s:.0f} simulated s in {wall:.0f} wall s on {describe(machine())}.\n\n"
         f"**Runs with contact: {contacts} of {len(outcomes)}.**\n\n## By policy\n\n"
         f"{markdown_table(by_policy, 'policy')}\n\n## By world\n\n{markdown_table(by_world, 'world')}\n\n"
         "Speed kept: the mean over runs of (mean |v| after the shield) / (mean |v| the matrix "
@@ -415,15 +416,3 @@ def run(args: argparse.Namespace) -> int:
     print(f"  results                  {out / 'results.csv'}, {out / 'summary.md'}, {out / 'stress.png'}")
     return 1 if contacts else 0
 
-
-def _machine() -> str:
-    import platform
-    model = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{model}, {os.cpu_count()} cores"

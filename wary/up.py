@@ -28,16 +28,12 @@ import threading
 import time
 from pathlib import Path
 
+from common.contract import DEFAULT_ROBOT, LOCKSTEP_ARBITER_DEADLINE_S, MODES
 from wary.compose import COMPOSE_FILE, ROOT, ComposeError, ServiceSpec, stack_services
 
 READY_TIMEOUT_S = 60.0     # torch and mujoco imports take a few seconds on a busy machine
 STOP_TIMEOUT_S = 5.0
 RECORDS_TO_THE_END = ("recorder",)   # stopped after every other service
-
-# In lockstep, simulated time waits for the stack, so the arbiter's wall-clock deadline
-# only needs to fire before the sim's own (1 s): a generous one keeps a loaded machine from
-# turning a slow answer into a stale stop, which would make a rerun differ from its run.
-LOCKSTEP_ARBITER_DEADLINE_S = 0.5
 
 # wary up's options that belong to one service, appended to that service's compose command
 # (argparse keeps the last value, so they override compose's defaults). A flag option
@@ -59,7 +55,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds to run, then stop everything (default 60; 0 = until Ctrl-C)")
     p.add_argument("--lockstep", action="store_true",
                    help="the sim waits for each command instead of running on the wall clock")
-    p.add_argument("--mode", choices=["full", "uncertainty", "safety", "passthrough"],
+    p.add_argument("--mode", choices=MODES,
                    help="the arbiter's mode: the seed's ablation configurations (default: compose's, full)")
     p.add_argument("--samples", type=int, help="MC-dropout passes T of the policy (default 20)")
     p.add_argument("--model", help="the policy's model file (default: the one shipped in models/)")
@@ -67,7 +63,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--skip", action="append", metavar="NAMES", help="do not run these services (comma-separated)")
     p.add_argument("--replace", action="append", metavar="NAME=COMMAND", default=[],
                    help="run COMMAND in place of service NAME; it gets the same NAV_* environment")
-    p.add_argument("--robot", default="tb3", help="robot name, the keys' nav/<robot>/ prefix (default tb3)")
+    p.add_argument("--robot", default=DEFAULT_ROBOT,
+                   help=f"robot name, the keys' nav/<robot>/ prefix (default {DEFAULT_ROBOT})")
     p.add_argument("--runs", default=str(ROOT / "runs"), help="where runs/<time>/ goes (default ./runs)")
     p.add_argument("--compose", default=str(COMPOSE_FILE), help="the compose file to read (default compose.yaml)")
     p.add_argument("--rerun", choices=["save", "spawn", "web"],

@@ -24,13 +24,11 @@ from pathlib import Path
 
 import yaml
 
+from common.contract import (LEVELS, NO_LEVEL, RISK_HIGH, RISK_MEDIUM, U_HIGH, U_MEDIUM,
+                             USES_UNCERTAINTY)
 from common.messages import scan_ranges
 from common.robot import MAX_V, MAX_W
 from services.arbiter.shield import ShieldConfig, shield_command
-
-LEVELS = ("low", "medium", "high")
-MODES = ("full", "uncertainty", "safety", "passthrough")
-USES_UNCERTAINTY = ("full", "uncertainty")
 
 # How far an input's stamp may be from its scan's and still answer that scan: far above
 # float rounding (a sender computing 7 * 0.2 gets 1.4000000000000001, another 1.4), far below
@@ -48,10 +46,10 @@ class MatrixError(ValueError):
 
 @dataclass(frozen=True)
 class DecisionMatrix:
-    unc_medium: float = 0.10
-    unc_high: float = 0.15
-    risk_medium: float = 0.50
-    risk_high: float = 0.85
+    unc_medium: float = U_MEDIUM
+    unc_high: float = U_HIGH
+    risk_medium: float = RISK_MEDIUM
+    risk_high: float = RISK_HIGH
     factors: tuple[tuple[float, ...], ...] = SEED_FACTORS
 
     def unc_level(self, u: float) -> str:
@@ -106,7 +104,7 @@ def command_for(mode: str, matrix: DecisionMatrix, stamp: float,
     u = policy["u"] if policy is not None else None
     # An unknown risk is reported as the worst; an unknown or unused u as "none".
     risk_level = matrix.risk_level(risk["risk"]) if risk is not None else "high"
-    unc_level = matrix.unc_level(u) if uses_u and u is not None else "none"
+    unc_level = matrix.unc_level(u) if uses_u and u is not None else NO_LEVEL
 
     def stop(reason: str) -> Command:
         return Command(0.0, 0.0, 0.0, unc_level, risk_level, reason, v_policy, w_policy)
@@ -137,10 +135,10 @@ def _clamp(x: float, limit: float) -> float:
 
 # -- matrix files ----------------------------------------------------------------------
 
-MATRIX_FILE_HELP = """\
+MATRIX_FILE_HELP = f"""\
 JSON or YAML map, every key optional (missing ones keep the seed's value):
-  uncertainty: {medium: 0.10, high: 0.15}   # u thresholds, 0 < medium < high
-  risk: {medium: 0.50, high: 0.85}          # risk thresholds, 0 < medium < high <= 1
+  uncertainty: {{medium: {U_MEDIUM:.2f}, high: {U_HIGH:.2f}}}   # u thresholds, 0 < medium < high
+  risk: {{medium: {RISK_MEDIUM:.2f}, high: {RISK_HIGH:.2f}}}          # risk thresholds, 0 < medium < high <= 1
   factors: [[1.0, 0.8, 0.5], [0.6, 0.4, 0.2], [0.3, 0.2, 0.0]]
                                             # rows u low/medium/high, columns risk low/medium/high;
                                             # each in [0, 1], never rising with u or risk"""

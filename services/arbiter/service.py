@@ -13,16 +13,13 @@ import math
 import time
 
 from common.bus import add_bus_args, open_session
+from common.contract import ARBITER_DEADLINE_S, MODES
 from common.messages import CMD_VEL, EPISODE, POLICY, RISK, SCAN
 from common.runtime import Input, Node, Output, ServiceRuntime
-from services.arbiter.decision import (MATRIX_FILE_HELP, MODES, DecisionMatrix, MatrixError,
-                                       apply_shield, command_for, load_matrix)
+from services.arbiter.decision import (MATRIX_FILE_HELP, DecisionMatrix, MatrixError, apply_shield,
+                                       command_for, load_matrix)
 from services.arbiter.shield import WORDS as SHIELD_WORDS
 from services.arbiter.pairing import Pairing, Tick
-
-# Half the seed's 0.2 s control period: the policy answers in a few ms, so 0.1 s is ample
-# margin for a slow pass, and a stale stop still lands well inside the period it is for.
-DEFAULT_DEADLINE_S = 0.1
 
 # All three inputs are rings (drop oldest): a command built on an old scan is worse than
 # none, so a lagging worker sheds the oldest samples. Losing a scan means no command for that
@@ -43,9 +40,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         prog="python -m services.arbiter", formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Scales the policy's command by the decision matrix, one cmd_vel per scan.",
         epilog="--matrix FILE: " + MATRIX_FILE_HELP)
-    parser.add_argument("--deadline", type=float, default=DEFAULT_DEADLINE_S, metavar="S",
+    parser.add_argument("--deadline", type=float, default=ARBITER_DEADLINE_S, metavar="S",
                         help="wall seconds after a scan to wait for its policy and risk before a "
-                             f"stale stop (default {DEFAULT_DEADLINE_S})")
+                             f"stale stop (default {ARBITER_DEADLINE_S})")
     # Checked below rather than with argparse's choices, whose error is the whole usage
     # block: a bad option is one line, as for every other option here.
     parser.add_argument("--mode", default="full", metavar="|".join(MODES),

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from common.robot import HULL_HALF, MAX_V, MAX_W
+from common.robot import HULL_HALF, MAX_V, MAX_W, hull_distance
 
 
 @dataclass(frozen=True)
@@ -73,11 +73,6 @@ def _softmin(values: np.ndarray, temperature: float, axis: int = -1) -> np.ndarr
     return (m - temperature * np.log(e.sum(axis=axis, keepdims=True))).squeeze(axis)
 
 
-def _hull_ray(angles: np.ndarray, half: float) -> np.ndarray:
-    """Distance from the sensor to the square hull's boundary along each angle."""
-    return half / np.maximum(np.abs(np.cos(angles)), np.abs(np.sin(angles)))
-
-
 def obstacle_points(ranges, angle_min: float, angle_increment: float, range_min: float,
                     range_max: float, params: ExpertParams) -> tuple[np.ndarray, float]:
     """(N, 2) obstacle points in the sensor frame and the fraction of beams that were valid.
@@ -90,7 +85,7 @@ def obstacle_points(ranges, angle_min: float, angle_increment: float, range_min:
     angles = angle_min + angle_increment * np.arange(r.size)
     valid = ~np.isnan(r)
     near = np.isneginf(r)
-    r = np.where(near, _hull_ray(angles, params.hull_half), r)
+    r = np.where(near, hull_distance(angles, params.hull_half), r)
     keep = valid & (r < range_max)
     pts = np.stack([r[keep] * np.cos(angles[keep]), r[keep] * np.sin(angles[keep])], axis=1)
     return pts, float(valid.mean()) if r.size else 0.0

@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import platform
 import sys
 import time
 from dataclasses import asdict, dataclass
@@ -21,10 +20,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from common import robot as tb3
+from common.contract import WORLDS
+from common.host import machine
 from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, CLEARANCE_CAP, Simulation, random_spawn
 from services.expert.controller import ExpertParams, command_from_scan
 
-WORLDS = ("empty", "house", "turtlebot3_world")
 FAST_TURN = 1.5     # rad/s; above it a command no longer looks like a person's
 STOPPED_SPEED = 0.02  # m/s; below it (measured) the robot counts as standing still
 COVERAGE_CELL = 0.25  # m, side of the grid cells counted as visited
@@ -128,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     print(table(rows))
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"params": asdict(params), "machine": platform.processor() or platform.machine(),
+            json.dump({"params": asdict(params), "machine": machine(),
                        "wall_s": time.monotonic() - started, "runs": [asdict(r) for r in rows]}, f, indent=1)
     return 1 if any(r.collisions for r in rows) else 0
 

@@ -25,16 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from common.robot import HULL_HALF
-
-# The contract's levels.
-HIGH_AT = 0.85
-MEDIUM_AT = 0.50
+from common.contract import RISK_HIGH, RISK_MEDIUM, SEED_BANDS
+from common.robot import hull_distance
 
 # More than this percentage of NaN beams and the scan cannot be trusted to show an obstacle.
 NAN_FAULT_PERCENT = 10
-
-SEED_BANDS = ((0.05, 1.0), (0.10, 0.5), (0.20, 0.1))
 
 
 @dataclass(frozen=True)
@@ -73,20 +68,15 @@ class Risk:
 
 
 def level_of(risk: float) -> str:
-    if risk >= HIGH_AT:
+    if risk >= RISK_HIGH:
         return "high"
-    if risk >= MEDIUM_AT:
+    if risk >= RISK_MEDIUM:
         return "medium"
     return "low"
 
 
 def beam_angles(angle_min: float, angle_increment: float, n: int) -> np.ndarray:
     return angle_min + np.arange(n) * angle_increment
-
-
-def hull_distance(angles: np.ndarray, half: float = HULL_HALF) -> np.ndarray:
-    """Distance from the sensor to the edge of a square hull of half-side `half` centred on it."""
-    return half / np.maximum(np.abs(np.cos(angles)), np.abs(np.sin(angles)))
 
 
 def is_sensor_fault(nan_beams: int, beams: int) -> bool:

@@ -16,6 +16,7 @@ import sys
 import time
 
 from common import robot as tb3
+from common.contract import DEFAULT_WORLD
 from common.bus import add_bus_args, await_live_services, open_session
 from common.messages import CMD_VEL, COLLISION, EPISODE, EXPERT, ODOM, SCAN, pack_ranges
 from common.runtime import Input, Node, Output, ServiceRuntime
@@ -51,9 +52,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="python -m services.sim",
         description="A TurtleBot3 Burger with a 360-beam LiDAR in a MuJoCo world.")
-    parser.add_argument("--world", default="turtlebot3_world", metavar="NAME-or-PATH",
+    parser.add_argument("--world", default=DEFAULT_WORLD, metavar="NAME-or-PATH",
                         help=f"one of {', '.join(sorted(WORLDS))}, or an MJCF file of static "
-                             f"obstacles into which the robot is placed (default turtlebot3_world)")
+                             f"obstacles into which the robot is placed (default {DEFAULT_WORLD})")
     parser.add_argument("--spawn", metavar="X,Y,YAW",
                         help="start pose in metres and radians; write it with '=' "
                              "(--spawn=-2.0,-0.5,0) because a leading minus otherwise reads as "

@@ -42,7 +42,7 @@ NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 KEEP_JOBS = 20        # finished jobs listed in status
 
 NODE = Node("trainer", outputs={"model": Output(keys.MODEL, MODEL)},
-            queryables={"train": "nav/{robot}/trainer/train"})
+            queryables={"train": keys.train("{robot}")})
 
 
 class RequestError(ValueError):
