@@ -275,7 +275,8 @@ class ServiceRuntime:
 
     # -- inputs and outputs ------------------------------------------------------------
     def key(self, template: str, robot: str | None = None) -> str:
-        return template.format(robot=robot or self.robot)
+        # Not str.format: a recorder's --keys may hold braces of its own.
+        return template.replace("{robot}", robot or self.robot)
 
     def _subscribe(self, name: str, spec: Input) -> None:
         self.inbox.add_input(name, spec.capacity, spec.overflow)

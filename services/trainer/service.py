@@ -114,7 +114,7 @@ def parse_request(payload: bytes, key: str, cache) -> tuple[dict, dataset.Datase
 class Trainer:
     def __init__(self, args: argparse.Namespace):
         self.args = args
-        self.key = NODE.queryables["train"].format(robot=args.robot)
+        self.key = keys.train(args.robot)
         self.out = Path(args.out).resolve()
         self.jobs: dict[str, Job] = {}
         self.pending: queue.Queue[Job] = queue.Queue()
