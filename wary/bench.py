@@ -564,7 +564,7 @@ def _fleet_run(stack: Stack, robots: int, seconds: float, deadline_s: float) -> 
 
 
 def bench_fleet(run_dir: Path, plan: Plan, progress: Progress) -> dict:
-    from services.arbiter.service import DEFAULT_DEADLINE_S
+    from common.contract import ARBITER_DEADLINE_S
 
     runs, held = [], 0
     # One policy process serves the fleet, so it may use every core (the benchmark's
@@ -573,11 +573,11 @@ def bench_fleet(run_dir: Path, plan: Plan, progress: Progress) -> dict:
     with Stack(run_dir / "fleet", "fleet", ["policy"], {"policy": ["--fleet", "--threads", threads]}) as stack:
         for robots in plan.fleet_sizes:
             progress.step(f"{robots} robots at 5 Hz for {plan.fleet_s:g} s")
-            runs.append(_fleet_run(stack, robots, plan.fleet_s, DEFAULT_DEADLINE_S))
+            runs.append(_fleet_run(stack, robots, plan.fleet_s, ARBITER_DEADLINE_S))
             if not runs[-1]["held"]:
                 break
             held = robots
-    figures = {"robots_held": value(held, "robots", deadline_s=DEFAULT_DEADLINE_S, runs=runs, threads=int(threads),
+    figures = {"robots_held": value(held, "robots", deadline_s=ARBITER_DEADLINE_S, runs=runs, threads=int(threads),
                                     held="<= 0.1% of the scans unanswered or answered after the arbiter's deadline")}
     best = next((r for r in reversed(runs) if r["held"]), None)
     if best is not None:
