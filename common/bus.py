@@ -19,9 +19,9 @@ import time
 
 import zenoh
 
+from common.contract import DEFAULT_ROBOT
 from common.keys import check_robot
 
-DEFAULT_ROBOT = "tb3"
 LOOPBACK_LISTEN = "tcp/127.0.0.1:0"
 # A peer's default is to open at once and retry its connect endpoints forever, so a typo in
 # --connect would give a service that runs and never hears anything. Instead opening waits

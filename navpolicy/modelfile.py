@@ -20,14 +20,13 @@ import hashlib
 import io
 import json
 import os
-import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from common.files import file_sha256
+from common.files import atomic_write, file_sha256
 from navpolicy.network import NetConfig, PolicyNet, parameter_count
 from navpolicy.preprocess import Preprocessing
 from navpolicy.uncertainty import Calibration, NoveltyIndex
@@ -71,17 +70,8 @@ def save_model(path: str | os.PathLike, net: PolicyNet, card: dict,
             "state_dict": {k: v.detach().cpu().contiguous() for k, v in net.state_dict().items()}}
     if novelty_reference is not None:
         blob["novelty_reference"] = torch.from_numpy(np.ascontiguousarray(novelty_reference, dtype=np.float32))
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(blob, f)
-        os.chmod(tmp, 0o644)   # mkstemp's 0600 would keep other users' services from loading it
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_write(path) as f:
+        torch.save(blob, f)
     return file_sha256(path)
 
 

@@ -40,15 +40,13 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import torch
 
+from common.contract import U_HIGH, U_MEDIUM   # the scale every estimator publishes on
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.network import PolicyNet, summarize
 
 ESTIMATORS = ("mc", "novelty", "combined")
 # Chosen by `wary calibrate` (README, "Uncertainty"): what a model trained now records.
 DEFAULT_ESTIMATOR = "combined"
-# The seed's matrix thresholds (contract: u medium >= 0.10, high >= 0.15), the scale every
-# estimator publishes on.
-U_MEDIUM, U_HIGH = 0.10, 0.15
 # The least a calibration quantile may be: far below any real spread or distance.
 MIN_SCALE = 1e-6
 

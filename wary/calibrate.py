@@ -216,7 +216,7 @@ TARGETS = ("AUROC >= 0.95 unfamiliar worlds; >= 0.90 near shifts (corrupted sens
 def markdown(report: dict, command: str, machine: str) -> str:
     ests = report["estimators"]
     shifted = list(next(iter(ests.values()))["auroc"])
-    lines = [f"# wary calibrate", "", f"`{command}` on {machine}; model `{report['model']}`.", "",
+    lines = ["# wary calibrate", "", f"`{command}` on {machine}; model `{report['model']}`.", "",
              f"Targets (issue 15): {TARGETS}.", "",
              "| estimator | " + " | ".join(f"AUROC {s}" for s in shifted)
              + " | Spearman pooled | Spearman id | AURC / oracle | ms a scan |",
@@ -310,7 +310,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import torch
-    from wary.stress import machine_line
+    from common.host import describe, machine
     from navpolicy.modelfile import DEFAULT_MODEL, ModelError, load_model
     torch.set_num_threads(1)
     try:
@@ -336,11 +336,11 @@ def run(args: argparse.Namespace) -> int:
     report["model"] = model.name
     report["cost_ms"] = cost_per_scan(model, sets["id"][0][0], 50 if args.quick else 500)
     command = "wary calibrate " + " ".join(sys.argv[2:]) if len(sys.argv) > 2 else "wary calibrate"
-    machine = machine_line()
-    (out / "report.md").write_text(markdown(report, command, machine))
+    machine_text = describe(machine())
+    (out / "report.md").write_text(markdown(report, command, machine_text))
     plots(report, sets, out)
     public = {k: v for k, v in report.items() if not k.startswith("_")}
-    (out / "calibrate.json").write_text(json.dumps({**public, "command": command, "machine": machine}, indent=1))
+    (out / "calibrate.json").write_text(json.dumps({**public, "command": command, "machine": machine_text}, indent=1))
     print((out / "report.md").read_text())
     print(f"wary calibrate: {out / 'report.md'}, calibrate.json, roc.png, risk_coverage.png, reliability.png "
           f"({time.monotonic() - t0:.0f} s)")

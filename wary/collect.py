@@ -25,12 +25,13 @@ import sys
 from pathlib import Path
 
 from common.bus import add_robot_arg
+from common.contract import DEFAULT_WORLD, WORLDS
 from wary.stack import StackConfig, one_run
 from wary.train import command_line
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--world", default="turtlebot3_world", help="empty, house, turtlebot3_world or an MJCF file")
+    p.add_argument("--world", default=DEFAULT_WORLD, help=f"{', '.join(WORLDS)} or an MJCF file (default {DEFAULT_WORLD})")
     p.add_argument("--duration", type=float, default=197.0, help="simulated seconds per spawn (default 197)")
     p.add_argument("--seed", type=int, default=0, help="seed of the spawns and the LiDAR noise (default 0)")
     p.add_argument("--spawns", type=int, default=1, help="runs from as many spawns (default 1)")

@@ -38,6 +38,8 @@ import sys
 from pathlib import Path
 
 from common.bus import add_robot_arg
+from common.contract import DEFAULT_WORLD, WORLDS
+from common.files import atomic_write
 from wary.collect import spawn_plan
 from wary.stack import StackConfig, one_run
 from wary.train import add_training_arguments, command_line, configs
@@ -47,7 +49,7 @@ ROUND_SEED_STRIDE = 1000   # round K's spawns and LiDAR noise use seed + 1000 K
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--world", default="turtlebot3_world", help="empty, house, turtlebot3_world or an MJCF file")
+    p.add_argument("--world", default=DEFAULT_WORLD, help=f"{', '.join(WORLDS)} or an MJCF file (default {DEFAULT_WORLD})")
     p.add_argument("--data", nargs="+", required=True, metavar="PATH",
                    help="the initial data: recordings, folders of them, datasets (e.g. wary collect's output)")
     p.add_argument("--model", help="the model of round 1 (default: round 0 trains one on --data)")
@@ -166,11 +168,8 @@ def run(args: argparse.Namespace) -> int:
               f"{model['metrics']['test_mse']:.5f}", flush=True)
     (out / "dagger.json").write_text(json.dumps(record, indent=1))
     if args.final:
-        final = Path(args.final)
-        final.parent.mkdir(parents=True, exist_ok=True)
-        # Copied then renamed: a policy watching the file never loads half of it.
-        shutil.copyfile(model["path"], final.with_name(f".{final.name}.tmp"))
-        final.with_name(f".{final.name}.tmp").replace(final)
+        with open(model["path"], "rb") as src, atomic_write(args.final) as dst:
+            shutil.copyfileobj(src, dst)
         print(f"wary dagger: wrote {args.final} (sha256 {model['sha256']})")
     print(f"wary dagger: {args.rounds} round(s) in {out}; last model {model['path']}")
     return 0

@@ -24,8 +24,8 @@ from pathlib import Path
 from common.bus import add_robot_arg
 from wary.compose import COMPOSE_FILE, ROOT
 from wary.stack import LaunchError, Stack, StackConfig, interrupt_on_signals, plan_services, print_line
+from common.contract import WORLDS
 
-WORLDS = ("empty", "house", "turtlebot3_world")
 # RSS is sampled this far into the first episode (imports done, buffers warm) and this far
 # before the end of the last one.
 WARM_S = 10.0

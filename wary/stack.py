@@ -34,19 +34,13 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from common.bus import DEFAULT_ROBOT
+from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, LOCKSTEP_ARBITER_DEADLINE_S, MODES
 from common.keys import check_robot
 from wary.compose import COMPOSE_FILE, ROOT, ComposeError, ServiceSpec, stack_services
 
 READY_TIMEOUT_S = 60.0     # torch and mujoco imports take a few seconds on a busy machine
 STOP_TIMEOUT_S = 5.0
 RECORDS_TO_THE_END = ("recorder",)   # stopped after every other service
-MODES = ("full", "uncertainty", "safety", "passthrough")
-
-# In lockstep, simulated time waits for the stack, so the arbiter's wall-clock deadline
-# only needs to fire before the sim's own (1 s): a generous one keeps a loaded machine from
-# turning a slow answer into a stale stop, which would make a rerun differ from its run.
-LOCKSTEP_ARBITER_DEADLINE_S = 0.5
 # A run in which more than this share of the ticks were stops did not drive: it fails.
 MOST_TICKS = 0.5
 
@@ -159,7 +153,7 @@ def check(config: StackConfig, specs: list[ServiceSpec]) -> None:
         from navsim.world import WorldError
 
         command = by_name["sim"].command
-        world = _option(command, "--world") or "turtlebot3_world"
+        world = _option(command, "--world") or DEFAULT_WORLD
         spawn = _option(command, "--spawn")
         try:
             Simulation(world, spawn=_parse_spawn(spawn) if spawn else None)

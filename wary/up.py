@@ -31,7 +31,8 @@ from pathlib import Path
 
 from common.bus import add_robot_arg
 from wary.compose import COMPOSE_FILE, ROOT
-from wary.stack import MODES, LaunchError, StackConfig, print_line, run as run_stack
+from common.contract import MODES
+from wary.stack import LaunchError, StackConfig, print_line, run as run_stack
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
