@@ -4,9 +4,21 @@ import math
 
 import pytest
 
-from services.arbiter.decision import (MODES, SEED_FACTORS, DecisionMatrix, MatrixError,
-                                       command_for, load_matrix, matrix_from_map)
+import numpy as np
+
+from services.arbiter.decision import (MODES, DecisionMatrix, MatrixError, apply_shield, command_for,
+                                       load_matrix, matrix_from_map)
 from services.arbiter.pairing import Pairing
+
+# The seed's decision matrix and thresholds (the seed paper's Table, README.md and
+# CONTRACT.md), written out here rather than read from the module under test: rows u
+# low/medium/high, columns risk low/medium/high.
+SEED_MATRIX = ((1.0, 0.8, 0.5),
+               (0.6, 0.4, 0.2),
+               (0.3, 0.2, 0.0))
+U_MEDIUM, U_HIGH = 0.10, 0.15
+RISK_MEDIUM, RISK_HIGH = 0.50, 0.85
+MAX_V, MAX_W = 0.22, 2.84        # TurtleBot3 Burger, ROBOTIS e-Manual
 
 SEED = DecisionMatrix()
 U = {"low": 0.05, "medium": 0.12, "high": 0.20}
@@ -33,7 +45,7 @@ def decide(mode="full", u=0.05, r=0.0, v=0.2, w=1.0, matrix=SEED):
 
 @pytest.mark.parametrize("ul, rl", CELLS)
 def test_every_cell_of_the_seed_matrix(ul, rl):
-    alpha = SEED_FACTORS[LEVELS.index(ul)][LEVELS.index(rl)]
+    alpha = SEED_MATRIX[LEVELS.index(ul)][LEVELS.index(rl)]
     cmd = decide(u=U[ul], r=R[rl])
     assert (cmd.alpha, cmd.unc_level, cmd.risk_level, cmd.reason) == (alpha, ul, rl, "ok")
     assert cmd.v == pytest.approx(0.2 * alpha) and cmd.w == pytest.approx(1.0 * alpha)
@@ -56,19 +68,28 @@ def test_risk_threshold_edges(r, level):
 @pytest.mark.parametrize("ul, rl", CELLS)
 def test_modes_change_only_alpha(mode, ul, rl):
     row, col = LEVELS.index(ul), LEVELS.index(rl)
-    alpha = {"full": SEED_FACTORS[row][col], "uncertainty": SEED_FACTORS[row][0],
-             "safety": SEED_FACTORS[0][col], "passthrough": 1.0}[mode]
+    alpha = {"full": SEED_MATRIX[row][col], "uncertainty": SEED_MATRIX[row][0],
+             "safety": SEED_MATRIX[0][col], "passthrough": 1.0}[mode]
     cmd = decide(mode, u=U[ul], r=R[rl])
     assert cmd.alpha == alpha and cmd.reason == "ok" and cmd.risk_level == rl
     assert cmd.unc_level == (ul if mode in ("full", "uncertainty") else "none")
     assert cmd.v == pytest.approx(0.2 * alpha) and cmd.w == pytest.approx(alpha)
 
 
+def test_the_default_matrix_is_the_seeds():
+    m = DecisionMatrix()
+    assert (m.unc_medium, m.unc_high, m.risk_medium, m.risk_high) == (U_MEDIUM, U_HIGH, RISK_MEDIUM, RISK_HIGH)
+    assert m.factors == SEED_MATRIX
+
+
 def test_command_is_clamped_to_the_burger_limits():
     cmd = decide(mode="passthrough", v=5.0, w=-9.0)
-    assert (cmd.v, cmd.w, cmd.v_policy, cmd.w_policy) == (0.22, -2.84, 5.0, -9.0)
+    assert (cmd.v, cmd.w, cmd.v_policy, cmd.w_policy) == (MAX_V, -MAX_W, 5.0, -9.0)
     cmd = decide(mode="passthrough", v=-0.3, w=3.0)
-    assert (cmd.v, cmd.w) == (-0.22, 2.84)
+    assert (cmd.v, cmd.w) == (-MAX_V, MAX_W)
+    # Inside the limits nothing is clamped, to the last bit.
+    cmd = decide(mode="passthrough", v=0.2199, w=-2.8399)
+    assert (cmd.v, cmd.w) == (0.2199, -2.8399)
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -98,6 +119,34 @@ def test_inputs_stamped_for_another_scan_are_invalid():
     assert command_for("full", SEED, 7 * 0.2, policy(stamp=1.4), risk(stamp=1.4)).reason == "ok"
 
 
+def shield_scan(ranges):
+    return {"seq": 1, "stamp": 0.2, "angle_min": 0.0, "angle_increment": 2 * math.pi / len(ranges),
+            "range_min": 0.12, "range_max": 3.5, "ranges": np.asarray(ranges, "<f4").tobytes()}
+
+
+def test_the_shield_passes_a_clear_scan_and_only_slows_at_a_wall():
+    cmd = decide(v=0.2, w=0.0)
+    clear = apply_shield(cmd, shield_scan(np.full(360, np.inf)))
+    assert clear == cmd and (clear.shield, clear.ttc) == ("none", math.inf)
+    # A wall 0.09 m ahead of the LiDAR is 0.02 m past the hull's front (0.07 m): 0.2 m/s
+    # cannot stop in time. The shield slows or stops; alpha and the policy's mean stay.
+    c = np.cos(np.arange(360) * 2 * math.pi / 360)
+    with np.errstate(divide="ignore"):
+        wall = np.where(c > 1e-9, 0.09 / c, np.inf)
+    wall[wall > 3.5] = np.inf
+    shielded = apply_shield(cmd, shield_scan(wall))
+    assert shielded.shield in ("slow", "stop") and 0.0 <= shielded.v < 0.05
+    assert (shielded.alpha, shielded.v_policy, shielded.w_policy, shielded.reason) == (1.0, 0.2, 0.0, "ok")
+    assert 0.0 < shielded.ttc < 0.2
+    # Off (the seed's arbiter): the command stays, and its ttc still says where it leads.
+    seed_arbiter = apply_shield(cmd, shield_scan(wall), enforce=False)
+    assert (seed_arbiter.v, seed_arbiter.w, seed_arbiter.shield) == (0.2, 0.0, "none")
+    assert seed_arbiter.ttc == pytest.approx(0.02 / 0.2, abs=0.02)
+    # The scan's own beam layout counts: the same wall, beam 0 pointing backwards, is behind.
+    behind = apply_shield(cmd, {**shield_scan(wall), "angle_min": math.pi})
+    assert (behind.v, behind.shield) == (0.2, "none")
+
+
 # -- matrix files -----------------------------------------------------------------------
 
 CUSTOM = {"uncertainty": {"medium": 0.2, "high": 0.3}, "risk": {"medium": 0.3, "high": 0.6},
@@ -118,13 +167,13 @@ def test_json_and_yaml_matrix_files(tmp_path):
 
 def test_missing_keys_keep_the_seeds_values():
     m = matrix_from_map({"risk": {"high": 0.9}})
-    assert (m.risk_medium, m.risk_high, m.unc_medium, m.factors) == (0.5, 0.9, 0.10, SEED_FACTORS)
+    assert (m.risk_medium, m.risk_high, m.unc_medium, m.factors) == (0.5, 0.9, 0.10, SEED_MATRIX)
     assert matrix_from_map({}) == SEED
 
 
 @pytest.mark.parametrize("data, says", [
     ([], "expected a map"),
-    ({"factor": SEED_FACTORS}, "unknown key(s) factor"),
+    ({"factor": SEED_MATRIX}, "unknown key(s) factor"),
     ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.2]]}, "3 rows of 3"),
     ({"factors": [[1, 0.8, 0.5, 0.1], [0.6, 0.4, 0.2], [0.3, 0.2, 0]]}, "3 rows of 3"),
     ({"factors": "1 0.8 0.5"}, "3 rows of 3"),

@@ -77,6 +77,37 @@ def test_full_mode_end_to_end(bus, robot, start_service):
     assert svc.stop() == 0
 
 
+# The seed's matrix (README.md, CONTRACT.md), rows u low/medium/high, columns risk
+# low/medium/high, and a u and a risk inside each level (thresholds u 0.10 / 0.15, risk
+# 0.50 / 0.85).
+SEED_MATRIX = ((1.0, 0.8, 0.5), (0.6, 0.4, 0.2), (0.3, 0.2, 0.0))
+U_IN = {"low": 0.05, "medium": 0.12, "high": 0.20}
+RISK_IN = {"low": 0.30, "medium": 0.60, "high": 0.90}
+
+
+def test_every_cell_of_the_seed_matrix_over_the_bus(bus, robot, start_service):
+    """The arbiter as the stack starts it (no options: full mode, the shield on, the seed's
+    matrix). Clear scans, all beams +inf, leave the shield nothing to change."""
+    out = bus.listen(f"nav/{robot}/cmd_vel")
+    svc = start_service("arbiter")
+    assert bus.alive(f"nav/{robot}/alive/arbiter"), svc.output()
+    seq = 0
+    for row, ul in enumerate(("low", "medium", "high")):
+        for col, rl in enumerate(("low", "medium", "high")):
+            seq += 1
+            # Inputs first, then the scan: the tick closes on the scan's arrival, whatever
+            # the machine's load does to the 0.1 s deadline.
+            send(bus, robot, policy=policy(seq, v=0.2, w=-1.0, u=U_IN[ul]), risk=risk(seq, r=RISK_IN[rl]))
+            send(bus, robot, scan=scan(seq))
+            m = take(out, lambda m, s=seq: m["seq"] == s)
+            alpha = SEED_MATRIX[row][col]
+            assert m is not None, (ul, rl, svc.output())
+            assert (m["reason"], m["unc_level"], m["risk_level"], m["alpha"]) == ("ok", ul, rl, alpha), m
+            assert abs(m["v"] - alpha * 0.2) < 1e-12 and abs(m["w"] + alpha * 1.0) < 1e-12, m
+            assert (m["shield"], m["v_policy"], m["w_policy"]) == ("none", 0.2, -1.0)
+    assert svc.stop() == 0
+
+
 def test_modes_and_a_matrix_file(bus, robot, start_service, tmp_path):
     matrix = tmp_path / "matrix.yaml"
     matrix.write_text("factors: [[1.0, 0.7, 0.3], [0.6, 0.4, 0.2], [0.3, 0.2, 0.0]]\n")

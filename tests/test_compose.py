@@ -75,7 +75,11 @@ def test_plan_appends_sim_options_and_uses_this_python():
     sim = plan["sim"].command
     assert sim[0] == sys.executable
     assert sim[-4:] == ["--world=house", "--spawn=-3,1,0", "--duration=5.0", "--lockstep"]
-    assert plan["arbiter"].command[-1] == f"--deadline={up.LOCKSTEP_ARBITER_DEADLINE_S}"
+    # README.md: 0.5 s under `wary up --lockstep`, where simulated time waits anyway.
+    assert plan["arbiter"].command[-1] == "--deadline=0.5"
+    wall_clock = {s.name: s for s in up.plan_services(_args())}
+    assert not any(a.startswith("--deadline") for a in wall_clock["arbiter"].command), \
+        "a wall-clock run keeps the arbiter's own 0.1 s default"
 
 
 def test_plan_passes_a_zero_seed_but_not_a_zero_duration():

@@ -6,9 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from common import robot as tb3
 from navsim import core, world as worlds
-from navsim.core import CLEARANCE_CAP, LIDAR_NOISE_SIGMA, MAX_ANGULAR_ACCEL, Simulation, SpawnError, random_spawn
+from navsim.core import CLEARANCE_CAP, LIDAR_NOISE_SIGMA, Simulation, SpawnError, random_spawn
 
 # Four sigma of range noise: a beam further than this from the geometry is a real error.
 TOL = 4 * LIDAR_NOISE_SIGMA
@@ -62,7 +61,7 @@ def test_return_closer_than_range_min_is_negative_infinity(crate_world):
     ranges = sim.scan()
     assert np.isneginf(ranges[0])
     in_range = ranges[np.isfinite(ranges)]
-    assert np.all((in_range >= tb3.RANGE_MIN) & (in_range <= tb3.RANGE_MAX))
+    assert np.all((in_range >= 0.12) & (in_range <= 3.5))   # the LDS-01's range
     assert not np.any(np.isnan(ranges))
     assert np.isposinf(ranges[180])
 
@@ -113,18 +112,55 @@ def test_drives_straight_at_the_commanded_speed():
     assert sim.velocity()[0] == pytest.approx(0.2, rel=0.02)
 
 
+# The Burger's limits as the README gives them (ROBOTIS e-Manual; the seed's Gazebo model's
+# acceleration), written here rather than read from common.robot.
+MAX_V, MAX_W, MAX_ACCEL = 0.22, 2.84, 1.0
+WHEEL_SEPARATION = 0.160
+
+
 def test_linear_and_angular_acceleration_are_limited():
     sim = Simulation("empty", seed=0)
-    sim.step(tb3.MAX_V, 0.0)
+    sim.step(MAX_V, 0.0)
     # From rest at 1 m/s^2 for 0.2 s: at most 0.2 m/s and 0.02 m.
-    assert sim.velocity()[0] <= tb3.MAX_ACCEL * 0.2 + 0.01
-    assert sim.pose()[0] <= 0.5 * tb3.MAX_ACCEL * 0.2 ** 2 + 0.003
+    assert sim.velocity()[0] <= MAX_ACCEL * 0.2 + 0.01
+    assert sim.pose()[0] <= 0.5 * MAX_ACCEL * 0.2 ** 2 + 0.003
     sim = Simulation("empty", seed=0)
-    sim.step(0.0, tb3.MAX_W)
-    assert abs(sim.velocity()[1]) <= MAX_ANGULAR_ACCEL * 0.2 + 0.1
+    sim.step(0.0, MAX_W)
+    # Each wheel at 1 m/s^2: 2 x 1.0 / 0.160 = 12.5 rad/s^2 turning on the spot.
+    assert abs(sim.velocity()[1]) <= 2 * MAX_ACCEL / WHEEL_SEPARATION * 0.2 + 0.1
     for _ in range(3):
         sim.step(0.0, 10.0)  # beyond the limit: clamped to MAX_W
-    assert sim.velocity()[1] == pytest.approx(tb3.MAX_W, rel=0.03)
+    assert sim.velocity()[1] == pytest.approx(MAX_W, rel=0.03)
+
+
+def test_speed_changes_at_one_metre_per_second_squared_at_most():
+    """At 20 Hz a period is 0.05 s: 0.05 m/s of speed change, well under the 0.22 m/s a
+    looser limit would allow at once; the same going forward, braking and reversing."""
+    sim = Simulation("empty", seed=0, rate=20.0)
+    speeds = [sim.velocity()[0]]
+    for v in [MAX_V] * 8 + [-MAX_V] * 12:
+        sim.step(v, 0.0)
+        speeds.append(sim.velocity()[0])
+    steps = np.abs(np.diff(speeds))
+    assert steps.max() <= MAX_ACCEL * 0.05 + 0.01, steps      # + the physics' transient
+    assert speeds[8] == pytest.approx(MAX_V, abs=0.01), "it does reach the commanded speed"
+    assert speeds[-1] == pytest.approx(-MAX_V, abs=0.01)
+    # Braking from 0.22 to -0.22 m/s takes 0.44 s at 1 m/s^2: 9 periods, not fewer.
+    assert speeds[8 + 8] > -MAX_V + 0.02
+
+
+def test_commands_beyond_the_limits_are_clamped():
+    sim = Simulation("empty", seed=0)
+    for _ in range(5):
+        sim.step(5.0, 0.0)
+    assert sim.velocity()[0] == pytest.approx(MAX_V, abs=0.005)
+    sim = Simulation("empty", seed=0)
+    for _ in range(5):
+        sim.step(-5.0, -10.0)
+    v, w = sim.velocity()
+    assert v == pytest.approx(-MAX_V, abs=0.01) and w == pytest.approx(-MAX_W, rel=0.03)
+    with pytest.raises(ValueError, match="finite"):
+        sim.step(math.nan, 0.0)
 
 
 def test_a_contact_raises_one_event_however_long_it_lasts(crate_world):
@@ -149,7 +185,7 @@ def test_skipping_contact_checks_far_from_obstacles_misses_nothing(crate_world, 
         sim = Simulation(crate_world, seed=1)          # spawn 1.5 m from the crate
         events = []
         for k in range(60):
-            events.append(sim.step(tb3.MAX_V, 0.3 * math.sin(k / 3)))
+            events.append(sim.step(MAX_V, 0.3 * math.sin(k / 3)))
         return events, sim.pose()
     skipping = drive()
     monkeypatch.setattr(core, "REACH_SPEED_FACTOR", math.inf)   # check every substep
