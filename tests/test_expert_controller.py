@@ -170,6 +170,25 @@ def test_nan_beams_are_ignored():
     assert v == 0.0 and math.isfinite(w)
 
 
+@pytest.mark.parametrize("layout", ["spread", "sector"])
+def test_a_partly_blind_expert_slows_down_and_a_half_blind_one_stops(layout):
+    """README (services/expert): as the share of valid beams falls from all to half, v ramps
+    down to 0. Open space otherwise, so nothing else slows it."""
+    speeds = []
+    for nan_share in (0.0, 0.1, 0.25, 0.4, 0.5, 0.7, 1.0):
+        ranges = np.full(360, np.inf, np.float32)
+        n = round(nan_share * 360)
+        blind = np.linspace(0, 360, n, endpoint=False).astype(int) if layout == "spread" else np.arange(90, 90 + n) % 360
+        ranges[blind] = np.nan
+        v, w = command(ranges)
+        assert math.isfinite(w) and abs(w) <= MAX_W
+        speeds.append(v)
+    assert speeds[0] == pytest.approx(PARAMS.cruise_speed, abs=1e-6)
+    assert speeds[0] > speeds[1] > speeds[2] > speeds[3] > 0.0, speeds
+    assert speeds[2] < 0.75 * speeds[0], "a quarter of the beams blind is a clear slowdown"
+    assert speeds[4:] == [0.0, 0.0, 0.0], speeds
+
+
 def test_negative_inf_is_very_close():
     ranges = np.full(360, np.inf, np.float32)
     ranges[-3:], ranges[:4] = -np.inf, -np.inf

@@ -135,6 +135,8 @@ def test_expert_answers_every_decodable_scan_with_a_finite_command(scan):
     v, w = command_from_scan(m.scan_ranges(msg), msg["angle_min"], msg["angle_increment"],
                              msg["range_min"], msg["range_max"])
     m.EXPERT.encode({"seq": msg["seq"], "stamp": msg["stamp"], "v": v, "w": w})
+    # The Burger's limits (0.22 m/s, 2.84 rad/s), and the expert never reverses (its README).
+    assert 0.0 <= v <= 0.22 and abs(w) <= 2.84, (v, w)
 
 
 class _Runtime:
@@ -213,6 +215,13 @@ def test_arbiter_pairing_and_decision_never_publish_a_bad_command(events, policy
             cmd = command_for(mode, DecisionMatrix(), tick.stamp, tick.policy, tick.risk)
             m.CMD_VEL.encode({"seq": tick.seq, "stamp": tick.stamp, **vars(cmd)})
             published.append(tick.seq)
+            # A tick closed without its policy or its risk is a stale stop, whatever came.
+            if tick.policy is None or tick.risk is None:
+                assert (cmd.reason, cmd.v, cmd.w, cmd.alpha) == ("stale", 0.0, 0.0, 0.0), (tick, cmd)
+            elif cmd.reason != "ok":
+                assert (cmd.v, cmd.w, cmd.alpha) == (0.0, 0.0, 0.0), cmd
+            else:
+                assert abs(cmd.v) <= 0.22 and abs(cmd.w) <= 2.84, cmd
     # A seq scanned again after its tick closed is a new scan (a restarted sim counts from 0).
     scanned = collections.Counter(seq for kind, seq, _ in events if kind == "scan")
     assert all(n <= scanned[seq] for seq, n in collections.Counter(published).items()), \
@@ -297,17 +306,19 @@ payloads = st.one_of(st.binary(max_size=300), json_values.map(msgpack.packb),
                                              st.sampled_from(sorted(VALID[t])), json_values)))
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=SLOW_OK)
-@given(st.lists(payloads, min_size=1, max_size=10))
-def test_live_services_take_a_burst_of_fuzzed_payloads(live, burst):
-    bus, robot, _ = live
-    for payload in burst:
-        for topic in ("scan", "policy", "risk", "model"):
-            bus.put("nav/model" if topic == "model" else f"nav/{robot}/{topic}", payload)
-
-
-def test_live_services_still_answer_a_real_scan_after_the_burst(live):
+def test_live_services_take_a_burst_of_fuzzed_payloads_and_still_answer_a_real_scan(live):
     bus, robot, procs = live
+
+    @settings(max_examples=60, deadline=None, suppress_health_check=SLOW_OK)
+    @given(st.lists(payloads, min_size=1, max_size=10))
+    def burst(payloads_):
+        for payload in payloads_:
+            for topic in ("scan", "policy", "risk", "model"):
+                bus.put("nav/model" if topic == "model" else f"nav/{robot}/{topic}", payload)
+        dead = [p.name for p in procs if p.proc.poll() is not None]
+        assert not dead, f"{dead} died in the burst"
+
+    burst()
     outs = {t: bus.listen(f"nav/{robot}/{t}") for t in ("risk", "policy", "expert", "cmd_vel")}
     # Seqs far from any fuzzed one the arbiter may remember; a new scan every few seconds in
     # case the first went out before the test's new subscribers were known to the services.

@@ -168,3 +168,53 @@ def test_bad_numeric_options_are_refused_naming_the_option(tmp_path):
                             "--connect", f"unixsock-stream/{tmp_path}/nobody.sock"],
                            cwd=ROOT, capture_output=True, text=True, timeout=60)
         assert p.returncode == 2 and option in p.stderr.strip().splitlines()[-1], (option, p.stderr)
+
+
+def test_the_command_is_the_mean_of_the_mc_passes_not_one_of_them(bus, robot, start_service):
+    """The shipped model and T = 20 as the stack runs them, seeded: the same masks drawn here
+    give the 20 passes, and v, w must be their mean (README: "the mean is the command"),
+    sigma their population spread, u the hypot of the two."""
+    from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+    from navpolicy.modelfile import DEFAULT_MODEL, load_model
+    from navpolicy.preprocess import preprocess
+
+    out = bus.listen(f"nav/{robot}/policy")
+    svc = start_service("policy", "--seed", "11")
+    assert bus.alive(f"nav/{robot}/alive/policy", 60), svc.output()
+    net = load_model(str(DEFAULT_MODEL)).net
+    rng = mask_rng(11)
+    rng_state = np.random.default_rng(2)
+    for seq in range(1, 4):
+        ranges = rng_state.uniform(0.3, 3.4, 360).astype(np.float32)
+        bus.put(f"nav/{robot}/scan", scan(seq, ranges))
+        m = take(out, lambda m, s=seq: m.get("seq") == s, timeout=10)
+        assert m is not None, svc.output()
+        x = torch.from_numpy(preprocess(ranges[None], [0.12], net.prep))
+        passes = mc_forward_batch(net, x, 20, rng)[0].double()          # (20, 2)
+        mean, spread = passes.mean(0), ((passes - passes.mean(0)) ** 2).mean(0).sqrt()
+        assert m["samples"] == 20
+        assert abs(m["v"] - mean[0].item()) < 1e-5 and abs(m["w"] - mean[1].item()) < 1e-5, (m, mean)
+        assert abs(m["sigma_v"] - spread[0].item()) < 1e-5 and abs(m["sigma_w"] - spread[1].item()) < 1e-5
+        assert abs(m["u"] - math.hypot(spread[0].item(), spread[1].item())) < 1e-5
+        # ...and not the first pass, nor any one pass: the passes do differ from the mean.
+        assert (passes - mean).abs().max().item() > 1e-3
+    assert svc.stop() == 0
+
+
+def test_a_scan_whose_beam_0_does_not_point_ahead_is_rejected(bus, robot, start_service):
+    """The contract lets a scan start anywhere (beam i at angle_min + i * angle_increment);
+    the model was trained with beam 0 straight ahead, so the policy refuses any other start
+    rather than misread it (services/policy/README.md), and answers the next good scan."""
+    out = bus.listen(f"nav/{robot}/policy")
+    svc = start_service("policy", "--seed", "1")
+    assert bus.alive(f"nav/{robot}/alive/policy", 60), svc.output()
+    bus.put(f"nav/{robot}/scan", scan(1))
+    assert take(out, lambda m: m.get("seq") == 1, timeout=10) is not None
+    before = status(bus, robot)["rejected"]
+    bus.put(f"nav/{robot}/scan", {**scan(2), "angle_min": -math.pi})     # a full turn from behind
+    bus.put(f"nav/{robot}/scan", {**scan(3), "angle_min": 0.01})         # 0.6 degrees off
+    bus.put(f"nav/{robot}/scan", {**scan(4), "angle_min": 2 * math.pi})  # the same as 0
+    assert take(out, lambda m: m.get("seq") == 4, timeout=10) is not None
+    assert take(out, lambda m: m.get("seq") in (2, 3), timeout=0.5) is None
+    assert status(bus, robot)["rejected"] - before == 2
+    assert svc.stop() == 0

@@ -136,7 +136,11 @@ def test_episode_metadata_and_rotation(bus, robot, start_service, tmp_path):
     assert any(m.get("recorder", {}).get("service") == "recorder" for m in services), services
 
 
-def test_sigkill_loses_at_most_the_last_second(bus, robot, start_service, tmp_path):
+def test_sigkill_loses_at_most_the_last_half_second(bus, robot, start_service, tmp_path):
+    """README: the chunk in progress is written every 0.5 s (the default, as the stack runs
+    it), so a SIGKILL loses at most the last 0.5 s, plus what was still queued. The bound
+    below is 0.5 s plus 0.25 s for delivery and a flush a scheduler slice late on a loaded
+    2-core machine; tests/test_defaults.py measures the flush period itself."""
     out = tmp_path / "rec"
     rec = start_recorder(start_service, bus, robot, out)
     sent_at = []
@@ -159,7 +163,7 @@ def test_sigkill_loses_at_most_the_last_second(bus, robot, start_service, tmp_pa
     lost_s = killed_at - sent_at[len(seqs)] if lost else 0.0
     print(f"SIGKILL at {len(sent_at) / 3.0:.0f} msg/s: {lost} of {len(sent_at)} lost, "
           f"the last {lost_s:.2f} s")
-    assert len(seqs) > 0 and lost_s <= 1.0
+    assert len(seqs) > 0 and lost_s <= 0.5 + 0.25
 
 
 def test_unwritable_out_is_a_clear_error(tmp_path):

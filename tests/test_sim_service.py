@@ -112,3 +112,25 @@ def test_bad_configuration_fails_before_zenoh(tmp_path):
         assert done.returncode == 2, (args, done.stderr)
         lines = done.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("error:") and says in lines[0], (args, done.stderr)
+
+
+def test_lockstep_holds_zero_velocity_when_a_command_misses_its_deadline(bus, robot, start_service):
+    """CONTRACT.md, Timing: with no command for scan N within --deadline the sim "holds zero
+    velocity", it does not go on with the last command it had."""
+    scans, odom = bus.listen(f"nav/{robot}/scan"), bus.listen(f"nav/{robot}/odom")
+    svc = start_service("sim", "--world", "empty", "--lockstep", "--deadline", "0.3")
+    s = take(scans, timeout=60)
+    assert s is not None, svc.output()
+    for _ in range(8):                       # up to 0.2 m/s (0.2 s at 1 m/s^2, then held)
+        bus.put(f"nav/{robot}/cmd_vel", cmd_vel(s["seq"], s["stamp"], 0.2))
+        s = take(scans, lambda m, q=s["seq"]: m["seq"] == q + 1, timeout=10)
+    moving = take(odom, lambda m: m["seq"] == s["seq"])
+    assert moving["v"] > 0.18, moving
+    # No command for this scan: after 0.3 s the sim steps with zero, braking at 1 m/s^2:
+    # 0.2 m/s is gone within the 0.2 s period.
+    after = take(scans, lambda m, q=s["seq"]: m["seq"] == q + 1, timeout=10)
+    braked = take(odom, lambda m: m["seq"] == after["seq"])
+    assert abs(braked["v"]) < 0.05, (moving, braked)
+    st = status(bus, robot, lambda st: st["missed"] >= 1)
+    assert st["missed"] >= 1 and st["commands"] == 8, st
+    assert svc.stop() == 0

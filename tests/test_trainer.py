@@ -1,5 +1,4 @@
 """The trainer module: determinism, options, metrics and the card; the shipped model's card."""
-import hashlib
 import json
 from pathlib import Path
 
@@ -39,9 +38,19 @@ def test_same_seed_same_weights_bit_for_bit():
 
 
 def test_the_naive_dataloader_path_trains_the_same_recipe():
+    """The textbook loop (benchmarks compare against it) is the same recipe: the same
+    seeded 80/20 split, the same epochs, the same loss, and it learns about as well."""
     data = toy()
-    result = train(data, TrainConfig(epochs=2, loader="dataloader"))
-    assert len(result.curve) == 2 and np.isfinite(result.metrics["test_mse"])
+    fast = train(data, TrainConfig(epochs=4))
+    textbook = train(data, TrainConfig(epochs=4, loader="dataloader"))
+    assert textbook.split == fast.split and (textbook.split["train"], textbook.split["test"]) == (77, 19)
+    assert len(textbook.curve) == len(fast.curve) == 4
+    for result in (fast, textbook):
+        assert result.curve[-1].test_mse < result.curve[0].test_mse, result.curve
+        assert result.metrics["test_mse"] == pytest.approx(result.curve[-1].test_mse, rel=1e-5)
+    ratio = textbook.metrics["test_mse"] / fast.metrics["test_mse"]
+    assert 1 / 3 < ratio < 3, ratio
+    assert textbook.weights_sha256 != fast.weights_sha256, "a different loop, not the same code twice"
 
 
 def test_split_is_seeded_80_20_and_disjoint():
@@ -129,4 +138,6 @@ def test_shipped_model_matches_its_committed_sha256_and_its_card_is_consistent()
     # The README's figures are the card's.
     text = (ROOT / "models" / "README.md").read_text()
     assert sums["default.pt"] in text and f"{m['test_mse']:.5f}" in text and card["command"] in text
-    assert hashlib.sha256(json.dumps(card, sort_keys=True).encode()).hexdigest()  # card is plain JSON
+    # The card is stored as JSON text beside the weights, readable without unpickling anything.
+    blob = torch.load(path, weights_only=True)
+    assert isinstance(blob["card"], str) and json.loads(blob["card"]) == card
