@@ -100,7 +100,8 @@ def test_missing_inputs_are_a_stale_stop_in_every_mode(mode):
     only_policy = command_for(mode, SEED, 0.2, policy(v=0.1, w=0.3), None)
     assert (only_policy.v_policy, only_policy.w_policy, only_policy.risk_level) == (0.1, 0.3, "high")
     only_risk = command_for(mode, SEED, 0.2, None, risk(r=0.5))
-    assert (only_risk.v_policy, only_risk.unc_level, only_risk.risk_level) == (0.0, "none", "medium")
+    assert (only_risk.v_policy, only_risk.w_policy, only_risk.unc_level, only_risk.risk_level) == \
+        (0.0, 0.0, "none", "medium")
 
 
 @pytest.mark.parametrize("mode, reason", [("full", "invalid"), ("uncertainty", "invalid"),
@@ -115,8 +116,12 @@ def test_nil_uncertainty_is_invalid_only_where_it_is_used(mode, reason):
 def test_inputs_stamped_for_another_scan_are_invalid():
     assert command_for("full", SEED, 0.2, policy(stamp=9.0), risk()).reason == "invalid"
     assert command_for("full", SEED, 0.2, policy(), risk(stamp=0.0)).reason == "invalid"
-    # ...but float rounding between senders is the same scan.
+    # ...but float rounding between senders is the same scan, and so is exactly 1 ms off
+    # (README: "differs from the scan's by more than 1 ms").
     assert command_for("full", SEED, 7 * 0.2, policy(stamp=1.4), risk(stamp=1.4)).reason == "ok"
+    assert command_for("full", SEED, 0.0, policy(stamp=0.001), risk(stamp=0.0)).reason == "ok"
+    assert command_for("full", SEED, 0.0, policy(stamp=0.0), risk(stamp=0.001)).reason == "ok"
+    assert command_for("full", SEED, 0.0, policy(stamp=0.0011), risk(stamp=0.0)).reason == "invalid"
 
 
 def shield_scan(ranges):
@@ -168,7 +173,17 @@ def test_json_and_yaml_matrix_files(tmp_path):
 def test_missing_keys_keep_the_seeds_values():
     m = matrix_from_map({"risk": {"high": 0.9}})
     assert (m.risk_medium, m.risk_high, m.unc_medium, m.factors) == (0.5, 0.9, 0.10, SEED_MATRIX)
+    m = matrix_from_map({"uncertainty": {"medium": 0.05}, "risk": {"medium": 0.3}})
+    assert (m.unc_medium, m.unc_high, m.risk_medium, m.risk_high) == (0.05, 0.15, 0.3, 0.85)
     assert matrix_from_map({}) == SEED
+
+
+def test_equal_neighbours_and_the_edges_of_the_ranges_are_accepted():
+    # Never rising is the rule: equal factors are fine (an all-ones matrix is passthrough).
+    flat = matrix_from_map({"factors": [[1, 1, 1], [1, 1, 1], [0, 0, 0]]})
+    assert flat.factors == ((1.0, 1.0, 1.0), (1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
+    assert matrix_from_map({"risk": {"medium": 0.5, "high": 1.0}}).risk_high == 1.0
+    assert matrix_from_map({"uncertainty": {"medium": 2.0, "high": 9.5}}).unc_high == 9.5
 
 
 @pytest.mark.parametrize("data, says", [
@@ -182,7 +197,12 @@ def test_missing_keys_keep_the_seeds_values():
     ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, "x"], [0.3, 0.2, 0]]}, "factors[1][2] must be a finite number"),
     ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, math.nan], [0.3, 0.2, 0]]}, "finite number"),
     ({"factors": [[1, 0.8, 0.9], [0.6, 0.4, 0.2], [0.3, 0.2, 0]]}, "must not rise with risk"),
-    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.6], [0.3, 0.2, 0]]}, "must not rise with"),
+    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.6], [0.3, 0.2, 0]]},
+     "factors[1][2] = 0.6 is above factors[1][1]: alpha must not rise with risk"),
+    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.2], [0.7, 0.2, 0]]},
+     "factors[2][0] = 0.7 is above factors[1][0]: alpha must not rise with uncertainty"),
+    ({"factors": [[1, 0.8, 0.5], [0.6, 0.4, 0.2], [0.3, 0.2, 0.25]]}, "factors[2][2] = 0.25 is above factors[2][1]"),
+    ({"uncertainty": {"medium": 0.1, "high": 0.1}}, "out of order: need 0 < medium < high, got medium 0.1, high 0.1"),
     ({"uncertainty": {"medium": 0.15, "high": 0.10}}, "uncertainty thresholds out of order"),
     ({"uncertainty": {"medium": 0.2}}, "out of order"),
     ({"uncertainty": {"medium": 0.0, "high": 0.1}}, "out of order"),
@@ -202,7 +222,8 @@ def test_bad_matrix_files_name_the_file(tmp_path):
     bad_yaml.write_text("factors: [[1, 0.8\n")
     bad_json = tmp_path / "bad.json"
     bad_json.write_text("{factors: }")
-    for path, says in [(bad_yaml, "not valid YAML"), (bad_json, "not valid JSON"),
+    # The parser's own first line says what it found (PyYAML's, pinned).
+    for path, says in [(bad_yaml, "not valid YAML (while parsing a flow sequence)"), (bad_json, "not valid JSON"),
                        (tmp_path / "missing.yaml", "cannot read")]:
         with pytest.raises(MatrixError) as exc:
             load_matrix(path)

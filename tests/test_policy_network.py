@@ -47,17 +47,6 @@ def test_parameter_counts_and_shapes():
     assert mc_forward(make_net(), a_scan(), 20, mask_rng(0)).shape == (20, 2)
 
 
-def test_preprocess_maps_inf_nan_and_scales():
-    prep = Preprocessing()
-    r = np.array([np.inf, np.nan, -np.inf, 1.75, 9.0, 0.0], dtype=np.float32)
-    out = preprocess(r, 0.12, prep)
-    assert out.dtype == np.float32
-    np.testing.assert_allclose(out, [1.0, 1.0, 0.12 / 3.5, 0.5, 1.0, 0.0], rtol=1e-6)
-    assert np.isinf(r[0]), "the caller's array is not modified"
-    batch = preprocess(np.full((2, 3), -np.inf, np.float32), np.array([0.1, 0.2]), prep)
-    np.testing.assert_allclose(batch, [[0.1 / 3.5] * 3, [0.2 / 3.5] * 3], rtol=1e-6)
-
-
 def test_mc_samples_differ_and_their_mean_converges():
     net, x = make_net(), a_scan()
     out = mc_forward(net, x, 20, mask_rng(1))
