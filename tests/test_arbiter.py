@@ -1,4 +1,5 @@
 """The arbiter's decision (decision.py) and seq pairing (pairing.py), without Zenoh."""
+import dataclasses
 import json
 import math
 
@@ -76,10 +77,15 @@ def test_modes_change_only_alpha(mode, ul, rl):
     assert cmd.v == pytest.approx(0.2 * alpha) and cmd.w == pytest.approx(alpha)
 
 
-def test_the_default_matrix_is_the_seeds():
+def test_the_default_matrix_is_the_seeds_and_cannot_be_changed_in_place():
     m = DecisionMatrix()
     assert (m.unc_medium, m.unc_high, m.risk_medium, m.risk_high) == (U_MEDIUM, U_HIGH, RISK_MEDIUM, RISK_HIGH)
     assert m.factors == SEED_MATRIX
+    # One matrix object serves every tick: nothing may alter it, nor a command once made.
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.unc_high = 0.5
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        decide().v = 1.0
 
 
 def test_command_is_clamped_to_the_burger_limits():
@@ -223,7 +229,10 @@ def test_bad_matrix_files_name_the_file(tmp_path):
     bad_json = tmp_path / "bad.json"
     bad_json.write_text("{factors: }")
     # The parser's own first line says what it found (PyYAML's, pinned).
+    bad_matrix = tmp_path / "rising.yaml"
+    bad_matrix.write_text("factors: [[1, 0.8, 0.9], [0.6, 0.4, 0.2], [0.3, 0.2, 0]]\n")
     for path, says in [(bad_yaml, "not valid YAML (while parsing a flow sequence)"), (bad_json, "not valid JSON"),
+                       (bad_matrix, "factors[0][2] = 0.9 is above factors[0][1]"),
                        (tmp_path / "missing.yaml", "cannot read")]:
         with pytest.raises(MatrixError) as exc:
             load_matrix(path)
@@ -329,3 +338,73 @@ def test_duplicate_and_repeated_scans():
     assert p.scan(1, 0.2, t=2.0) == [] and p.open_ticks == 1
     p.policy(policy(1))
     assert len(p.risk(risk(1))) == 1
+
+
+def test_the_bounds_are_the_readmes():
+    """services/arbiter/README.md, Bounds: 32 early inputs each, 32 open ticks, 256 closed seqs."""
+    p = Pairing(0.1)
+    assert (p.early_capacity, p.tick_capacity, p.closed_memory) == (32, 32, 256)
+    for seq in range(40):
+        p.policy(policy(seq))
+    assert p.early_inputs == 32 and p.dropped_seqs == 8
+    for seq in range(100, 140):
+        p.scan(seq, seq * 0.2, t=0.0)
+    assert p.open_ticks == 32
+
+
+def test_a_resent_early_input_counts_as_the_newest():
+    p = Pairing(0.1, early_capacity=3)
+    for seq in (1, 2, 3):
+        p.policy(policy(seq))
+    p.policy(policy(1, v=0.05))          # seq 1 again: it replaces the old one, as the newest
+    p.policy(policy(4))                  # the buffer is over: the oldest, seq 2, goes
+    assert p.dropped_seqs == 1 and p.early_inputs == 3
+    p.risk(risk(1))
+    [tick] = p.scan(1, 0.2, t=0.0)
+    assert tick.complete and tick.policy["v"] == 0.05
+    p.risk(risk(2))
+    assert p.scan(2, 0.4, t=0.0) == [], "seq 2's policy was the one evicted"
+
+
+def test_the_closed_memory_keeps_exactly_its_size():
+    p = Pairing(0.1, closed_memory=4)
+    for seq in range(6):
+        p.scan(seq, seq * 0.2, t=0.0)
+    p.expire(1.0)                        # closes 0..5: 2, 3, 4, 5 remembered
+    p.policy(policy(2))
+    assert p.late == 1, "the oldest remembered seq still counts as late"
+    p.policy(policy(1))
+    assert p.late == 1 and p.early_inputs == 1
+
+
+def test_the_period_is_the_stamp_step_between_consecutive_scans_only():
+    p = Pairing(10.0)
+    p.scan(3, 0.6, t=0.0)
+    p.scan(4, 1.0, t=0.0)
+    p.scan(6, 1.2, t=0.0)                # seq 5 never came: no period to go by
+    ticks = {t.seq: t for t in p.expire(math.inf)}
+    assert ticks[3].period is None and ticks[4].period == pytest.approx(0.4) and ticks[6].period is None
+    assert ticks[4].deadline == 10.0 and ticks[4].scan is None
+
+
+def test_only_a_lower_seq_is_a_restart_not_the_same_one_again():
+    p = Pairing(0.1)
+    for seq in (1, 2):
+        p.scan(seq, seq * 0.2, t=0.0)
+    p.expire(1.0)
+    p.scan(2, 0.4, t=2.0)                # seq 2 again (a repeated scan): closed seqs are kept
+    p.policy(policy(1))
+    assert p.late == 1 and p.early_inputs == 0
+
+
+def test_next_deadline_and_the_counts_follow_the_open_ticks():
+    p = Pairing(0.25)
+    assert p.next_deadline() is None and p.open_ticks == 0 and p.early_inputs == 0
+    p.scan(1, 0.2, t=1.0)
+    p.scan(2, 0.4, t=1.5)
+    assert p.next_deadline() == 1.25 and p.open_ticks == 2
+    p.risk(risk(7))
+    p.policy(policy(8))
+    assert p.early_inputs == 2
+    [tick] = p.expire(1.3)
+    assert tick.seq == 1 and p.next_deadline() == 1.75

@@ -5,6 +5,7 @@ Expected values are the README's, as literals: +inf and NaN become 3.5 m, -inf t
 range_min, inputs are range / 3.5; the command is the mean of the T outputs, sigma their
 population standard deviation, u = sqrt(sigma_v^2 + sigma_w^2).
 """
+import dataclasses
 import math
 
 import numpy as np
@@ -43,6 +44,8 @@ def test_summarize_of_one_pass_has_no_spread():
 def test_preprocess_maps_inf_nan_and_scales():
     prep = Preprocessing()
     assert (prep.max_range, prep.scale) == (3.5, 1 / 3.5)
+    with pytest.raises(dataclasses.FrozenInstanceError):   # stored in the card: fixed with the model
+        prep.scale = 1.0
     r = np.array([np.inf, np.nan, -np.inf, 1.75, 9.0, 0.0, -0.5, 3.5], dtype=np.float32)
     out = preprocess(r, 0.12, prep)
     assert out.dtype == np.float32 and out.shape == r.shape

@@ -189,3 +189,31 @@ def test_an_unusable_out_dir_raises_oserror(tmp_path):
     blocker.write_text("")
     with pytest.raises(OSError):
         Recorder(str(blocker / "runs"), "nav/**", ROBOT, rotate_per_episode=False).open()
+
+
+def test_status_before_the_first_file_and_receipt_times_in_ns(tmp_path):
+    rec = Recorder(str(tmp_path), "nav/**", ROBOT, rotate_per_episode=False)
+    assert rec.status() == {"file": None, "files": 0, "written": 0, "file_messages": 0, "bytes": 0, "unparsed": 0}
+    rec.open()
+    rec.record("nav/tb3/x", msgpack.packb({1: "int keys are fine", "seq": 3}), 1000.0)
+    rec.record("nav/tb3/x", msgpack.packb({}), 1100.0)                  # 100 s later by the same clock
+    rec.record("a/episode", episode(), 1100.0)                        # a key without a robot segment
+    assert (rec.unparsed, rec.last_seq) == (0, 3)
+    rec.close()
+    first, second, _ = [m for _, m in messages(rec.files[0])]
+    assert second.log_time - first.log_time == 100 * 10**9
+    [(_, ep)] = [m for m in metadata(rec.files[0]) if m[0] == "wary.episode"]
+    assert (ep["key"], ep["robot"]) == ("a/episode", "")
+
+
+def test_metadata_alone_is_flushed_too(tmp_path):
+    """A status answer may come while nothing else does: it must reach the disk by the next
+    flush like a message would."""
+    rec = Recorder(str(tmp_path), "nav/**", ROBOT, rotate_per_episode=False)
+    rec.open()
+    size = os.path.getsize(rec.file.path)
+    rec.services("tb3", "start", {"safety": {"service": "safety"}})
+    assert rec.file.dirty
+    rec.flush_if_dirty()
+    assert os.path.getsize(rec.file.path) > size and not rec.file.dirty
+    rec.close()

@@ -1,4 +1,5 @@
 """Safety's risk maths (services/safety/risk.py): every band, both profiles, REP 117 beams."""
+import dataclasses
 import math
 
 import numpy as np
@@ -140,7 +141,33 @@ def test_ties_report_the_first_closest_beam():
 
 
 @pytest.mark.parametrize("bands", [(), ((0.1, 0.5), (0.05, 1.0)), ((0.0, 1.0),), ((0.05, 1.5),),
-                                   ((0.05, 0.5), (0.1, 1.0))])
+                                   ((0.05, 0.5), (0.1, 1.0)), ((-0.1, 1.0), (0.1, 0.5)),
+                                   ((0.05, 1.0), (0.1, -0.5))])
 def test_profiles_refuse_bands_that_are_not_nearest_highest(bands):
     with pytest.raises(ValueError):
         RiskProfile("bad", bands, from_hull=False, summary="")
+
+
+def test_a_band_of_zero_risk_and_the_limits_are_valid_profiles():
+    p = RiskProfile("edges", ((0.05, 1.0), (0.3, 0.0)), from_hull=False, summary="")
+    assert risk(beams(b0=0.2, fill=3.4), p).risk == 0.0 and risk(beams(b0=0.04, fill=3.4), p).risk == 1.0
+
+
+def test_profiles_and_results_cannot_be_changed_in_place():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        PAPER.from_hull = True
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        risk(beams()).risk = 1.0
+
+
+def test_the_seeds_bands_and_levels_as_written_in_the_paper():
+    # Risk 1.0 below 0.05 m, 0.5 below 0.10 m, 0.1 below 0.20 m; high >= 0.85, medium >= 0.50.
+    assert PAPER.bands == FOOTPRINT.bands == ((0.05, 1.0), (0.10, 0.5), (0.20, 0.1))
+    assert (PAPER.from_hull, FOOTPRINT.from_hull) == (False, True)
+
+
+@pytest.mark.parametrize("n, nan, fault", [(1000, 100, False), (1000, 101, True)])
+def test_the_fault_rule_in_integers_at_other_beam_counts(n, nan, fault):
+    ranges = beams(n, fill=3.4)
+    ranges[:nan] = math.nan
+    assert risk(ranges, inc=2 * math.pi / n).sensor_fault == fault

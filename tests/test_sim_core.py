@@ -147,6 +147,13 @@ def test_speed_changes_at_one_metre_per_second_squared_at_most():
     assert speeds[-1] == pytest.approx(-MAX_V, abs=0.01)
     # Braking from 0.22 to -0.22 m/s takes 0.44 s at 1 m/s^2: 9 periods, not fewer.
     assert speeds[8 + 8] > -MAX_V + 0.02
+    # Turning: 12.5 rad/s^2 (each wheel at 1 m/s^2) is 0.625 rad/s a period, both ways.
+    turns = [sim.velocity()[1]]
+    for w in [MAX_W] * 8 + [-MAX_W] * 12:
+        sim.step(0.0, w)
+        turns.append(sim.velocity()[1])
+    assert np.abs(np.diff(turns)).max() <= 2 * MAX_ACCEL / WHEEL_SEPARATION * 0.05 + 0.1
+    assert turns[-1] == pytest.approx(-MAX_W, rel=0.03)
 
 
 def test_commands_beyond_the_limits_are_clamped():
