@@ -75,9 +75,13 @@ def test_plan_appends_sim_options_and_uses_this_python():
     sim = plan["sim"].command
     assert sim[0] == sys.executable
     assert sim[-5:] == ["--world=house", "--spawn=-3,1,0", "--seed=0", "--duration=5", "--lockstep"]
+    # README.md: 0.5 s under `wary up --lockstep`, where simulated time waits anyway.
     assert plan["arbiter"].command[-1] == "--deadline=0.5"
     # One --seed seeds the sim's LiDAR noise and the policy's dropout masks (issue 13, item 6).
     assert plan["policy"].command[-1] == "--seed=0"
+    wall_clock = {s.name: s for s in _plan()}
+    assert not any(a.startswith("--deadline") for a in wall_clock["arbiter"].command), \
+        "a wall-clock run keeps the arbiter's own 0.1 s default"
 
 
 def test_plan_passes_a_zero_seed_but_not_a_zero_duration():
