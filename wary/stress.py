@@ -310,9 +310,10 @@ def plot(outcomes: list[Outcome], path: Path) -> None:
         left.scatter(np.full(len(gaps), i) + np.random.default_rng(i).uniform(-0.2, 0.2, len(gaps)),
                      gaps, s=8, alpha=0.6)
     left.axhline(0.0, color="red", lw=1)
+    left.set_ylim(-0.02, 0.4)     # the empty world's runs (nothing to touch) are off the top
     left.set_xticks(range(len(policies)), policies, rotation=30)
     left.set_ylabel("least ground-truth clearance in a run (m)")
-    left.set_title("clearance (red: contact)")
+    left.set_title("clearance (red: contact; obstacle-free runs off the top)")
     kept = [np.mean([o.speed_kept for o in outcomes if o.policy == p]) for p in policies]
     shielded = [np.mean([o.shield_ticks for o in outcomes if o.policy == p]) for p in policies]
     x = np.arange(len(policies))
