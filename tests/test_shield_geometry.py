@@ -139,6 +139,9 @@ SCENES = {
     "post ahead right": [(0.18, -0.05)],
     "wall behind": [(-0.102 - 0.08, y) for y in np.linspace(-0.3, 0.3, 31)],
     "pillar beside": [(0.0, 0.089 + 0.05)],
+    # 0.064 m beyond the margin: 0.22 m/s needs 0.068 m (0.044 held, 0.024 braking), so the
+    # last stretch of the braking is what decides.
+    "wall at the edge": [(0.038 + 0.03 + 0.064, y) for y in np.linspace(-0.3, 0.3, 31)],
 }
 
 
@@ -267,3 +270,105 @@ def test_a_blocked_turn_on_the_spot_is_slowed_or_stopped_never_swapped():
         assert out.w >= 0.10
     away = shield_command(0.0, -2.0, ranges, 0.0, INC)
     assert (away.w, away.shield) == (-2.0, "none")
+
+
+def test_results_cannot_be_changed_in_place():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        shield_command(0.1, 0.0, post_scan(1.0), 0.0, INC).v = 0.22
+
+
+def test_a_neg_inf_beam_takes_only_the_parts_around_the_sensor_as_its_edge():
+    """Another footprint: a bumper ahead that does not contain the LiDAR (a ray from the
+    sensor may miss it), listed first, and two bars whose edges run through the sensor."""
+    from services.arbiter.shield import Footprint
+    bumper = Footprint(rects=((0.05, 0.08, -0.02, 0.02), BOX))
+    points, _ = obstacle_points(np.array([-np.inf]), 0.0, INC, bumper)
+    assert tuple(points[0]) == pytest.approx((0.038, 0.0), abs=1e-9), "the box's face, not the bumper's"
+    bars = Footprint(rects=(BOX, (LIDAR_X, 0.1, 0.0, 0.01), (-0.2, LIDAR_X, -0.01, 0.0)))
+    ahead, _ = obstacle_points(np.array([-np.inf]), 0.0, INC, bars)
+    behind, _ = obstacle_points(np.array([-np.inf]), math.radians(-179), INC, bars)
+    # Both bars reach past range_min (0.12 m) from the sensor: the point is at range_min.
+    assert tuple(ahead[0]) == pytest.approx((LIDAR_X + 0.12, 0.0), abs=1e-9)
+    assert math.hypot(behind[0][0] - LIDAR_X, behind[0][1]) == pytest.approx(0.12, abs=1e-9)
+
+
+def test_a_crawl_towards_a_point_inside_the_margin_is_seen():
+    # 0.01 m ahead of the hull, inside the 0.03 m margin: 0.01 m/s would close in by 2 mm
+    # over the period, less than one 0.01 m step of the sweep: it must still be caught.
+    out = shield_command(0.01, 0.0, post_scan(0.070 + 0.01), 0.0, INC)
+    assert (out.v, out.shield) == (0.0, "stop")
+
+
+@pytest.mark.parametrize("w", [-1.0, 1.0])
+def test_a_turn_on_the_spot_at_one_radian_a_second_is_checked_like_any_other(w):
+    # A post 5 mm outside the circle of the rear corner that leads the turn.
+    r = math.hypot(0.102, 0.070) + 0.005
+    angle = math.radians(160 if w > 0 else -160)
+    ranges = np.full(360, np.inf, np.float32)
+    sensor = (r * math.cos(angle) - LIDAR_X, r * math.sin(angle))
+    ranges[round(math.degrees(math.atan2(sensor[1], sensor[0]))) % 360] = math.hypot(*sensor)
+    out = shield_command(0.0, w, ranges, 0.0, INC)
+    assert out.shield != "none" and abs(out.w) < 1.0
+    # 1 cm inside that circle the post is hit: the rear face meets it at rho cos = -0.102.
+    rho = r - 0.015
+    post = np.array([[rho * math.cos(angle), rho * math.sin(angle)]])
+    expected = math.radians(160) - math.acos(-0.102 / rho)
+    assert time_to_contact(post, 0.0, w, CONFIG) == pytest.approx(expected, abs=0.02)
+
+
+def brute_ttc(points, v, w, horizon=2.0, dt=0.001):
+    """First time the footprint touches any point along (v, w), by small steps; inf if none."""
+    t = 0.0
+    while t <= horizon:
+        if clearance_along(points, v, w, t) <= 0.0:
+            return t
+        t += dt
+    return math.inf
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_ttc_agrees_with_a_brute_force_walk_along_the_arc(seed):
+    """Posts anywhere within reach, on gentle and tight arcs: the shield's pre-filter of
+    points must never drop one the robot would meet."""
+    rng = np.random.default_rng(seed)
+    for _ in range(6):
+        v, w = rng.uniform(0.05, 0.22), rng.choice([-1, 1]) * rng.uniform(0.05, 2.84)
+        # A post on the arc that the axle follows, at a random time ahead, nudged sideways.
+        t_hit = rng.uniform(0.3, 1.8)
+        x, y, _ = pose_at(v, w, t_hit)
+        post = np.array([[x + rng.uniform(-0.05, 0.05), y + rng.uniform(-0.05, 0.05)]])
+        if clearance(post)[0] <= 0.0:
+            continue
+        expected = brute_ttc(post, v, w)
+        got = time_to_contact(post, v, w, CONFIG)
+        if math.isinf(expected):
+            assert got == math.inf or got > 1.9, (v, w, post, got)
+        else:
+            assert got == pytest.approx(expected, abs=0.05), (v, w, post)
+
+
+FINE = dataclasses.replace(CONFIG, step_m=0.001)
+
+
+@pytest.mark.parametrize("scene", ["wall ahead", "post on the left arc", "post ahead right", "wall behind",
+                                   "wall at the edge"])
+@pytest.mark.parametrize("v, w", [(0.22, 0.0), (0.2, 1.0), (-0.2, 0.0), (0.15, -1.5)])
+def test_the_scale_is_the_largest_that_can_stop_to_a_millimetre(scene, v, w):
+    """With a 1 mm sweep the stopping rule holds to 1.5 mm both ways: held 0.2 s, braked
+    at 1 m/s^2 over tau = |v| / 1.0 (the arc's phase k * 0.2 + k^2 * tau / 2)."""
+    points = np.array(SCENES[scene])
+    k = safe_scale(points, v, w, 0.2, FINE, FINE.margin_m)
+    floor = min(FINE.margin_m, clearance(points).min())
+    assert least_clearance_stopping(points, k * v, k * w) >= floor - 0.0015, (k, scene)
+    if k < 1.0:
+        assert least_clearance_stopping(points, (k + 0.03) * v, (k + 0.03) * w) < floor + 0.0015, (k, scene)
+
+
+def test_ttc_on_a_gentle_arc_sees_a_post_beside_the_straight_corridor():
+    # 0.2 m/s at 0.49 rad/s: after 1.95 s the axle is 0.17 m to the left of where it started,
+    # beyond a straight corridor of the robot's half-width and margin.
+    x, y, _ = pose_at(0.2, 0.49, 1.95)
+    post = np.array([[x, y + 0.02]])
+    expected = brute_ttc(post, 0.2, 0.49)
+    assert expected < 2.0 and y + 0.02 > 0.16
+    assert time_to_contact(post, 0.2, 0.49, CONFIG) == pytest.approx(expected, abs=0.05)

@@ -143,6 +143,8 @@ def test_speed_changes_at_one_metre_per_second_squared_at_most():
         speeds.append(sim.velocity()[0])
     steps = np.abs(np.diff(speeds))
     assert steps.max() <= MAX_ACCEL * 0.05 + 0.01, steps      # + the physics' transient
+    # ...and not less: past the first period's transient, each period adds 0.05 m/s.
+    assert np.allclose(np.diff(speeds)[1:4], MAX_ACCEL * 0.05, atol=0.001), speeds[:5]
     assert speeds[8] == pytest.approx(MAX_V, abs=0.01), "it does reach the commanded speed"
     assert speeds[-1] == pytest.approx(-MAX_V, abs=0.01)
     # Braking from 0.22 to -0.22 m/s takes 0.44 s at 1 m/s^2: 9 periods, not fewer.
