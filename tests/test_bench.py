@@ -51,3 +51,19 @@ def test_profiling_scripts_run_and_report_each_figure():
     assert "callback " in echo and "fifo " in echo and echo.count("us a message") == 2
     lockstep = script("lockstep_cpu.py", "10", "--only", "sim,policy,safety,arbiter")
     assert "x real time" in lockstep and all(f"  {s} " in lockstep for s in ("sim", "policy", "safety", "arbiter"))
+
+
+def test_the_mutation_script_counts_a_targets_mutants():
+    """bench/mutation.py's full run is too slow for the suite; --list checks that cosmic-ray
+    and the targets still fit together (a scratch copy, its session, the filters)."""
+    run = subprocess.run([sys.executable, str(ROOT / "bench" / "mutation.py"), "--list", "--only", "preprocess"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    [line] = run.stdout.strip().splitlines()
+    name, count, word = line.split()
+    assert (name, word) == ("preprocess:", "mutants") and int(count) > 10, line
+    bad = subprocess.run([sys.executable, str(ROOT / "bench" / "mutation.py"), "--only", "nosuch"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.strip().splitlines() == [
+        "error: unknown target(s) nosuch (known: decision, pairing, shield, risk, summarize, preprocess, sim-step, "
+        "recorder)"], bad.stderr
