@@ -49,10 +49,12 @@ services:
       - "7447:7447"
     restart: unless-stopped
 
-  # The MC-dropout policy: scan -> (v, w, u). The shipped model is models/default.pt.
+  # The MC-dropout policy: scan -> (v, w, u). The shipped model is models/default.pt. u is the
+  # combined estimator, chosen by `wary calibrate` (README, "Does u know ..."); the service's
+  # own default is the contract's MC-dropout u.
   policy:
     <<: *service
-    command: ["python", "-m", "services.policy"]
+    command: ["python", "-m", "services.policy", "--uncertainty", "combined"]
     healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "policy"]}
 
   # The LiDAR risk monitor: scan -> R (footprint profile by default).

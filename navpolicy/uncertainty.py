@@ -90,14 +90,15 @@ REPEATS_ALLOWANCE = 0.02
 def sensor_stats(x: np.ndarray) -> np.ndarray:
     """(B, 2): roughness and repeat share of neighbouring in-range beams of preprocessed scans."""
     x = np.asarray(x, dtype=np.float32)
-    nxt = np.roll(x, -1, axis=1)
-    pair = (x < 1.0) & (nxt < 1.0)          # both beams returned within range (ring order)
-    diff = np.where(pair, np.abs(nxt - x), np.nan)
-    counts = pair.sum(axis=1)
-    with np.errstate(all="ignore"):
-        rough = np.where(counts > 0, np.nanmedian(np.where(counts[:, None] > 0, diff, 0.0), axis=1), 0.0)
-    repeats = np.where(counts > 0, ((diff == 0) & pair).sum(axis=1) / np.maximum(counts, 1), 0.0)
-    return np.stack([rough, repeats], axis=1).astype(np.float64)
+    diff = np.abs(np.roll(x, -1, axis=1) - x)
+    pair = (x < 1.0) & (np.roll(x, -1, axis=1) < 1.0)     # both beams within range (ring order)
+    out = np.zeros((x.shape[0], 2))
+    # Row by row: a median over the pairs of one scan (nanmedian over the batch costs 5x more).
+    for i, (d, p) in enumerate(zip(diff, pair)):
+        d = d[p]
+        if d.size:
+            out[i] = np.median(d), np.count_nonzero(d == 0) / d.size
+    return out
 
 
 @dataclass(frozen=True)
@@ -143,6 +144,25 @@ class Calibration:
 def hidden_collapsed(net: PolicyNet, x: torch.Tensor) -> np.ndarray:
     """(B,) True where every unit of the deterministic pass's hidden layer is off."""
     return (net.hidden(net.block2(net.block1(x))) <= 0).all(dim=1).numpy()
+
+
+# Every hidden unit off makes the T passes agree, so u_mc is near zero exactly there: the
+# hidden layer (one more forward pass) is only looked at for scans this close to the floor.
+HIDDEN_CHECK_FACTOR = 10.0
+
+
+def collapsed_states(net: PolicyNet, x: torch.Tensor, u_mc: np.ndarray,
+                     calibration: "Calibration | None") -> np.ndarray:
+    """(B,) True for a collapsed state: MC u at or below the card's floor, or every hidden
+    unit of the deterministic pass off."""
+    u_mc = np.asarray(u_mc)
+    if calibration is None:
+        return hidden_collapsed(net, x)
+    collapsed = u_mc <= calibration.collapse_floor
+    suspect = np.flatnonzero(u_mc <= HIDDEN_CHECK_FACTOR * calibration.collapse_floor)
+    if suspect.size:
+        collapsed[suspect] |= hidden_collapsed(net, x[torch.from_numpy(suspect)])
+    return collapsed
 
 
 def mc_u(net: PolicyNet, x: np.ndarray, samples: int, seed: int) -> np.ndarray:

@@ -172,7 +172,7 @@ def bench_safety(plan: Plan, progress: Progress) -> dict:
     from navpolicy.modelfile import DEFAULT_MODEL, load_model
     from navpolicy.network import summarize
     from navpolicy.preprocess import preprocess
-    from navpolicy.uncertainty import hidden_collapsed, scan_cells
+    from navpolicy.uncertainty import collapsed_states, scan_cells
     from navsim.core import ANGLE_INCREMENT, ANGLE_MIN
     from services.arbiter.shield import shield_command
     from wary.states import expert_drive
@@ -184,8 +184,8 @@ def bench_safety(plan: Plan, progress: Progress) -> dict:
 
     def policy_pass(ranges, with_novelty: bool):
         x = torch.from_numpy(preprocess(ranges[None], RANGE_MIN, model.net.prep))
-        summarize(mc_forward_batch(model.net, x, 20, g))
-        hidden_collapsed(model.net, x)
+        u = [r[4] for r in summarize(mc_forward_batch(model.net, x, 20, g))]
+        collapsed_states(model.net, x, u, model.calibration)
         if with_novelty and model.calibration is not None:
             model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell))
             model.calibration.sensor_score(x.numpy(), np.isnan(ranges[None]).mean(axis=1))

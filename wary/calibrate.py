@@ -89,13 +89,13 @@ def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
     from navpolicy.mc_dropout import mask_rng, mc_forward_batch
     from navpolicy.network import summarize
     from navpolicy.preprocess import preprocess
-    from navpolicy.uncertainty import ESTIMATORS, hidden_collapsed, publish_u, raise_collapsed, scan_cells
+    from navpolicy.uncertainty import ESTIMATORS, collapsed_states, publish_u, raise_collapsed, scan_cells
     x = preprocess(scans, RANGE_MIN, model.net.prep)
     xt = torch.from_numpy(x)
     out = np.array(summarize(mc_forward_batch(model.net, xt, 20, mask_rng(seed))))
     novelty = model.novelty.distance(scan_cells(x, model.calibration.config.cell))
     sensor = model.calibration.sensor_score(x, np.isnan(scans).mean(axis=1))
-    collapsed = hidden_collapsed(model.net, xt) | (out[:, 4] < model.calibration.collapse_floor)
+    collapsed = collapsed_states(model.net, xt, out[:, 4], model.calibration)
     result = {"command": out[:, :2], "sigma": out[:, 2:4], "u_mc": out[:, 4], "novelty": novelty,
               "collapsed": collapsed}
     for name in ESTIMATORS:
@@ -110,13 +110,13 @@ def cost_per_scan(model, scan: np.ndarray, repeats: int) -> dict[str, float]:
     from navpolicy.mc_dropout import mask_rng, mc_forward_batch
     from navpolicy.network import summarize
     from navpolicy.preprocess import preprocess
-    from navpolicy.uncertainty import hidden_collapsed, scan_cells
+    from navpolicy.uncertainty import collapsed_states, scan_cells
     rng = mask_rng(0)
 
     def mc():
         x = torch.from_numpy(preprocess(scan[None], RANGE_MIN, model.net.prep))
-        summarize(mc_forward_batch(model.net, x, 20, rng))
-        hidden_collapsed(model.net, x)
+        u = [r[4] for r in summarize(mc_forward_batch(model.net, x, 20, rng))]
+        collapsed_states(model.net, x, u, model.calibration)
         return x
 
     def both():

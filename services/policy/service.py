@@ -3,8 +3,9 @@
     python -m services.policy [--model PATH] [--samples T] [--deterministic] [--seed N] [--fleet]
                               [--threads N] [--uncertainty mc|novelty|combined]
 
-u is the estimator's (navpolicy/uncertainty.py): by default the one the model's card
-records, `mc` for a model without one. Every message also carries `u_mc` (the MC-dropout
+u is the estimator's (navpolicy/uncertainty.py): by default `mc`, the contract's
+u = hypot(sigma_v, sigma_w); the stack (compose.yaml) runs `--uncertainty combined`, the
+estimator `wary calibrate` chose, which needs a model whose card has an uncertainty section. Every message also carries `u_mc` (the MC-dropout
 spread), `novelty` (distance to the training scans, when the model has a reference) and
 `collapsed` (all hidden units off, or MC u below the card's floor: u is then raised to the
 matrix's high threshold).
@@ -36,7 +37,7 @@ from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
-from navpolicy.uncertainty import ESTIMATORS, hidden_collapsed, publish_u, raise_collapsed, scan_cells
+from navpolicy.uncertainty import ESTIMATORS, collapsed_states, publish_u, raise_collapsed, scan_cells
 
 # A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
 # burst (the contract checker sends 6 malformed payloads at once) at 1-2 ms each.
@@ -73,10 +74,11 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--threads", type=int, default=1, metavar="N",
                     help="torch threads (default 1: the stack's services share the machine and one "
                          "scan is too small to split; a --fleet server's batches gain from more)")
-    ap.add_argument("--uncertainty", choices=ESTIMATORS, default=None,
-                    help="what u is: mc (the seed's MC-dropout spread), novelty (distance to the training "
-                         "scans) or combined (the larger, each on the card's calibrated scale) "
-                         "(default: the model card's estimator; mc for a model without one)")
+    ap.add_argument("--uncertainty", choices=ESTIMATORS, default="mc",
+                    help="what u is: mc (the seed's MC-dropout spread, the contract's definition), novelty "
+                         "(distance to the training scans) or combined (the largest of MC spread, novelty and "
+                         "the sensor's score, each on the card's calibrated scale; what compose.yaml runs) "
+                         "(default mc)")
     add_bus_args(ap)
     args = ap.parse_args(argv)
     if args.threads < 1:
@@ -118,11 +120,9 @@ class ModelLoader:
                 self.results.put((reason, exc, None))
 
 
-def estimator_for(requested: str | None, model: Model) -> str:
-    """The estimator for `model`: the one asked for, else its card's; ModelError when the
-    model lacks what the estimator needs."""
-    if requested is None:
-        return model.calibration and model.card["uncertainty"]["estimator"] or "mc"
+def estimator_for(requested: str, model: Model) -> str:
+    """`requested`, checked against `model`: ModelError when the model lacks what the
+    estimator needs."""
     if requested != "mc" and model.calibration is None:
         raise ModelError(f"model {model.name} ({model.path}) has no novelty reference, which --uncertainty "
                          f"{requested} needs: retrain it with this version (wary train), or use --uncertainty mc")
@@ -243,12 +243,11 @@ class Policy:
         extra fields: u_mc, novelty and sensor (with a calibrated model), collapsed, uncertainty."""
         model, cal = self.model, self.model.calibration
         u_mc = np.array([r[4] for r in results])
-        collapsed = hidden_collapsed(model.net, x)
+        collapsed = collapsed_states(model.net, x, u_mc, cal)
         novelty = sensor = None
         if cal is not None:
             novelty = model.novelty.distance(scan_cells(x.numpy(), cal.config.cell))
             sensor = cal.sensor_score(x.numpy(), nan_share)
-            collapsed |= u_mc < cal.collapse_floor
         u = raise_collapsed(publish_u(self.estimator, u_mc, novelty, sensor, cal), collapsed)
         out = [(v, w, sv, sw, float(ui)) for (v, w, sv, sw, _), ui in zip(results, u)]
         extra = [{"u_mc": float(um), "collapsed": bool(c), "uncertainty": self.estimator,
