@@ -10,7 +10,6 @@ into running services after which a real scan is still answered.
 """
 from __future__ import annotations
 
-import argparse
 import collections
 import math
 import time
@@ -47,7 +46,8 @@ VALID = {
              "range_min": 0.12, "range_max": 3.5, "ranges": np.full(360, 2.0, "<f4").tobytes()},
     "odom": {"seq": 1, "stamp": 0.2, "x": 0.0, "y": 0.0, "yaw": 0.0, "v": 0.0, "w": 0.0, "clearance": 1.0},
     "policy": {"seq": 1, "stamp": 0.2, "v": 0.1, "w": 0.0, "sigma_v": 0.01, "sigma_w": 0.01, "u": 0.014,
-               "samples": 20, "model": "m", "infer_ms": 1.0},
+               "samples": 20, "model": "m", "infer_ms": 1.0, "u_mc": 0.014, "novelty": 0.5, "sensor": 0.1,
+               "collapsed": False, "uncertainty": "mc"},
     "risk": {"seq": 1, "stamp": 0.2, "risk": 0.0, "level": "low", "min_range": 2.0, "bearing": 0.0,
              "profile": "paper"},
     "cmd_vel": {"seq": 1, "stamp": 0.2, "v": 0.1, "w": 0.0, "alpha": 1.0, "unc_level": "low",
@@ -153,8 +153,9 @@ class _Runtime:
 @pytest.fixture(scope="module")
 def policy():
     from navpolicy.modelfile import DEFAULT_MODEL, load_model
-    from services.policy.service import Policy
-    args = argparse.Namespace(deterministic=False, samples=4, seed=0, fleet=False)
+    from services.policy.service import Policy, parse_args
+    # The stack's estimator, so the novelty and sensor paths are fuzzed too.
+    args = parse_args(["--samples", "4", "--seed", "0", "--uncertainty", "combined"])
     return Policy(args, load_model(str(DEFAULT_MODEL)), None)
 
 
