@@ -39,3 +39,21 @@ def test_lockstep_summary_leaves_latency_out():
 
 def test_an_empty_run_still_tabulates():
     assert "n/a" in RunSummary().table()
+
+
+def test_the_speed_given_up_to_the_shield():
+    # Matrix commands alpha * v_policy: 1.0 * 0.2 and 0.5 * 0.2 = 0.2 + 0.1 asked; the shield
+    # let 0.2 and 0.05 through (one command changed): (0.3 - 0.25) / 0.3 of the speed given up.
+    s = RunSummary(measure_latency=False)
+    for seq, (alpha, v, shield) in enumerate([(1.0, 0.2, "none"), (0.5, 0.05, "slow")]):
+        s.add("cmd_vel", {"seq": seq, "v": v, "alpha": alpha, "v_policy": 0.2, "reason": "ok",
+                          "shield": shield}, seq * 0.2)
+    s.add("cmd_vel", {"seq": 2, "v": 0.0, "alpha": 0.0, "v_policy": 0.2, "reason": "stale", "shield": "none"}, 0.4)
+    f = s.figures()
+    assert f["shield_pct"] == pytest.approx(50.0)            # of the two ok commands
+    assert f["shield_speed_given_up_pct"] == pytest.approx(100 * 0.05 / 0.3)
+    assert "speed given up to the shield" in s.table()
+    # A version-1 arbiter's commands carry no shield field: nothing is claimed about it.
+    plain = RunSummary()
+    feed(plain, [(0.0, 0.2, 1.0, 0.05, "ok")])
+    assert "shield_pct" not in plain.figures()

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from common.contract import U_HIGH   # the seed's tau_h: "% of ticks with u > 0.15"
+from common.robot import MAX_V
 
 
 @dataclass
@@ -74,6 +75,14 @@ class RunSummary:
             f["stops"] = {r: sum(m["reason"] == r for m in self.commands) for r in ("stale", "invalid")}
             if f.get("mean_policy_speed"):
                 f["speed_reduction_pct"] = 100 * (1 - f["mean_final_speed"] / f["mean_policy_speed"])
+            shielded = [m for m in self.commands if "shield" in m and m["reason"] == "ok"]
+            if shielded:
+                # The matrix's command is alpha times the policy's mean, clamped (the contract);
+                # what the shield took is the rest of the speed below it.
+                asked = sum(min(abs(m["alpha"] * m["v_policy"]), MAX_V) for m in shielded)
+                f["shield_pct"] = float(100 * np.mean([m["shield"] != "none" for m in shielded]))
+                f["shield_speed_given_up_pct"] = (100 * (1 - sum(abs(m["v"]) for m in shielded) / asked)
+                                                  if asked > 0 else 0.0)
         if self.risk:
             f["mean_risk"] = _mean(self.risk)
         if self.expert_v:
@@ -100,6 +109,9 @@ class RunSummary:
                      ("speed reduction", _fmt(f.get("speed_reduction_pct"), "{:.1f} %")),
                      ("ticks answered on time", _fmt(f["on_time_pct"], "{:.1f} %")),
                      ("stops (stale / invalid)", f"{f['stops']['stale']} / {f['stops']['invalid']}")]
+        if "shield_pct" in f:
+            rows += [("ticks the shield changed", f"{f['shield_pct']:.1f} %"),
+                     ("speed given up to the shield", f"{f['shield_speed_given_up_pct']:.1f} %")]
         if "u_mean" in f:
             rows += [("u mean +- std", f"{f['u_mean']:.4f} +- {f['u_std']:.4f}"),
                      ("u min / max", f"{f['u_min']:.4f} / {f['u_max']:.4f}"),
