@@ -199,6 +199,15 @@ class Publisher:
         self._pub.put(payload)
 
 
+# Seconds after SIGTERM/SIGINT after which a service that has not exited is ended.
+FORCED_EXIT_S = 3.0
+
+
+def _forced_exit(service: str) -> None:
+    os.write(2, f"{service}: still running {FORCED_EXIT_S:g} s after the stop signal; exiting now\n".encode())
+    os._exit(1)
+
+
 class ServiceRuntime:
     def __init__(self, node: Node, robot: str, session: zenoh.Session,
                  status_extra: Callable[[], dict] | None = None):
@@ -258,6 +267,12 @@ class ServiceRuntime:
     def _on_signal(self, signum, frame) -> None:
         # Only a flag: the worker sees it within _WAKE_S, and what is still queued stays
         # there for a service that drains before it exits (the recorder).
+        if signum is not None and not self.stop_requested.is_set():
+            # The contract gives a service 2 s to exit. One whose session cannot close (its
+            # router or launcher is gone) must not outlive the stack: it exits anyway.
+            timer = threading.Timer(FORCED_EXIT_S, _forced_exit, args=(self.service,))
+            timer.daemon = True
+            timer.start()
         self.stop_requested.set()
 
     @property
