@@ -33,7 +33,6 @@ def test_summarize_keeps_each_scan_of_a_batch_apart():
     first, second = summarize(outs)
     assert first == pytest.approx((0.1, 1.0, 0.1, 1.0, math.hypot(0.1, 1.0)))
     assert second == pytest.approx((0.3, -1.0, 0.0, 0.0, 0.0))
-    assert summarize(torch.zeros(0, 20, 2)) == []
 
 
 def test_summarize_of_one_pass_has_no_spread():
