@@ -240,6 +240,15 @@ def markdown(report: dict, command: str, machine: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _save(fig, ax, title: str, path: Path) -> None:
+    import matplotlib.pyplot as plt
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def plots(report: dict, sets: dict, out: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -258,11 +267,7 @@ def plots(report: dict, sets: dict, out: Path) -> None:
     ax.plot([0, 1], [0, 1], "k:", lw=1)
     ax.set_xlabel("false positive rate (id states flagged)")
     ax.set_ylabel(f"true positive rate ({', '.join(unfamiliar)})")
-    ax.legend(fontsize=8)
-    ax.set_title("unfamiliar worlds against the training world")
-    fig.tight_layout()
-    fig.savefig(out / "roc.png", dpi=110)
-    plt.close(fig)
+    _save(fig, ax, "unfamiliar worlds against the training world", out / "roc.png")
 
     pooled_error = np.concatenate([errors[s] for s in sets])
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -273,11 +278,7 @@ def plots(report: dict, sets: dict, out: Path) -> None:
     ax.plot(coverage, risk_coverage(pooled_error, pooled_error), "k--", label="oracle")
     ax.set_xlabel("coverage (share of states kept, lowest u first)")
     ax.set_ylabel("mean error of the states kept")
-    ax.legend(fontsize=8)
-    ax.set_title("risk-coverage, every set pooled")
-    fig.tight_layout()
-    fig.savefig(out / "risk_coverage.png", dpi=110)
-    plt.close(fig)
+    _save(fig, ax, "risk-coverage, every set pooled", out / "risk_coverage.png")
 
     residual = np.abs(np.concatenate([per_set[s]["command"] - sets[s][1] for s in sets]))
     sigma = np.maximum(np.concatenate([per_set[s]["sigma"] for s in sets]), 1e-6)
@@ -290,11 +291,7 @@ def plots(report: dict, sets: dict, out: Path) -> None:
     ax.plot([0, 1], [0, 1], "k:", lw=1)
     ax.set_xlabel("expected share within k sigma (Gaussian)")
     ax.set_ylabel("observed share of |error| within k sigma")
-    ax.legend(fontsize=8)
-    ax.set_title("MC dropout's spread as a predictive sigma")
-    fig.tight_layout()
-    fig.savefig(out / "reliability.png", dpi=110)
-    plt.close(fig)
+    _save(fig, ax, "MC dropout's spread as a predictive sigma", out / "reliability.png")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
