@@ -6,6 +6,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from conftest import ROOT
 
 from wary.bench import SECTIONS, TARGETS
@@ -38,6 +40,17 @@ def test_quick_bench_writes_every_section_with_numbers(tmp_path):
     cpu = result["sections"]["lockstep"]["figures"]["cpu_ms_per_tick"]
     assert {"sim", "policy", "safety", "arbiter"} <= set(cpu["services"]), cpu
     assert all(v > 0 for v in cpu["services"].values()) and cpu["value"] == sum(cpu["services"].values())
+    # The floor's ceilings are what its docstring says they are, from its own parts: the
+    # lockstep one from the serial chain at the contract's 5 Hz, the aggregate one from the
+    # simulated seconds every core's fleet process covered in its wall seconds.
+    floor = result["sections"]["floor"]["figures"]
+    chain = sum(floor[f"{s}_ms"]["median"] for s in ("physics", "sensing", "policy", "arbiter"))
+    assert floor["chain_ms"]["value"] == pytest.approx(chain)
+    assert floor["lockstep_ceiling_x"]["value"] == pytest.approx(1000 / (5 * chain))
+    fleet = floor["aggregate_ceiling_x"]
+    assert fleet["processes"] == result["machine"]["cores"] and fleet["robots_each"] >= 2
+    assert fleet["value"] == pytest.approx(fleet["sim_s"] / fleet["wall_s"], rel=0.01)
+    assert floor["collisions"]["value"] == 0, "the stack's own code drove into an obstacle with no bus in the way"
 
 
 def test_profiling_scripts_run_and_report_each_figure():

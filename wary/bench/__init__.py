@@ -1,6 +1,9 @@
 """Benchmarks of the stack on this machine, each against its naive baseline or its floor.
 
+  0 floor       one robot-tick's CPU with no bus (physics, sensing, policy, safety, arbiter,
+                msgpack) and the real-time factors it allows here: the ceilings of 4 and 8
   1 inference   MC dropout T=20 on one core: the service's batched pass vs 20 plain passes
+    safety      the shield's sweep per scan; the policy's per-scan cost with each estimator
   2 transport   Zenoh round trip of a scan-sized msgpack payload, two processes, unix and TCP
   3 latency     scan -> policy + safety -> arbiter -> command, wall clock at 5 Hz and faster
   4 lockstep    the whole stack in lockstep: simulated seconds per wall second, ticks/s

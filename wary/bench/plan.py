@@ -6,10 +6,10 @@ from dataclasses import dataclass
 # A section is a module wary/bench/sections/<name>.py with `measure(bench) -> dict`; adding
 # one is that module and its name here (and in RUN_ORDER; in STACK_SECTIONS if it runs on
 # the shared stack; a target in TARGETS if it has one). Reported in this order.
-SECTIONS = ("inference", "safety", "transport", "latency", "lockstep", "training", "recorder", "fleet", "campaign")
+SECTIONS = ("floor", "inference", "safety", "transport", "latency", "lockstep", "training", "recorder", "fleet", "campaign")
 # Run order: the in-process sections first, then the stack's (one set of services, up once),
 # then those that start services of their own.
-RUN_ORDER = ("inference", "safety", "transport", "training", "latency", "lockstep", "recorder", "fleet", "campaign",
+RUN_ORDER = ("floor", "inference", "safety", "transport", "training", "latency", "lockstep", "recorder", "fleet", "campaign",
              "secure")
 # Run only when named in --only: the cost of --secure, four stacks of its own.
 EXTRA_SECTIONS = ("secure",)
