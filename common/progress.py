@@ -18,6 +18,7 @@ import time
 
 CLEAR_LINE = "\r\x1b[K"
 BAR = 24
+ETA_FROM = 0.01   # share of the (fresh) work done before an ETA is shown
 
 
 class LiveLine:
@@ -88,7 +89,9 @@ class Progress:
     def text(self, note: str = "") -> str:
         elapsed = self.elapsed()
         fresh = self.done - self.already
-        eta = elapsed / fresh * (self.total - self.done) if fresh > 0 else None
+        # Extrapolated from less than 1% of the work, an ETA is noise (the bench's first
+        # microseconds of a section gave "ETA 29:36:43"): none until then.
+        eta = elapsed / fresh * (self.total - self.done) if fresh >= ETA_FROM * (self.total - self.already) > 0 else None
         count = f"{self.done:.0f}/{self.total:.0f}" + (f" {self.unit}" if self.unit else "")
         pct = 100 * self.done / self.total if self.total else 100.0
         body = (f"{self.what}: {count + ' (' if self.counted else ''}{pct:.0f}%{')' if self.counted else ''}, "

@@ -5,6 +5,9 @@ generator (`mask_rng`) drawn one way (`keep_masks`), so a seed fixes both.
 """
 from __future__ import annotations
 
+import hashlib
+from collections.abc import Sequence
+
 import numpy as np
 import torch
 import torch.nn.functional as F
@@ -23,6 +26,13 @@ CHUNK_ROBOTS = 8
 def mask_rng(seed: int) -> np.random.Generator:
     """The generator every dropout mask here is drawn from (MC passes and training)."""
     return np.random.Generator(np.random.SFC64(seed))
+
+
+def robot_stream(seed: int, robot: str) -> np.random.Generator:
+    """Robot `robot`'s own mask generator under a --fleet policy seeded `seed`: a function
+    of the two alone, so a robot's masks do not depend on which robots share the policy."""
+    digest = hashlib.sha256(f"{seed}/{robot}".encode()).digest()
+    return mask_rng(int.from_bytes(digest[:8], "little"))
 
 
 def keep_masks(n: int, p: float, rng: np.random.Generator) -> torch.Tensor:
@@ -47,8 +57,15 @@ def train_forward(net: "PolicyNet", x: torch.Tensor, rng: np.random.Generator) -
 
 
 @torch.inference_mode()
-def mc_forward_batch(net: PolicyNet, xs: torch.Tensor, samples: int, rng: np.random.Generator) -> torch.Tensor:
+def mc_forward_batch(net: PolicyNet, xs: torch.Tensor, samples: int,
+                     rng: np.random.Generator | Sequence[np.random.Generator]) -> torch.Tensor:
     """`samples` MC-dropout outputs for each of B preprocessed scans xs (B, beams): (B, samples, 2).
+
+    `rng` is one generator for the whole batch, or a sequence of B, one per scan: each scan's
+    masks then come from its own generator alone, so its outputs are those of the same scan
+    passed alone with that generator, whatever shares its batch (the convolutions and
+    products here are row-independent: tests/test_policy_fleet.py checks it bit for bit).
+    A --fleet policy gives each robot its stream this way. With one scan both are the same.
 
     Each row is an exact sample of the network with dropout on: every mask element is drawn
     independently per scan and per sample. The first conv block comes before any mask, so it
@@ -59,15 +76,23 @@ def mc_forward_batch(net: PolicyNet, xs: torch.Tensor, samples: int, rng: np.ran
     p = c.dropout
     s = 1.0 / (1.0 - p)
     w2, b2, w_head = net.conv2.weight * s, net.conv2.bias * s, net.head.weight * s
+    per_scan = not isinstance(rng, np.random.Generator)
+    if per_scan and len(rng) != len(xs):
+        raise ValueError(f"{len(rng)} generators for {len(xs)} scans: give one, or one per scan")
     outs = []
-    for chunk in xs.split(CHUNK_ROBOTS):
+    for start in range(0, len(xs), CHUNK_ROBOTS):
+        chunk = xs[start:start + CHUNK_ROBOTS]
         b = len(chunk)
         h1 = net.block1(chunk) * s                                  # (b, filters, length)
         rows = b * samples
-        # One draw for the three layers, cut into contiguous per-layer masks.
-        k1, k2, k3 = keep_masks(rows * (h1[0].numel() + c.conv2_filters * c.flat_length() + c.hidden),
-                                p, rng).split([rows * h1[0].numel(), rows * c.conv2_filters * c.flat_length(),
-                                               rows * c.hidden])
+        # One draw for the three layers (per scan, with a generator each), cut into
+        # contiguous per-layer masks.
+        sizes = [samples * h1[0].numel(), samples * c.conv2_filters * c.flat_length(), samples * c.hidden]
+        if per_scan:
+            draws = [keep_masks(sum(sizes), p, g).split(sizes) for g in rng[start:start + b]]
+            k1, k2, k3 = (torch.cat([d[layer] for d in draws]) for layer in range(3))
+        else:
+            k1, k2, k3 = keep_masks(b * sum(sizes), p, rng).split([b * n for n in sizes])
         h = (h1.unsqueeze(1) * k1.view(b, samples, *h1.shape[1:])).flatten(0, 1)
         # _conv_forward: the layer's own padding (circular, zeros or none) with scaled weights.
         h = pool2(net.conv2._conv_forward(h, w2, b2)).relu_()

@@ -64,3 +64,14 @@ def test_the_bench_expects_each_section_to_take_as_long_as_in_its_newest_result_
     assert full == {"latency": 140.0, "fleet": 20.0, "training": 60.0}
     assert expected_seconds(["latency"], tmp_path, quick=True, fallback=10.0) == {"latency": 3.0}
     assert expected_seconds(["latency"], tmp_path / "missing", quick=True, fallback=10.0) == {"latency": 10.0}
+
+
+def test_no_eta_is_extrapolated_from_a_sliver_of_the_work():
+    # The bench's bar a moment into its first section: 0.001 of 600 expected seconds done.
+    log = io.StringIO()
+    bar = Progress("wary bench", 600.0, stream=log, every_s=0.0, counted=False)
+    bar.update(0.001, "[1/10 floor] start")
+    assert "ETA ?" in log.getvalue(), log.getvalue()
+    time.sleep(0.1)
+    bar.update(60.0, "[2/10 inference] start")   # a tenth of it in >= 0.1 s: a real estimate
+    assert re.search(r"ETA 0:0\d", log.getvalue().splitlines()[-1]), log.getvalue()

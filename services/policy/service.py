@@ -15,7 +15,9 @@ threshold).
 
 Subscribes nav/<r>/scan and nav/model, publishes nav/<r>/policy with the scan's seq and
 stamp. With --fleet it serves every robot: it subscribes nav/*/scan, takes all the scans
-waiting at once into one batched forward pass and answers each on its own robot's key. Models are swapped without a pause: a new one (announced on nav/model, or the
+waiting at once into one batched forward pass and answers each on its own robot's key; each
+robot's dropout masks come from a stream of its own (seeded by --seed and the robot's name),
+so a robot's answers are the same bit for bit whichever robots share the policy. Models are swapped without a pause: a new one (announced on nav/model, or the
 active model's file changing on disk) is loaded and checked on a background thread, and the
 worker installs it between two scans.
 """
@@ -37,7 +39,7 @@ from common.bus import add_bus_args, open_session
 from common.messages import MODEL, POLICY, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, Publisher, Sample, ServiceRuntime, setup_logging
 from navpolicy.ensemble import ensemble_forward_batch
-from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
 from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
@@ -143,8 +145,9 @@ class Policy:
         self.estimator = estimator_for(args.uncertainty, model)
         self.collapsed = 0
         self.samples = 1 if args.deterministic else args.samples
-        seed = args.seed if args.seed is not None else secrets.randbits(63)
-        self.rng = mask_rng(seed)
+        self.seed = args.seed if args.seed is not None else secrets.randbits(63)
+        self.rng = mask_rng(self.seed)
+        self.streams: dict[str, np.random.Generator] = {}   # --fleet: robot -> its own masks
         self.swaps = self.model_rejected = 0
         self.batches = self.largest_batch = self.superseded = 0
         self.outs: dict[str, Publisher] = {}   # robot -> its nav/<robot>/policy publisher
@@ -232,7 +235,7 @@ class Policy:
             nan_share = [float(np.isnan(r).mean()) for _, (_, r) in checked]
             results, extra = self.uncertainty(x, nan_share, results)
         else:
-            results = summarize(mc_forward_batch(net, x, self.samples, self.rng))
+            results = summarize(mc_forward_batch(net, x, self.samples, self.masks_for(checked)))
             nan_share = [float(np.isnan(r).mean()) for _, (_, r) in checked]
             results, extra = self.uncertainty(x, nan_share, results)
         infer_ms = (time.perf_counter() - t0) * 1e3
@@ -248,6 +251,18 @@ class Policy:
                                   "sigma_w": sw, "u": u, "samples": self.samples, "model": self.model.name,
                                   "infer_ms": infer_ms, "batch": len(checked), **more}))
         return answers
+
+    def masks_for(self, checked: list[tuple[str, tuple]]):
+        """The mask generator(s) of a pass: the service's one stream, or under --fleet one per
+        robot (robot_stream), so that a robot's commands and u are the same whichever robots
+        share its batches, bit for bit."""
+        if not self.args.fleet:
+            return self.rng
+        robots = [keys.robot_of(key) for key, _ in checked]
+        for robot in robots:
+            if robot not in self.streams:
+                self.streams[robot] = robot_stream(self.seed, robot)
+        return [self.streams[robot] for robot in robots]
 
     def uncertainty(self, x: torch.Tensor, nan_share: list[float],
                     results: list[tuple]) -> tuple[list[tuple], list[dict]]:
