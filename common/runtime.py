@@ -199,8 +199,29 @@ class Publisher:
         self._pub.put(payload)
 
 
+# Robots a --fleet service serves at most: a sample on the key of one robot more is rejected,
+# so that a flood of made-up robot names cannot grow its per-robot state without bound.
+FLEET_ROBOTS = 1024
+
 # Seconds after SIGTERM/SIGINT after which a service that has not exited is ended.
 FORCED_EXIT_S = 3.0
+
+
+class RobotPublishers:
+    """A --fleet service's publishers of one output, one per robot, each made on first use:
+    `pubs.for_key(sample.key)` is the publisher of the robot that sample came from."""
+
+    def __init__(self, runtime: "ServiceRuntime", output: str):
+        self._rt, self._output = runtime, output
+        self.by_robot: dict[str, Publisher] = {}
+
+    def for_key(self, key: str) -> Publisher:
+        return self.for_robot(keys.robot_of(key))
+
+    def for_robot(self, robot: str) -> Publisher:
+        if robot not in self.by_robot:
+            self.by_robot[robot] = self._rt.publisher(self._output, robot)
+        return self.by_robot[robot]
 
 
 def _forced_exit(service: str) -> None:
@@ -223,6 +244,7 @@ class ServiceRuntime:
         self._served: list[tuple] = []   # (queryable, its request thread)
         self._old_handlers: dict = {}
         self._token = None
+        self._robots: set[str] = set()    # the robots admitted (admit)
         self._last_reject_log = 0.0
         self._rejects_unlogged = 0
         # Zenoh's callback only queues the query; the status thread replies. It waits on a
@@ -369,6 +391,17 @@ class ServiceRuntime:
         thread = threading.Thread(target=serve_requests, name=f"requests-{queryable}", daemon=True)
         self._served.append((handle, thread))
         thread.start()
+
+    def admit(self, key: str) -> str | None:
+        """The robot a sample's key belongs to, or None (the sample rejected) when it would be
+        robot FLEET_ROBOTS + 1 of this service."""
+        robot = keys.robot_of(key)
+        if robot not in self._robots:
+            if len(self._robots) >= FLEET_ROBOTS:
+                self.reject(f"{key}: this service already serves {FLEET_ROBOTS} robots, the most it takes")
+                return None
+            self._robots.add(robot)
+        return robot
 
     def reject(self, error: MessageError | str) -> None:
         """Count a payload that broke the contract; log it, at most once a second."""

@@ -36,8 +36,8 @@ import torch
 
 from common import keys
 from common.bus import add_bus_args, open_session
-from common.messages import MODEL, POLICY, SCAN, scan_ranges
-from common.runtime import Input, Node, Output, Publisher, Sample, ServiceRuntime, setup_logging
+from common.messages import EPISODE, MODEL, POLICY, SCAN, scan_ranges
+from common.runtime import Input, Node, Output, RobotPublishers, Sample, ServiceRuntime, setup_logging
 from navpolicy.ensemble import ensemble_forward_batch
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
 from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
@@ -52,6 +52,7 @@ SCAN_CAPACITY = 8
 # (an older one waiting beside it is superseded), so this bounds a burst, not staleness:
 # 4,096 is 20 scans each for 200 robots.
 FLEET_CAPACITY = 4096
+FLEET_EPISODES = 256   # --fleet: episode events waiting (two an episode; they come rarely)
 POLL_S = 1.0          # how often the active model's file is checked for a change
 # Beam geometry the network was trained on: beam 0 straight ahead, counter-clockwise, evenly
 # over a full turn. A scan laid out otherwise would be silently misread, so it is rejected.
@@ -61,6 +62,7 @@ ANGLE_TOL = 1e-3      # relative, on the increment; absolute (rad) on angle_min
 NODE = Node("policy",
             inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_CAPACITY),
                     "fleet_scans": Input("nav/*/scan", SCAN, capacity=FLEET_CAPACITY),
+                    "fleet_episodes": Input("nav/*/episode", EPISODE, capacity=FLEET_EPISODES),
                     "model": Input(keys.MODEL, MODEL, capacity=4)},
             outputs={"policy": Output("nav/{robot}/policy", POLICY)})
 
@@ -150,7 +152,7 @@ class Policy:
         self.streams: dict[str, np.random.Generator] = {}   # --fleet: robot -> its own masks
         self.swaps = self.model_rejected = 0
         self.batches = self.largest_batch = self.superseded = 0
-        self.outs: dict[str, Publisher] = {}   # robot -> its nav/<robot>/policy publisher
+        self.outs: RobotPublishers | None = None   # each robot's nav/<robot>/policy publisher (main's)
         self.last_model_error: str | None = None
         self.loader = ModelLoader()
         self.watch_path, self.watch_sig = model.path, _signature(model.path)
@@ -162,7 +164,7 @@ class Policy:
                 "uncertainty": self.estimator, "collapsed": self.collapsed,
                 "deterministic": self.args.deterministic, "swaps": self.swaps,
                 "model_rejected": self.model_rejected, "last_model_error": self.last_model_error,
-                "fleet": self.args.fleet, "robots": len(self.outs), "batches": self.batches,
+                "fleet": self.args.fleet, "robots": len(self.outs.by_robot) if self.outs else 0, "batches": self.batches,
                 "largest_batch": self.largest_batch, "superseded": self.superseded}
 
     # -- model swaps (worker thread, between scans) --------------------------------------
@@ -252,10 +254,22 @@ class Policy:
                                   "infer_ms": infer_ms, "batch": len(checked), **more}))
         return answers
 
+    def on_episode(self, key: str, msg: dict, rt: ServiceRuntime) -> None:
+        """--fleet: a robot's episode start restarts its masks from the episode's seed, as a
+        single-robot policy given that --seed (the launcher gives the sim and the policy one
+        seed): so a robot of a fleet stack answers as the same run of a stack of its own."""
+        if msg["event"] != "start" or rt.admit(key) is None:
+            return
+        if msg["seed"] < 0:
+            rt.reject(f"{key}: episode seed {msg['seed']}: masks need a seed of 0 or more; "
+                      f"{keys.robot_of(key)} keeps its stream")
+            return
+        self.streams[keys.robot_of(key)] = mask_rng(msg["seed"])
+
     def masks_for(self, checked: list[tuple[str, tuple]]):
         """The mask generator(s) of a pass: the service's one stream, or under --fleet one per
-        robot (robot_stream), so that a robot's commands and u are the same whichever robots
-        share its batches, bit for bit."""
+        robot (from its episode's seed, on_episode; before any, robot_stream), so that a
+        robot's commands and u are the same whichever robots share its batches, bit for bit."""
         if not self.args.fleet:
             return self.rng
         robots = [keys.robot_of(key) for key, _ in checked]
@@ -299,11 +313,8 @@ class Policy:
 
     def publish(self, key: str, msg: dict, rt: ServiceRuntime) -> None:
         """The answer to the scan that came on `key`, on that robot's policy key."""
-        robot = keys.robot_of(key)
-        if robot not in self.outs:
-            self.outs[robot] = rt.publisher("policy", robot)
         rt.last_seq = msg["seq"]   # before the put: a status query never lags the answer
-        self.outs[robot].put(msg)
+        self.outs.for_key(key).put(msg)
 
 
 def main(argv=None) -> None:
@@ -318,10 +329,11 @@ def main(argv=None) -> None:
     log.info("model %s (%s, sha256 %s), %s", model.name, model.path, model.sha256[:12],
              "deterministic" if args.deterministic else f"MC dropout T={policy.samples}, u {policy.estimator}")
     with open_session(args) as session, \
-            ServiceRuntime(NODE.only("fleet_scans" if args.fleet else "scan", "model"),
+            ServiceRuntime(NODE.only(*(("fleet_scans", "fleet_episodes") if args.fleet else ("scan",)), "model"),
                            args.robot, session, policy.status_extra) as rt:
+        policy.outs = RobotPublishers(rt, "policy")
         if not args.fleet:
-            policy.outs[args.robot] = rt.publisher("policy")
+            policy.outs.for_robot(args.robot)   # declared before the token, as every output
         rt.set_ready()
         for sample in rt.samples(timeout=POLL_S):
             policy.maintain()
@@ -330,13 +342,18 @@ def main(argv=None) -> None:
             if sample.input == "model":
                 policy.on_announcement(sample.msg)
                 continue
+            if sample.input == "fleet_episodes":
+                policy.on_episode(sample.key, sample.msg, rt)
+                continue
             batch = [sample]
             while args.fleet and (more := rt.next_sample(0, after_stop=True)) is not None:
                 if more.input == "model":
                     policy.on_announcement(more.msg)
+                elif more.input == "fleet_episodes":
+                    policy.on_episode(more.key, more.msg, rt)
                 else:
                     batch.append(more)
-            checked = policy.usable(batch, rt)
+            checked = policy.usable([s for s in batch if rt.admit(s.key) is not None], rt)
             if args.fleet:
                 checked = policy.newest_per_robot(checked)
             for key, msg in policy.answer(checked, rt):

@@ -1,8 +1,11 @@
 """The safety service's Zenoh shell: scan in, risk out, one per scan with its seq and stamp.
 
-    python -m services.safety [--risk-profile NAME] [bus options]
+    python -m services.safety [--risk-profile NAME] [--fleet] [bus options]
 
-The maths is in risk.py; this file declares the keys, calls it and publishes.
+The maths is in risk.py; this file declares the keys, calls it and publishes. With --fleet
+it serves every robot: nav/*/scan in, each robot's nav/<robot>/risk out (a scan's risk
+depends on that scan alone, so a robot's risks are those it would get from a safety of its
+own).
 """
 from __future__ import annotations
 
@@ -10,7 +13,7 @@ import argparse
 
 from common.bus import add_bus_args, open_session
 from common.messages import RISK, SCAN, scan_ranges
-from common.runtime import Input, Node, Output, ServiceRuntime
+from common.runtime import Input, Node, Output, RobotPublishers, ServiceRuntime
 from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
 
 # A risk for an old scan is of no use (the arbiter has stopped the robot for that seq
@@ -19,8 +22,13 @@ from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
 # a full ring is drained long before the arbiter's deadline.
 SCAN_RING = 16
 
+# --fleet: one ring for every robot's scans, 64 each for a fleet of 64.
+FLEET_RING = 4096
+
+# --fleet reads fleet_scans in place of scan.
 NODE = Node("safety",
-            inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_RING)},
+            inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_RING),
+                    "fleet_scans": Input("nav/*/scan", SCAN, capacity=FLEET_RING)},
             outputs={"risk": Output("nav/{robot}/risk", RISK)})
 
 
@@ -30,6 +38,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     known = ", ".join(f"{name} ({p.summary})" for name, p in PROFILES.items())
     parser.add_argument("--risk-profile", default=DEFAULT_PROFILE, metavar="NAME",
                         help=f"risk profile: {known}; default {DEFAULT_PROFILE}")
+    parser.add_argument("--fleet", action="store_true",
+                        help="serve every robot: nav/*/scan in, each robot's nav/<robot>/risk out; "
+                             "status and liveliness stay under --robot")
     add_bus_args(parser)
     args = parser.parse_args(argv)
     if args.risk_profile not in PROFILES:
@@ -41,21 +52,28 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     profile = PROFILES[args.risk_profile]
     faults = 0
+    risks: RobotPublishers | None = None
 
     def status_extra() -> dict:
-        return {"profile": profile.name, "sensor_faults": faults}
+        return {"profile": profile.name, "sensor_faults": faults, "fleet": args.fleet,
+                "robots": len(risks.by_robot) if risks else 0}
 
     with open_session(args) as session, \
-            ServiceRuntime(NODE, args.robot, session, status_extra) as rt:
-        publisher = rt.publisher("risk")
+            ServiceRuntime(NODE.only("fleet_scans" if args.fleet else "scan"), args.robot, session,
+                           status_extra) as rt:
+        risks = RobotPublishers(rt, "risk")
+        if not args.fleet:
+            risks.for_robot(args.robot)   # declared before the token, as every output
         rt.set_ready()
         for sample in rt.samples():
+            if rt.admit(sample.key) is None:
+                continue
             scan = sample.msg
             r = risk_from_scan(scan_ranges(scan), scan["angle_min"], scan["angle_increment"], profile)
             if r.sensor_fault:
                 faults += 1
             rt.last_seq = scan["seq"]   # before the put: a status query never lags the answer
-            publisher.put({
+            risks.for_key(sample.key).put({
                 "seq": scan["seq"], "stamp": scan["stamp"], "risk": r.risk, "level": r.level,
                 "min_range": r.min_range, "bearing": r.bearing, "profile": profile.name,
                 "nan_beams": r.nan_beams, "sensor_fault": r.sensor_fault})

@@ -3,20 +3,29 @@
     python -m services.sim [--world NAME-or-PATH] [--spawn=X,Y,YAW] [--seed N] [--lockstep]
                            [--deadline S] [--drive cmd_vel|expert] [--rate HZ]
                            [--duration S] [--cmd-timeout S] [bus options]
+    python -m services.sim --fleet FILE --lockstep [--deadline S] [--drive ...] [--rate HZ] [bus options]
 
 The physics and the LiDAR are in navsim; this file declares the keys, paces the loop and
-publishes. Configuration is checked (world loaded, spawn tested) before Zenoh opens, so a
+publishes. With --fleet one process steps several robots, each in a simulation of its own
+(FILE: a JSON list of {"robot", "world", "spawn": [x, y, yaw] or null, "seed", "duration"}),
+in lockstep: every robot's scan of a period goes out, then each robot steps with its own
+command; each robot's messages go on its own keys and are those a sim of its own would
+publish for the same commands. Configuration is checked (world loaded, spawn tested) before Zenoh opens, so a
 bad option costs one line on stderr and exit status 2, never a half-started service.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import time
+from dataclasses import dataclass
+from pathlib import Path
 
-from common import robot as tb3
+from common import keys, robot as tb3
 from common.contract import DEFAULT_WORLD
+from common.keys import check_robot
 from common.bus import add_bus_args, await_live_services, is_client, open_session
 from common.messages import CMD_VEL, COLLISION, EPISODE, EXPERT, ODOM, SCAN, pack_ranges
 from common.runtime import Input, Node, Output, ServiceRuntime
@@ -26,10 +35,16 @@ from navsim.world import WORLDS, WorldError
 # Commands queue up only if the worker stalls; the newest ones are the ones that matter.
 DRIVE_RING = 16
 
-# --drive picks which of the two drive inputs the sim reads.
+# --fleet: every robot's commands in one ring, 16 a robot for a fleet of 64.
+FLEET_DRIVE_RING = 1024
+FLEET_FIELDS = {"robot", "world", "spawn", "seed", "duration"}
+
+# --drive picks which of the two drive inputs the sim reads (--fleet: on every robot's keys).
 NODE = Node("sim",
             inputs={"cmd_vel": Input("nav/{robot}/cmd_vel", CMD_VEL, capacity=DRIVE_RING),
-                    "expert": Input("nav/{robot}/expert", EXPERT, capacity=DRIVE_RING)},
+                    "expert": Input("nav/{robot}/expert", EXPERT, capacity=DRIVE_RING),
+                    "fleet_cmd_vel": Input("nav/*/cmd_vel", CMD_VEL, capacity=FLEET_DRIVE_RING),
+                    "fleet_expert": Input("nav/*/expert", EXPERT, capacity=FLEET_DRIVE_RING)},
             outputs={name: Output(f"nav/{{robot}}/{name}", message) for name, message in
                      (("scan", SCAN), ("odom", ODOM), ("collision", COLLISION), ("episode", EPISODE))})
 # Before its first scan the sim waits at most this long for its consumers to be linked
@@ -52,20 +67,25 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="python -m services.sim",
         description="A TurtleBot3 Burger with a 360-beam LiDAR in a MuJoCo world.")
-    parser.add_argument("--world", default=DEFAULT_WORLD, metavar="NAME-or-PATH",
+    parser.add_argument("--world", default=None, metavar="NAME-or-PATH",
                         help=f"one of {', '.join(sorted(WORLDS))}, or an MJCF file of static "
                              f"obstacles into which the robot is placed (default {DEFAULT_WORLD})")
     parser.add_argument("--spawn", metavar="X,Y,YAW",
                         help="start pose in metres and radians; write it with '=' "
                              "(--spawn=-2.0,-0.5,0) because a leading minus otherwise reads as "
                              "an option (default: the world's own spawn)")
-    parser.add_argument("--seed", type=int, default=0, help="LiDAR noise seed (default 0)")
+    parser.add_argument("--seed", type=int, default=None, help="LiDAR noise seed (default 0)")
     parser.add_argument("--lockstep", action="store_true",
                         help="wait for the drive command of each scan before stepping")
     parser.add_argument("--deadline", type=float, default=1.0, metavar="S",
                         help="lockstep: wall seconds to wait for a scan's command before "
                              "stepping with zero velocity (default 1.0)")
-    parser.add_argument("--drive", choices=sorted(NODE.inputs), default="cmd_vel",
+    parser.add_argument("--fleet", metavar="FILE",
+                        help="several robots in one process, each in a simulation of its own: a JSON "
+                             "list of {robot, world, spawn ([x, y, yaw] or null), seed, duration}, "
+                             "one entry a robot; needs --lockstep; takes the place of --world, --spawn, "
+                             "--seed and --duration")
+    parser.add_argument("--drive", choices=("cmd_vel", "expert"), default="cmd_vel",
                         help="key the drive commands come on (default cmd_vel)")
     parser.add_argument("--rate", type=float, default=tb3.CONTROL_RATE, metavar="HZ",
                         help=f"control periods per simulated second (default {tb3.CONTROL_RATE:g})")
@@ -81,6 +101,16 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         value = getattr(args, name)
         if value is not None and not (math.isfinite(value) and value > 0):
             parser.exit(2, f"error: --{name.replace('_', '-')} must be a positive number, got {value}\n")
+    if args.fleet is not None:
+        given = [name for name in ("world", "spawn", "seed", "duration") if getattr(args, name) is not None]
+        if given:
+            parser.exit(2, f"error: --fleet gives each robot its own {', '.join(given)}: leave out "
+                           f"--{' --'.join(given)}\n")
+        if not args.lockstep:
+            parser.exit(2, "error: --fleet steps its robots in lockstep: add --lockstep\n")
+        return args
+    args.world = DEFAULT_WORLD if args.world is None else args.world
+    args.seed = 0 if args.seed is None else args.seed
     if args.spawn is not None:
         try:
             args.spawn = _parse_spawn(args.spawn)
@@ -89,47 +119,135 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
+@dataclass(frozen=True)
+class FleetRobot:
+    """One robot of a --fleet file."""
+    robot: str
+    world: str
+    spawn: tuple[float, float, float] | None
+    seed: int
+    duration: float
+
+
+def read_fleet(path: str) -> list[FleetRobot]:
+    """The robots of a --fleet file; ValueError naming the file, the entry and what is wrong."""
+    try:
+        entries = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise ValueError(f"--fleet {path}: cannot read it ({exc.strerror})") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"--fleet {path}: not JSON ({exc})") from None
+    if not isinstance(entries, list) or not entries:
+        raise ValueError(f"--fleet {path}: want a non-empty JSON list of robots, one object each")
+    robots = []
+    for i, entry in enumerate(entries):
+        where = f"--fleet {path}: entry {i}"
+        if not isinstance(entry, dict) or set(entry) != FLEET_FIELDS:
+            raise ValueError(f"{where}: want exactly the fields {', '.join(sorted(FLEET_FIELDS))}, got "
+                             f"{sorted(entry) if isinstance(entry, dict) else type(entry).__name__}")
+        try:
+            robot = check_robot(entry["robot"]) if isinstance(entry["robot"], str) else None
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from None
+        if robot is None or not isinstance(entry["world"], str):
+            raise ValueError(f"{where}: robot and world are text")
+        spawn = entry["spawn"]
+        if spawn is not None:
+            try:
+                if not isinstance(spawn, list):
+                    raise ValueError(spawn)
+                spawn = _parse_spawn(",".join(str(v) for v in spawn))
+            except ValueError:
+                raise ValueError(f"{where}: spawn is [x, y, yaw] (three numbers, metres and radians) or null, "
+                                 f"got {spawn!r}") from None
+        seed, duration = entry["seed"], entry["duration"]
+        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+            raise ValueError(f"{where}: seed is a whole number, 0 or more, got {seed!r}")
+        if not isinstance(duration, (int, float)) or isinstance(duration, bool) \
+                or not (math.isfinite(duration) and duration > 0):
+            raise ValueError(f"{where}: duration is a positive number of simulated seconds, got {duration!r}")
+        robots.append(FleetRobot(robot, entry["world"], spawn, seed, float(duration)))
+    names = [r.robot for r in robots]
+    if len(set(names)) < len(names):
+        raise ValueError(f"--fleet {path}: robot {next(n for n in names if names.count(n) > 1)!r} comes twice")
+    return robots
+
+
+class RobotSim:
+    """One robot's simulation on the bus: its outputs, published on its own keys."""
+
+    def __init__(self, sim: Simulation, rt: ServiceRuntime, robot: str, world: str, seed: int,
+                 duration: float | None):
+        self.sim, self.rt, self.robot, self.world, self.seed, self.duration = sim, rt, robot, world, seed, duration
+        self.scan_pub = rt.publisher("scan", robot)
+        self.odom_pub = rt.publisher("odom", robot)
+        self.collision_pub = rt.publisher("collision", robot)
+        self.episode_pub = rt.publisher("episode", robot)
+        self.collisions = 0
+
+    @property
+    def over(self) -> bool:
+        """Its --duration is reached (checked after each observation, as the contract says)."""
+        return self.duration is not None and self.sim.stamp >= self.duration - 1e-9
+
+    def observe(self) -> None:
+        sim = self.sim
+        seq, stamp = sim.seq, sim.stamp
+        x, y, yaw = sim.pose()
+        v, w = sim.velocity()
+        self.scan_pub.put({
+            "seq": seq, "stamp": stamp, "angle_min": ANGLE_MIN, "angle_increment": ANGLE_INCREMENT,
+            "range_min": tb3.RANGE_MIN, "range_max": tb3.RANGE_MAX, "ranges": pack_ranges(sim.scan())})
+        self.odom_pub.put({"seq": seq, "stamp": stamp, "x": x, "y": y, "yaw": yaw,
+                           "v": v, "w": w, "clearance": sim.clearance()})
+        self.rt.last_seq = seq
+
+    def step(self, v: float, w: float) -> None:
+        for other in self.sim.step(v, w):
+            # Reported with the seq and stamp of the first scan taken after the contact began.
+            x, y, _ = self.sim.pose()
+            self.collisions += 1
+            self.collision_pub.put({"seq": self.sim.seq, "stamp": self.sim.stamp,
+                                    "x": x, "y": y, "other": other})
+            self.rt.log.info("%s: collision with %s at (%.2f, %.2f), seq %d", self.robot, other, x, y, self.sim.seq)
+
+    def episode(self, event: str, reason: str) -> None:
+        self.episode_pub.put({"event": event, "stamp": self.sim.stamp, "world": self.world, "seed": self.seed,
+                              "reason": reason, "spawn": list(self.sim.spawn)})
+
+
 class SimService:
     """One episode of the simulation on the bus."""
 
     def __init__(self, sim: Simulation, rt: ServiceRuntime, args: argparse.Namespace):
-        self.sim, self.rt, self.args = sim, rt, args
-        self.scan_pub = rt.publisher("scan")
-        self.odom_pub = rt.publisher("odom")
-        self.collision_pub = rt.publisher("collision")
-        self.episode_pub = rt.publisher("episode")
+        self.rt, self.args = rt, args
+        self.robot = RobotSim(sim, rt, args.robot, args.world, args.seed, args.duration)
+        self.sim = sim
         self.commands = 0          # drive commands applied
         self.missed = 0            # lockstep periods with no command in time
         self.ignored = 0           # valid commands for a seq other than the one awaited
-        self.collisions = 0
 
     def status(self) -> dict:
         return {"world": self.args.world, "seed": self.args.seed, "lockstep": self.args.lockstep,
                 "drive": self.args.drive, "stamp": self.sim.stamp, "commands": self.commands,
-                "missed": self.missed, "ignored": self.ignored, "collisions": self.collisions}
+                "missed": self.missed, "ignored": self.ignored, "collisions": self.robot.collisions}
 
     def settle(self) -> None:
         """Before scan 0: wait until someone subscribes to scans and this session is linked
         to every live service, so none misses scan 0 (a recorder would lose it; a seeded
         policy would drift from a replay of the run)."""
-        probe = self.rt.session.declare_publisher(self.scan_pub.key)
-        end = time.monotonic() + SETTLE_S
-        while self.rt.running and time.monotonic() < end and not probe.matching_status.matching:
-            time.sleep(0.02)
-        probe.undeclare()
-        await_live_services(self.rt.session, self.rt.robot, max(0.0, end - time.monotonic()),
-                            own_tokens=1, client=is_client(self.args))
+        settle(self.rt, [self.robot.scan_pub.key], self.rt.robot, own_tokens=1, client=is_client(self.args))
 
     def run(self) -> None:
         self.settle()
-        self._episode("start", "start")
+        self.robot.episode("start", "start")
         reason = "shutdown"
         v = w = 0.0
         last_command = -math.inf
         next_tick = time.monotonic()
         while self.rt.running:
-            self._observe()
-            if self.args.duration is not None and self.sim.stamp >= self.args.duration - 1e-9:
+            self.robot.observe()
+            if self.robot.over:
                 reason = "duration"
                 break
             if self.args.lockstep:
@@ -143,9 +261,8 @@ class SimService:
                     v = w = 0.0
             if not self.rt.running:
                 break
-            for other in self.sim.step(v, w):
-                self._collision(other)
-        self._episode("end", reason)
+            self.robot.step(v, w)
+        self.robot.episode("end", reason)
 
     # -- commands ----------------------------------------------------------------------
     def _command_for(self, seq: int) -> tuple[float, float]:
@@ -180,45 +297,105 @@ class SimService:
             self.commands += 1
         return newest
 
-    # -- outputs -----------------------------------------------------------------------
-    def _observe(self) -> None:
-        sim = self.sim
-        seq, stamp = sim.seq, sim.stamp
-        x, y, yaw = sim.pose()
-        v, w = sim.velocity()
-        self.scan_pub.put({
-            "seq": seq, "stamp": stamp, "angle_min": ANGLE_MIN, "angle_increment": ANGLE_INCREMENT,
-            "range_min": tb3.RANGE_MIN, "range_max": tb3.RANGE_MAX, "ranges": pack_ranges(sim.scan())})
-        self.odom_pub.put({"seq": seq, "stamp": stamp, "x": x, "y": y, "yaw": yaw,
-                           "v": v, "w": w, "clearance": sim.clearance()})
-        self.rt.last_seq = seq
 
-    def _collision(self, other: str) -> None:
-        # Reported with the seq and stamp of the first scan taken after the contact began.
-        x, y, _ = self.sim.pose()
-        self.collisions += 1
-        self.collision_pub.put({"seq": self.sim.seq, "stamp": self.sim.stamp,
-                                "x": x, "y": y, "other": other})
-        self.rt.log.info("collision with %s at (%.2f, %.2f), seq %d", other, x, y, self.sim.seq)
+class FleetSim:
+    """--fleet: several robots' episodes in one process, in lockstep, each on its own keys."""
 
-    def _episode(self, event: str, reason: str) -> None:
-        self.episode_pub.put({"event": event, "stamp": self.sim.stamp,
-                              "world": self.args.world, "seed": self.args.seed,
-                              "reason": reason, "spawn": list(self.sim.spawn)})
+    def __init__(self, robots: list[RobotSim], rt: ServiceRuntime, args: argparse.Namespace):
+        self.robots, self.rt, self.args = robots, rt, args
+        self.active = list(robots)
+        self.commands = self.missed = self.ignored = 0
+
+    def status(self) -> dict:
+        return {"fleet": True, "robots": len(self.robots), "running": len(self.active),
+                "lockstep": True, "drive": self.args.drive, "commands": self.commands, "missed": self.missed,
+                "ignored": self.ignored, "collisions": sum(r.collisions for r in self.robots)}
+
+    def run(self) -> None:
+        session = self.rt.session
+        # Every robot's sim is alive on its own key too, for tools that look a robot up.
+        tokens = [session.liveliness().declare_token(keys.alive(r.robot, "sim")) for r in self.robots]
+        try:
+            settle(self.rt, [r.scan_pub.key for r in self.robots], "*", own_tokens=1 + len(tokens),
+                   client=is_client(self.args))
+            for r in self.robots:
+                r.episode("start", "start")
+            while self.rt.running and self.active:
+                for r in self.active:
+                    r.observe()
+                for r in [r for r in self.active if r.over]:
+                    r.episode("end", "duration")
+                    self.active.remove(r)
+                commands = self._commands_for({r.robot: r.sim.seq for r in self.active})
+                if not self.rt.running:
+                    break
+                for r in self.active:
+                    r.step(*commands.get(r.robot, (0.0, 0.0)))
+            for r in self.active:
+                r.episode("end", "shutdown")
+        finally:
+            for token in tokens:
+                token.undeclare()
+
+    def _commands_for(self, awaited: dict[str, int]) -> dict[str, tuple[float, float]]:
+        """Each awaited robot's command for its scan's seq, until all are in or the deadline
+        passes; a robot whose command did not come stops (is missing from the answer)."""
+        got: dict[str, tuple[float, float]] = {}
+        end = time.monotonic() + self.args.deadline
+        while self.rt.running and len(got) < len(awaited):
+            left = end - time.monotonic()
+            if left <= 0:
+                break
+            sample = self.rt.next_sample(left)
+            if sample is None:
+                continue
+            robot = keys.robot_of(sample.key)
+            if awaited.get(robot) == sample.msg["seq"] and robot not in got:
+                got[robot] = float(sample.msg["v"]), float(sample.msg["w"])
+            else:
+                self.ignored += 1
+        self.commands += len(got)
+        self.missed += len(awaited) - len(got)
+        return got
+
+
+def settle(rt: ServiceRuntime, scan_keys: list[str], robot: str, own_tokens: int, client: bool) -> None:
+    """Before scan 0: wait (at most SETTLE_S in all) until each scan key has a subscriber and
+    this session is linked to every service alive under nav/<robot>/alive/ ("*": any robot)."""
+    end = time.monotonic() + SETTLE_S
+    for key in scan_keys:
+        probe = rt.session.declare_publisher(key)
+        while rt.running and time.monotonic() < end and not probe.matching_status.matching:
+            time.sleep(0.02)
+        probe.undeclare()
+    await_live_services(rt.session, robot, max(0.0, end - time.monotonic()), own_tokens=own_tokens, client=client)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     try:
-        sim = Simulation(args.world, spawn=args.spawn, seed=args.seed, rate=args.rate)
+        if args.fleet is not None:
+            sims = []
+            for e in read_fleet(args.fleet):
+                try:
+                    sims.append((e, Simulation(e.world, spawn=e.spawn, seed=e.seed, rate=args.rate)))
+                except (WorldError, SpawnError) as exc:
+                    raise ValueError(f"--fleet {args.fleet}: robot {e.robot}: {exc}") from None
+        else:
+            sim = Simulation(args.world, spawn=args.spawn, seed=args.seed, rate=args.rate)
     except (WorldError, SpawnError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    drive = ("fleet_" if args.fleet is not None else "") + args.drive
     with open_session(args) as session:
         service = None
-        with ServiceRuntime(NODE.only(args.drive), args.robot, session,
+        with ServiceRuntime(NODE.only(drive), args.robot, session,
                             lambda: service.status() if service else {}) as rt:
-            service = SimService(sim, rt, args)
+            if args.fleet is not None:
+                service = FleetSim([RobotSim(sim, rt, e.robot, e.world, e.seed, e.duration) for e, sim in sims],
+                                   rt, args)
+            else:
+                service = SimService(sim, rt, args)
             rt.set_ready()
             service.run()
     return 0
