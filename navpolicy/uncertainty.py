@@ -78,8 +78,15 @@ class NoveltyIndex:
         self._norms = (self.reference ** 2).sum(axis=1)
 
     def distance(self, cells: np.ndarray) -> np.ndarray:
-        """(B,) mean distance of each row of cells (B, D) to its k nearest reference rows."""
-        sq = (cells ** 2).sum(axis=1)[:, None] - 2.0 * cells @ self.reference.T + self._norms[None, :]
+        """(B,) mean distance of each row of cells (B, D) to its k nearest reference rows.
+
+        One product a row: BLAS sums a (B, D) x (D, N) product in an order that depends on
+        B, so a batched product would give a scan a distance (and a --fleet robot a u) that
+        changes in the 7th digit with the scans beside it."""
+        cells = np.asarray(cells, dtype=np.float32)
+        products = np.concatenate([row @ self.reference.T for row in cells.reshape(len(cells), 1, -1)]) \
+            if len(cells) else np.zeros((0, len(self.reference)), np.float32)
+        sq = (cells ** 2).sum(axis=1)[:, None] - 2.0 * products + self._norms[None, :]
         nearest = np.partition(np.maximum(sq, 0.0), self.k - 1, axis=1)[:, :self.k]
         return np.sqrt(nearest).mean(axis=1).astype(np.float64)
 

@@ -105,8 +105,11 @@ class Stack:
     `say(name, line)` shows each service's lines (None: only its log in run_dir). Use it as a
     context manager: leaving it stops every service, then closes the rendezvous."""
 
-    def __init__(self, robot: str, run_dir: Path, say=None, secure: bool = False, connect: tuple[str, ...] = ()):
+    def __init__(self, robot: str, run_dir: Path, say=None, secure: bool = False, connect: tuple[str, ...] = (),
+                 watch: str | None = None):
+        # `watch`: the key expression watched (default nav/<robot>/**; a fleet's nav/**).
         self.robot, self.run_dir, self.secure, self.connect = robot, run_dir, secure, connect
+        self.watch = watch or f"nav/{robot}/**"
         self.procs: dict[str, subprocess.Popen] = {}
         self.codes: dict[str, int | None] = {}
         self._say = say
@@ -134,7 +137,7 @@ class Stack:
                 shutil.rmtree(self._sock_dir, ignore_errors=True)
                 raise
         self._watch = self.session.declare_subscriber(
-            f"nav/{self.robot}/**",
+            self.watch,
             lambda s: self.inbox.put((str(s.key_expr), s.payload.to_bytes(), time.monotonic())))
         return self
 
@@ -204,8 +207,11 @@ class Stack:
                 log.write(line)
                 self.say(name, line.rstrip())
 
-    def wait_alive(self, name: str, timeout: float = READY_TIMEOUT_S) -> None:
-        key = f"nav/{self.robot}/alive/{name}"
+    def wait_alive(self, name: str, timeout: float = READY_TIMEOUT_S, robot: str | None = None,
+                   service: str | None = None) -> None:
+        """Until process `name` declares nav/<robot>/alive/<service> (default: the stack's
+        robot, and the service `name` is); LaunchError if it exits or times out first."""
+        key = f"nav/{robot or self.robot}/alive/{service or name}"
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             if self.procs[name].poll() is not None:
@@ -260,7 +266,9 @@ class Stack:
         """SIGTERM in reverse start order (the sim first, so nothing ticks on half a stack),
         except that the recorder goes last, so it keeps the answers to the sim's last scan."""
         codes: dict[str, int | None] = {}
-        order = sorted(reversed(list(self.procs.items())), key=lambda item: item[0] in RECORDS_TO_THE_END)
+        # A fleet's recorders are "recorder.<robot>".
+        order = sorted(reversed(list(self.procs.items())),
+                       key=lambda item: item[0].partition(".")[0] in RECORDS_TO_THE_END)
         for name, proc in order:
             if proc.poll() is None:
                 proc.send_signal(signal.SIGTERM)
