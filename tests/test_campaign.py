@@ -112,3 +112,26 @@ def test_a_yaml_matrix_gives_the_same_runs_as_the_same_options(tmp_path):
     assert all(r.spawn_pose is None for r in runs if r.spawn == 0)
     assert all(r.spawn_pose is not None for r in runs if r.spawn == 1)
     assert {(r.mode, r.seed) for r in runs} == {("full", 0), ("full", 1), ("passthrough", 0), ("passthrough", 1)}
+
+
+def test_runs_sharing_fleet_stacks_give_the_rows_of_a_stack_each(tmp_path):
+    """--fleet K puts K model-driven rows in one stack (wary/stack/fleet.py); a row stays a
+    pure function of its parameters: the rows of --fleet 2 (a fleet of two and one of one)
+    are those of --fleet 1, bit for bit, and each recording is where results.csv says."""
+    matrix = ["--worlds", "turtlebot3_world,house", "--seeds", "0-1", "--duration", "3", "--workers", "2"]
+    runs = {}
+    for fleet in ("2", "1"):
+        out = tmp_path / f"fleet{fleet}"
+        done = subprocess.run([sys.executable, "-m", "wary.cli", "campaign", *matrix, "--fleet", fleet,
+                               "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-3000:]
+        assert "4 runs, 12 simulated s" in done.stdout, done.stdout
+        runs[fleet] = rows(out)
+        for r in runs[fleet]:
+            odom = list(read_messages(out / r["recording"], keys="nav/*/odom"))
+            assert len(odom) == 16 and int(r["ticks"]) == 16 and int(r["collisions"]) == 0, r
+    assert [r["recording"] for r in runs["2"]][:2] == [f"runs/fleet-000/{r['name']}/run.mcap" for r in runs["2"][:2]]
+    assert all(r["recording"] == f"runs/{r['name']}/run.mcap" for r in runs["1"])
+    same = [{k: v for k, v in r.items() if k not in ("wall_s", "recording")} for r in runs["2"]]
+    assert same == [{k: v for k, v in r.items() if k not in ("wall_s", "recording")} for r in runs["1"]]
+    assert len({r["distance_m"] for r in runs["2"]}) == 4       # four runs, not one copied

@@ -4,11 +4,13 @@ distribution, robot by robot."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 import torch
-from conftest import take
+from conftest import ROOT, take
 from test_policy_network import _same_mc_distribution, make_net
 from test_policy_service import model_file, scan, status, wall_ahead
 
@@ -114,3 +116,15 @@ def test_a_robot_among_others_gets_what_it_gets_alone_bit_for_bit(bus, robot, st
     assert max(batch for _, batch in shared[first]) > 1, "robot a never shared a pass: nothing was tested"
     assert [a for a, _ in shared[first]] == [a for a, _ in alone[first]]
     assert shared[fleet[1]][3][0] != shared[first][3][0], "two robots drew the same masks"
+
+
+def test_robot_seeds_are_checked_before_the_service_starts():
+    def refused(*argv):
+        done = subprocess.run([sys.executable, "-m", "services.policy", *argv], cwd=ROOT, capture_output=True,
+                              text=True, timeout=60)
+        assert done.returncode == 2, done.stdout + done.stderr
+        return done.stderr.strip().splitlines()[-1]
+    assert "--robot-seed wants NAME=SEED" in refused("--fleet", "--robot-seed", "tb3_0")
+    assert "--robot-seed wants NAME=SEED" in refused("--fleet", "--robot-seed", "tb3_0=-4")
+    assert "is not one key segment" in refused("--fleet", "--robot-seed", "a/b=1")
+    assert "--robot-seed is for --fleet" in refused("--robot-seed", "tb3_0=1")

@@ -16,8 +16,9 @@ threshold).
 Subscribes nav/<r>/scan and nav/model, publishes nav/<r>/policy with the scan's seq and
 stamp. With --fleet it serves every robot: it subscribes nav/*/scan, takes all the scans
 waiting at once into one batched forward pass and answers each on its own robot's key; each
-robot's dropout masks come from a stream of its own (seeded by --seed and the robot's name),
-so a robot's answers are the same bit for bit whichever robots share the policy. Models are swapped without a pause: a new one (announced on nav/model, or the
+robot's dropout masks come from a stream of its own (--robot-seed NAME=SEED: those of a policy
+of its own seeded SEED; else seeded by --seed and the robot's name), so a robot's answers are
+the same bit for bit whichever robots share the policy. Models are swapped without a pause: a new one (announced on nav/model, or the
 active model's file changing on disk) is loaded and checked on a background thread, and the
 worker installs it between two scans.
 """
@@ -35,8 +36,9 @@ import numpy as np
 import torch
 
 from common import keys
+from common.keys import check_robot
 from common.bus import add_bus_args, open_session
-from common.messages import EPISODE, MODEL, POLICY, SCAN, scan_ranges
+from common.messages import MODEL, POLICY, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, RobotPublishers, Sample, ServiceRuntime, setup_logging
 from navpolicy.ensemble import ensemble_forward_batch
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
@@ -52,7 +54,6 @@ SCAN_CAPACITY = 8
 # (an older one waiting beside it is superseded), so this bounds a burst, not staleness:
 # 4,096 is 20 scans each for 200 robots.
 FLEET_CAPACITY = 4096
-FLEET_EPISODES = 256   # --fleet: episode events waiting (two an episode; they come rarely)
 POLL_S = 1.0          # how often the active model's file is checked for a change
 # Beam geometry the network was trained on: beam 0 straight ahead, counter-clockwise, evenly
 # over a full turn. A scan laid out otherwise would be silently misread, so it is rejected.
@@ -62,7 +63,6 @@ ANGLE_TOL = 1e-3      # relative, on the increment; absolute (rad) on angle_min
 NODE = Node("policy",
             inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_CAPACITY),
                     "fleet_scans": Input("nav/*/scan", SCAN, capacity=FLEET_CAPACITY),
-                    "fleet_episodes": Input("nav/*/episode", EPISODE, capacity=FLEET_EPISODES),
                     "model": Input(keys.MODEL, MODEL, capacity=4)},
             outputs={"policy": Output("nav/{robot}/policy", POLICY)})
 
@@ -79,6 +79,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--fleet", action="store_true",
                     help="serve every robot: nav/*/scan in, each robot's nav/<robot>/policy out, the scans "
                          "waiting at once in one batched pass; status and liveliness stay under --robot")
+    ap.add_argument("--robot-seed", action="append", default=[], metavar="NAME=SEED", dest="robot_seed",
+                    help="--fleet: robot NAME's dropout masks are those of a policy of its own with --seed SEED "
+                         "(repeat for each robot; the others' come from --seed and their name) (default none)")
     ap.add_argument("--threads", type=int, default=1, metavar="N",
                     help="torch threads (default 1: the stack's services share the machine and one "
                          "scan is too small to split; a --fleet server's batches gain from more)")
@@ -96,6 +99,18 @@ def parse_args(argv=None) -> argparse.Namespace:
         ap.error("--samples must be at least 1")
     if args.seed is not None and args.seed < 0:
         ap.error("--seed must be 0 or more")
+    args.robot_seeds = {}
+    for text in args.robot_seed:
+        name, _, seed = text.partition("=")
+        try:
+            check_robot(name)
+            args.robot_seeds[name] = int(seed)
+            if args.robot_seeds[name] < 0:
+                raise ValueError(f"seed {seed} is below 0")
+        except ValueError as exc:
+            ap.error(f"--robot-seed wants NAME=SEED (a robot name, a seed of 0 or more), got {text!r}: {exc}")
+    if args.robot_seeds and not args.fleet:
+        ap.error("--robot-seed is for --fleet; a policy of one robot takes --seed")
     return args
 
 
@@ -254,28 +269,18 @@ class Policy:
                                   "infer_ms": infer_ms, "batch": len(checked), **more}))
         return answers
 
-    def on_episode(self, key: str, msg: dict, rt: ServiceRuntime) -> None:
-        """--fleet: a robot's episode start restarts its masks from the episode's seed, as a
-        single-robot policy given that --seed (the launcher gives the sim and the policy one
-        seed): so a robot of a fleet stack answers as the same run of a stack of its own."""
-        if msg["event"] != "start" or rt.admit(key) is None:
-            return
-        if msg["seed"] < 0:
-            rt.reject(f"{key}: episode seed {msg['seed']}: masks need a seed of 0 or more; "
-                      f"{keys.robot_of(key)} keeps its stream")
-            return
-        self.streams[keys.robot_of(key)] = mask_rng(msg["seed"])
-
     def masks_for(self, checked: list[tuple[str, tuple]]):
         """The mask generator(s) of a pass: the service's one stream, or under --fleet one per
-        robot (from its episode's seed, on_episode; before any, robot_stream), so that a
-        robot's commands and u are the same whichever robots share its batches, bit for bit."""
+        robot, so that a robot's commands and u are the same whichever robots share its
+        batches, bit for bit: mask_rng(SEED) for a --robot-seed NAME=SEED (the stream a
+        policy of its own with --seed SEED draws), else robot_stream(--seed, name)."""
         if not self.args.fleet:
             return self.rng
         robots = [keys.robot_of(key) for key, _ in checked]
         for robot in robots:
             if robot not in self.streams:
-                self.streams[robot] = robot_stream(self.seed, robot)
+                seed = self.args.robot_seeds.get(robot)
+                self.streams[robot] = robot_stream(self.seed, robot) if seed is None else mask_rng(seed)
         return [self.streams[robot] for robot in robots]
 
     def uncertainty(self, x: torch.Tensor, nan_share: list[float],
@@ -329,7 +334,7 @@ def main(argv=None) -> None:
     log.info("model %s (%s, sha256 %s), %s", model.name, model.path, model.sha256[:12],
              "deterministic" if args.deterministic else f"MC dropout T={policy.samples}, u {policy.estimator}")
     with open_session(args) as session, \
-            ServiceRuntime(NODE.only(*(("fleet_scans", "fleet_episodes") if args.fleet else ("scan",)), "model"),
+            ServiceRuntime(NODE.only("fleet_scans" if args.fleet else "scan", "model"),
                            args.robot, session, policy.status_extra) as rt:
         policy.outs = RobotPublishers(rt, "policy")
         if not args.fleet:
@@ -342,15 +347,10 @@ def main(argv=None) -> None:
             if sample.input == "model":
                 policy.on_announcement(sample.msg)
                 continue
-            if sample.input == "fleet_episodes":
-                policy.on_episode(sample.key, sample.msg, rt)
-                continue
             batch = [sample]
             while args.fleet and (more := rt.next_sample(0, after_stop=True)) is not None:
                 if more.input == "model":
                     policy.on_announcement(more.msg)
-                elif more.input == "fleet_episodes":
-                    policy.on_episode(more.key, more.msg, rt)
                 else:
                     batch.append(more)
             checked = policy.usable([s for s in batch if rt.admit(s.key) is not None], rt)

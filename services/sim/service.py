@@ -299,15 +299,19 @@ class SimService:
 
 
 class FleetSim:
-    """--fleet: several robots' episodes in one process, in lockstep, each on its own keys."""
+    """--fleet: several robots' episodes in one process, each in lockstep on its own keys.
+
+    Each robot steps as soon as the command for its scan comes (or its deadline passes, as
+    a stop), then publishes its next scan: the robots do not wait for one another, so the
+    policy and the arbiter work on some robots' scans while the sim steps others."""
 
     def __init__(self, robots: list[RobotSim], rt: ServiceRuntime, args: argparse.Namespace):
         self.robots, self.rt, self.args = robots, rt, args
-        self.active = list(robots)
+        self.awaiting: dict[str, tuple[RobotSim, float]] = {}   # robot -> (it, when its wait ends)
         self.commands = self.missed = self.ignored = 0
 
     def status(self) -> dict:
-        return {"fleet": True, "robots": len(self.robots), "running": len(self.active),
+        return {"fleet": True, "robots": len(self.robots), "running": len(self.awaiting),
                 "lockstep": True, "drive": self.args.drive, "commands": self.commands, "missed": self.missed,
                 "ignored": self.ignored, "collisions": sum(r.collisions for r in self.robots)}
 
@@ -320,43 +324,42 @@ class FleetSim:
                    client=is_client(self.args))
             for r in self.robots:
                 r.episode("start", "start")
-            while self.rt.running and self.active:
-                for r in self.active:
-                    r.observe()
-                for r in [r for r in self.active if r.over]:
-                    r.episode("end", "duration")
-                    self.active.remove(r)
-                commands = self._commands_for({r.robot: r.sim.seq for r in self.active})
-                if not self.rt.running:
-                    break
-                for r in self.active:
-                    r.step(*commands.get(r.robot, (0.0, 0.0)))
-            for r in self.active:
+                self._observe(r)
+            while self.rt.running and self.awaiting:
+                first = min(until for _, until in self.awaiting.values())
+                sample = self.rt.next_sample(max(0.0, first - time.monotonic()))
+                if sample is not None:
+                    robot = keys.robot_of(sample.key)
+                    waiting = self.awaiting.get(robot)
+                    if waiting is not None and sample.msg["seq"] == waiting[0].sim.seq:
+                        self.commands += 1
+                        self._step(waiting[0], float(sample.msg["v"]), float(sample.msg["w"]))
+                    else:
+                        self.ignored += 1
+                now = time.monotonic()
+                for r, until in [w for w in self.awaiting.values() if w[1] <= now]:
+                    self.missed += 1
+                    self._step(r, 0.0, 0.0)
+            for r, _ in self.awaiting.values():
                 r.episode("end", "shutdown")
         finally:
             for token in tokens:
                 token.undeclare()
 
-    def _commands_for(self, awaited: dict[str, int]) -> dict[str, tuple[float, float]]:
-        """Each awaited robot's command for its scan's seq, until all are in or the deadline
-        passes; a robot whose command did not come stops (is missing from the answer)."""
-        got: dict[str, tuple[float, float]] = {}
-        end = time.monotonic() + self.args.deadline
-        while self.rt.running and len(got) < len(awaited):
-            left = end - time.monotonic()
-            if left <= 0:
-                break
-            sample = self.rt.next_sample(left)
-            if sample is None:
-                continue
-            robot = keys.robot_of(sample.key)
-            if awaited.get(robot) == sample.msg["seq"] and robot not in got:
-                got[robot] = float(sample.msg["v"]), float(sample.msg["w"])
-            else:
-                self.ignored += 1
-        self.commands += len(got)
-        self.missed += len(awaited) - len(got)
-        return got
+    def _observe(self, r: RobotSim) -> None:
+        """Publish r's scan; then it waits for that scan's command, or has ended."""
+        r.observe()
+        self.awaiting.pop(r.robot, None)
+        if r.over:
+            r.episode("end", "duration")
+        else:
+            self.awaiting[r.robot] = (r, time.monotonic() + self.args.deadline)
+
+    def _step(self, r: RobotSim, v: float, w: float) -> None:
+        if not self.rt.running:
+            return
+        r.step(v, w)
+        self._observe(r)
 
 
 def settle(rt: ServiceRuntime, scan_keys: list[str], robot: str, own_tokens: int, client: bool) -> None:

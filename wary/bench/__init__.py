@@ -10,7 +10,7 @@
   5 training    the seed's recipe on 2,100 samples vs the textbook DataLoader loop
   6 recorder    sustained messages/s written without loss; bytes per simulated second
   7 fleet       robots nav/tb3_0 ... served by one --fleet policy at 5 Hz
-  8 campaign    lockstep stacks in parallel (wary campaign): simulated seconds per wall second
+  8 campaign    wary campaign's fleet stacks in parallel: simulated seconds per wall second
   + secure      only with --only secure: latency and lockstep speed, --secure beside plain
 
 Sections 3, 4, 6 and 7 start the real services with the stack launcher (wary/stack/,

@@ -2,12 +2,15 @@
 
 The matrix is worlds x spawns x drivers (--model files and --policy adversaries) x modes x
 seeds, each run --duration simulated seconds, in lockstep, every seed of every service the
-row's (wary/campaign/matrix.py): the same row gives the same figures on any start. Each run
-is a stack of its own (the services as processes on a private rendezvous socket), --workers
-of them at once.
+row's (wary/campaign/matrix.py): the same row gives the same figures on any start. The runs
+go --fleet at a time into a fleet stack (one sim process stepping each run's robot in a
+world of its own, one policy, safety and arbiter for all, a recorder each: wary/stack/fleet.py),
+each on a private rendezvous socket, --workers stacks at once; a run's figures and recording
+are those of a stack of its own, bit for bit, so --fleet changes how fast, not what.
 
-Writes DIR/results.csv (one row per run, in the matrix's order), DIR/runs/NAME/ (run.mcap,
-summary.json, the services' logs), DIR/campaign.json (the matrix) and DIR/journal.jsonl.
+Writes DIR/results.csv (one row per run, in the matrix's order), DIR/runs/fleet-NNN/NAME/ (or
+DIR/runs/NAME/ for a run alone: run.mcap, summary.json; the services' logs in the stack's
+folder), DIR/campaign.json (the matrix) and DIR/journal.jsonl.
 Killed at any moment (SIGKILL included) and started again with the same command, it runs
 only what is not yet journaled: every run exactly once, no half-written row or file. A run
 that failed twice is reported and left out of results.csv; the next start tries it again.
@@ -16,6 +19,7 @@ examples:
   wary campaign --worlds turtlebot3_world,house --seeds 0-3 --duration 60 --out runs/c1
   wary campaign --policy straight,swing --mode full,passthrough --spawns 3 --seeds 0-9 --out runs/c2
   wary campaign --config campaign.yaml --workers 2 --out runs/c3
+  wary campaign --seeds 0-15 --fleet 8 --out runs/c4          # 8 runs a stack
 
 campaign.yaml holds the same names: worlds, spawns, models, policies, modes, seeds, duration.
 """
@@ -40,6 +44,10 @@ COLUMNS = ("name", "world", "spawn", "spawn_pose", "driver", "mode", "seed", "du
            "sim_s", "wall_s", "ticks", "collisions", "distance_m", "mean_speed", "min_clearance_m",
            "stale_stops", "invalid_stops", "on_time_pct", "mean_policy_speed", "mean_final_speed",
            "speed_reduction_pct", "u_mean", "u_high_pct", "mean_risk", "shield_pct", "recording")
+# Rows per fleet stack (wary/stack/fleet.py): on this 2-core machine 4 a fleet, two fleets at
+# once, ran the bench's campaign 1.6x faster than a stack a row, on two thirds of the CPU
+# (docs/campaigns.md).
+DEFAULT_FLEET = 4
 # Figures the row takes from the run's summary as they are (wary/summary.py's names).
 FIGURES = ("ticks", "collisions", "distance_m", "mean_speed", "min_clearance_m", "on_time_pct",
            "mean_policy_speed", "mean_final_speed", "speed_reduction_pct", "u_mean", "u_high_pct",
@@ -62,6 +70,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the campaign's folder; run the same command again to resume it")
     p.add_argument("--workers", default="auto", metavar="N|auto",
                    help="stacks at once (default auto: one per core, what paid on this machine)")
+    p.add_argument("--fleet", type=int, default=DEFAULT_FLEET, metavar="K",
+                   help="runs per stack: K rows of the same model and mode share one sim process and one "
+                        "policy, safety and arbiter (a recorder each), each row's figures those it has alone, "
+                        "bit for bit; 1: a stack each; the rows of a --policy adversary always run alone "
+                        f"(default {DEFAULT_FLEET}, what paid on this machine: docs/campaigns.md)")
     p.add_argument("--ray", metavar="ADDRESS",
                    help="run on the Ray cluster at ADDRESS (e.g. 10.0.0.5:6379) instead, one stack a CPU; "
                         "needs pip install -e '.[cluster]' on every node (docs/campaigns.md)")
@@ -79,24 +92,25 @@ def workers_from(text: str) -> int | None:
     return n
 
 
-def csv_row(row: matrix.Row, result: dict) -> dict:
+def csv_row(row: matrix.Row, result: dict, recording: str | None = None) -> dict:
     stops = result.get("stops") or {}
     return {"name": row.name, "world": row.world, "spawn": row.spawn, "spawn_pose": row.spawn_pose or "",
             "driver": row.driver, "mode": row.mode, "seed": row.seed, "duration_s": row.duration,
             "sim_s": result.get("sim_time_s"), "wall_s": result.get("wall_s"),
             **{k: result.get(k) for k in FIGURES},
             "stale_stops": stops.get("stale"), "invalid_stops": stops.get("invalid"),
-            "recording": f"runs/{row.name}/run.mcap"}
+            "recording": recording or f"runs/{row.name}/run.mcap"}
 
 
-def results_csv(rows: list[matrix.Row], results: dict[str, dict]) -> str:
+def results_csv(rows: list[matrix.Row], results: dict[str, dict], recordings: dict[str, str] | None = None) -> str:
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, COLUMNS, lineterminator="\n")
     writer.writeheader()
     for row in rows:
         result = results.get(row.name)
         if result is not None and "error" not in result:
-            writer.writerow({k: "" if v is None else v for k, v in csv_row(row, result).items()})
+            writer.writerow({k: "" if v is None else v
+                             for k, v in csv_row(row, result, (recordings or {}).get(row.name)).items()})
     return buffer.getvalue()
 
 
@@ -118,32 +132,70 @@ class Pass:
                 + (f" ({self.cpu_s:.0f} CPU s)" if self.cpu_s is not None else ""))
 
 
+def campaign_tasks(rows: list[matrix.Row], out: Path, robot: str = DEFAULT_ROBOT, fleet: int = DEFAULT_FLEET):
+    """The pool's tasks for the rows, and each row's recording (relative to out). fleet = 1:
+    a StackRun each. fleet = K > 1: the rows driven by a model file, K at a time of the same
+    model and mode in the matrix's order, share a FleetRun (runs/fleet-NNN/ROW/); the rows of
+    an adversary policy (a replaced policy service) still run alone."""
+    from wary.campaign.tasks import FleetRun, StackRun
+
+    tasks, recordings, groups = [], {}, {}
+    for row in rows:
+        if fleet > 1 and not row.driver.startswith("policy:"):
+            groups.setdefault((row.driver, row.mode), []).append(row)
+            continue
+        tasks.append(StackRun(row.name, matrix.stack_config(row, robot), out / "runs" / row.name))
+        recordings[row.name] = f"runs/{row.name}/run.mcap"
+    chunks = [group[i:i + fleet] for group in groups.values() for i in range(0, len(group), fleet)]
+    for k, chunk in enumerate(chunks):
+        name = f"fleet-{k:03d}"
+        tasks.append(FleetRun(name, tuple(r.name for r in chunk), tuple(matrix.stack_config(r, robot) for r in chunk),
+                              out / "runs" / name))
+        recordings.update({r.name: f"runs/{name}/{r.name}/run.mcap" for r in chunk})
+    return tasks, recordings
+
+
+def row_results(results: dict[str, dict]) -> dict[str, dict]:
+    """Task results by row: a FleetRun's rows each under its own name (a failed fleet's
+    error under each of its rows is not known here: its rows are simply missing)."""
+    out = {}
+    for name, result in results.items():
+        if "runs" in result:
+            out.update(result["runs"])
+        else:
+            out[name] = result
+    return out
+
+
 def run_campaign(rows: list[matrix.Row], out: Path, workers: int | None, robot: str = DEFAULT_ROBOT,
-                 stream=sys.stderr, ray: str | None = None) -> Pass:
+                 stream=sys.stderr, ray: str | None = None, fleet: int = DEFAULT_FLEET) -> Pass:
     from wary.campaign.pool import read_journal, run_tasks
-    from wary.campaign.tasks import StackRun
 
     journal = out / "journal.jsonl"
-    tasks = [StackRun(row.name, matrix.stack_config(row, robot), out / "runs" / row.name) for row in rows]
-    names = {t.name for t in tasks}
-    known = {n: e["result"] for n, e in read_journal(journal).items() if n in names}
-    bar = Progress("campaign", len(tasks), "runs", stream=stream, every_s=30.0, already=len(known))
+    tasks, recordings = campaign_tasks(rows, out, robot, fleet)
+    rows_of = {t.name: getattr(t, "names", (t.name,)) for t in tasks}
+    known = row_results({n: e["result"] for n, e in read_journal(journal).items() if n in rows_of})
+    bar = Progress("campaign", len(rows), "runs", stream=stream, every_s=30.0, already=len(known))
     done: dict[str, dict] = {}
 
     def progress(finished: int, total: int, name: str, result: dict) -> None:
-        done[name] = result
+        fresh = row_results({name: result}) if "error" not in result else {r: result for r in rows_of[name]}
+        done.update(fresh)
         if "error" not in result:    # journaled: results.csv holds every journaled run, at every moment
-            known[name] = result
+            known.update(fresh)
             with atomic_write(out / "results.csv", text=True) as f:
-                f.write(results_csv(rows, known))
-        bar.update(finished, f"{name}: " + (f"failed: {result['error']}" if "error" in result else
-                                             f"{result.get('distance_m', 0):.1f} m, {result.get('collisions')} collisions"))
+                f.write(results_csv(rows, known, recordings))
+        last = fresh[rows_of[name][-1]]
+        bar.update(len(known) if "error" not in result else bar.done + len(fresh),
+                   f"{name}: " + (f"failed: {result['error']}" if "error" in result else
+                                  f"{last.get('distance_m', 0):.1f} m, {last.get('collisions')} collisions"
+                                  + (f" (and {len(fresh) - 1} more runs)" if len(fresh) > 1 else "")))
 
     t0, cpu0 = time.monotonic(), _children_cpu_s()
-    results = run_tasks(tasks, journal, workers, progress, ray=ray)
+    results = row_results(run_tasks(tasks, journal, workers, progress, ray=ray))
     wall = time.monotonic() - t0
     with atomic_write(out / "results.csv", text=True) as f:   # also when every run was journaled already
-        f.write(results_csv(rows, results))
+        f.write(results_csv(rows, results, recordings))
     return Pass(results, done, wall, None if ray else _children_cpu_s() - cpu0)
 
 
@@ -163,6 +215,8 @@ def run(args: argparse.Namespace) -> int:
         spec.update({k: getattr(args, k) for k in matrix.KEYS if getattr(args, k) is not None})
         rows = matrix.rows(spec)
         workers = workers_from(args.workers)
+        if args.fleet < 1:
+            raise matrix.MatrixError(f"--fleet must be at least 1 (runs per stack), got {args.fleet}")
     except matrix.MatrixError as exc:
         print(f"wary campaign: error: {exc}", file=sys.stderr)
         return 2
@@ -171,7 +225,7 @@ def run(args: argparse.Namespace) -> int:
         json.dump({"matrix": spec, "runs": [asdict(r) | {"name": r.name} for r in rows]}, f, indent=1, default=str)
     print(f"wary campaign: {len(rows)} runs of {rows[0].duration:g} simulated s into {args.out}", file=sys.stderr)
     try:
-        done = run_campaign(rows, args.out, workers, ray=args.ray)
+        done = run_campaign(rows, args.out, workers, ray=args.ray, fleet=args.fleet)
     except (PoolError, ClusterError) as exc:
         print(f"wary campaign: error: {exc}", file=sys.stderr)
         return 2

@@ -1,4 +1,4 @@
-"""The pool's tasks: one stack run, one training (wary/campaign/pool.py runs them).
+"""The pool's tasks: one stack run, a fleet of runs, one training (wary/campaign/pool.py runs them).
 
 Each is a frozen dataclass (picklable, its repr its parameters) whose `run` executes in a
 worker process. Both give what they would give run alone: a StackRun is `wary.stack.one_run`
@@ -28,6 +28,29 @@ class StackRun:
 
         result = one_run(self.config, folder)
         return {**result.figures, "wall_s": round(result.wall_s, 3)}
+
+
+@dataclass(frozen=True)
+class FleetRun:
+    """Several rows in one fleet stack (`wary.stack.fleet.fleet_run`: one --fleet sim, policy,
+    safety and arbiter; a recorder each), row `names[i]` into `<folder>/<names[i]>`; each
+    row's figures are those of its StackRun, bit for bit (tests/test_fleet_stack.py).
+
+    Result: {"runs": {name: that row's summary figures and `wall_s` (the fleet's)}}."""
+    name: str
+    names: tuple[str, ...]
+    configs: tuple[StackConfig, ...]
+    folder: Path
+
+    def run(self, folder: Path | None) -> dict:
+        from wary.stack.fleet import fleet_run
+
+        results = fleet_run(list(self.configs), [folder / n for n in self.names], folder)
+        for name, result in zip(self.names, results):
+            if not result.ok or not result.recording.exists():
+                raise RuntimeError(f"the fleet's run {name} failed ({result.failure or result.exit_codes}); "
+                                   f"its logs are in {folder}")
+        return {"runs": {name: {**r.figures, "wall_s": round(r.wall_s, 3)} for name, r in zip(self.names, results)}}
 
 
 @dataclass(frozen=True)

@@ -85,7 +85,7 @@ def _units(args: list[str]) -> list[tuple[str, list[str]]]:
 
 # Options the services take more than once (argparse's "append"): every one in `options` is
 # kept, e.g. the recorder's --keys nav/** --keys 0/** of a --ros2 run.
-REPEATABLE = {"--keys", "--connect", "--listen"}
+REPEATABLE = {"--keys", "--connect", "--listen", "--robot-seed"}
 
 
 def with_options(command: list[str], options: list[str]) -> list[str]:

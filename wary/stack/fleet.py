@@ -3,8 +3,8 @@ robot (`services.sim --fleet`), one --fleet policy, safety and arbiter serving t
 a recorder per run writing that run's own run.mcap.
 
 Each run keeps what it would have alone: its world, spawn, seed and duration (the sim gives
-each robot a MuJoCo world of its own), its dropout masks (the fleet policy restarts a
-robot's masks from its episode's seed, the seed a stack of its own gives its policy), its
+each robot a MuJoCo world of its own), its dropout masks (the fleet policy draws a
+robot's masks as a policy of its own seeded as the run's would be: --robot-seed), its
 pairing (the arbiter pairs each robot apart), and so its trajectory and figures, bit for
 bit (tests/test_fleet_stack.py). What the runs share is the processes: one start-up of
 torch and MuJoCo for all of them, and one batched policy pass a tick.
@@ -81,7 +81,10 @@ def plan_fleet(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path
     for name in SHARED:
         if name in plans[0]:
             commands = [without(p[name].command, ("--seed",)) for p in plans]
-            fleet = ["--fleet", f"--robot={FLEET_ROBOT}"] + (["--seed=0"] if name == "policy" else [])
+            fleet = ["--fleet", f"--robot={FLEET_ROBOT}"]
+            if name == "policy":   # each robot the masks of a policy of its own with its run's --seed
+                fleet += [f"--robot-seed={c.robot}={option_value(p[name].command, '--seed')}"
+                          for c, p in zip(configs, plans)]
             services.append(replace(plans[0][name], command=with_options(_same(commands, name), fleet)))
     for c, p in zip(configs, plans):
         if "recorder" in p:
