@@ -1,15 +1,16 @@
-"""Where a campaign run's CPU goes, and what parallel stacks buy (docs/campaigns.md):
+"""Where a campaign run's CPU goes, and what parallel and fleet stacks buy (docs/campaigns.md):
 
-    .venv/bin/python bench/profile/campaign_cost.py                       # 60 s runs, 8 a pass, workers 1,2
-    .venv/bin/python bench/profile/campaign_cost.py --duration 60 --runs 8 --workers 1,2,3 --repeat 2
+    .venv/bin/python bench/profile/campaign_cost.py             # 60 s runs, 8 a pass, workers 1,2 x fleet 1,4
+    .venv/bin/python bench/profile/campaign_cost.py --duration 60 --runs 8 --workers 2 --fleets 1,2,4,8 --repeat 2
 
 1. One run of the campaign's stack (the shipped model, turtlebot3_world, lockstep) with
    each service's CPU (user + system, /proc) split at two instants: the sim ready (start-up
    done) and the stack's stop (ticking done); teardown is the rest of every process's CPU
    (getrusage of the reaped children), the launcher's own CPU apart.
-2. The same matrix (turtlebot3_world and house, seeds 0..) on the pool at each --workers,
-   the passes interleaved (1, 2, 1, 2 with --repeat 2) so that a machine whose load drifts
-   skews every worker count alike; the ratios are to the first worker count's mean.
+2. The same matrix (turtlebot3_world and house, seeds 0..) on the pool at each --workers and
+   --fleets (runs per stack, wary campaign --fleet), the passes interleaved (every
+   combination once, then again with --repeat 2) so that a machine whose load drifts skews
+   every combination alike; the ratios are to the first combination's mean.
 """
 from __future__ import annotations
 
@@ -75,21 +76,23 @@ def one_run_breakdown(duration: float, folder: Path) -> None:
           f"the sim and every teardown {total - up - ticking:.2f}")
 
 
-def passes(duration: float, runs: int, workers: list[int], repeat: int, folder: Path) -> None:
+def passes(duration: float, runs: int, workers: list[int], fleets: list[int], repeat: int, folder: Path) -> None:
     seeds = max(1, runs // 2)
     rows = matrix.rows({"worlds": ["turtlebot3_world", "house"], "seeds": f"0-{seeds - 1}",
                         "duration": duration})[:runs]
-    factors: dict[int, list[float]] = {w: [] for w in workers}
+    combos = [(w, k) for w in workers for k in fleets]
+    factors: dict[tuple, list[float]] = {c: [] for c in combos}
     for r in range(repeat):
-        for w in workers:
-            done = run_campaign(rows, folder / f"w{w}-{r}", w, stream=io.StringIO())
+        for w, k in combos:
+            done = run_campaign(rows, folder / f"w{w}-f{k}-{r}", w, stream=io.StringIO(), fleet=k)
             sim_s = sum(x["sim_time_s"] for x in done.fresh.values() if "error" not in x)
-            factors[w].append(sim_s / done.wall_s)
-            print(f"workers {w}: {done.line()}", flush=True)
-    base = sum(factors[workers[0]]) / len(factors[workers[0]])
-    for w in workers:
-        mean = sum(factors[w]) / len(factors[w])
-        print(f"workers {w}: mean {mean:.2f}x real time, {mean / base:.2f} of workers {workers[0]}'s")
+            factors[w, k].append(sim_s / done.wall_s)
+            print(f"workers {w}, fleet {k}: {done.line()}", flush=True)
+    base = sum(factors[combos[0]]) / len(factors[combos[0]])
+    for w, k in combos:
+        mean = sum(factors[w, k]) / len(factors[w, k])
+        print(f"workers {w}, fleet {k}: mean {mean:.2f}x real time, {mean / base:.2f} of "
+              f"workers {combos[0][0]}, fleet {combos[0][1]}'s")
 
 
 def main() -> int:
@@ -97,11 +100,14 @@ def main() -> int:
     p.add_argument("--duration", type=float, default=60.0, help="simulated s per run (default 60)")
     p.add_argument("--runs", type=int, default=8, help="runs a pass (default 8)")
     p.add_argument("--workers", default="1,2", help="worker counts to compare (default 1,2)")
-    p.add_argument("--repeat", type=int, default=1, help="interleaved passes per worker count (default 1)")
+    p.add_argument("--fleets", default="1,4", help="runs per stack to compare, each at every worker count "
+                                                   "(wary campaign --fleet; default 1,4)")
+    p.add_argument("--repeat", type=int, default=1, help="interleaved passes per combination (default 1)")
     args = p.parse_args()
     with tempfile.TemporaryDirectory(prefix="wary-campaign-cost-") as tmp:
         one_run_breakdown(args.duration, Path(tmp) / "one")
-        passes(args.duration, args.runs, [int(w) for w in args.workers.split(",")], args.repeat, Path(tmp))
+        passes(args.duration, args.runs, [int(w) for w in args.workers.split(",")],
+               [int(k) for k in args.fleets.split(",")], args.repeat, Path(tmp))
     return 0
 
 

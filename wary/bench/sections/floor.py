@@ -3,8 +3,8 @@ allows on this machine.
 
 The campaign stack's own code runs in one process, closed loop, one control period after
 another: the sim's physics (Simulation.step) and sensing (the scan, pose, velocity and
-clearance it publishes), the policy service's Policy.answer (the campaign's estimator, mc,
-T = 20), the safety service's risk_from_scan, the arbiter's command_for and shield, and the
+clearance it publishes), the policy service's Policy.answer (T = 20, with the novelty and
+sensor figures; u by compose's estimator, combined), the safety service's risk_from_scan, the arbiter's command_for and shield, and the
 msgpack encoding and decoding of the tick's five messages. No Zenoh, no recording, no
 process boundary, so every arrangement of the stack pays at least this:
 
@@ -30,6 +30,7 @@ from wary.bench.harness import Bench
 from wary.bench.stats import stats, value
 
 WORLD = "turtlebot3_world"
+COMPOSE_ESTIMATOR = "combined"   # compose.yaml's policy command, which the campaign's stacks run
 # Stages in the order a tick runs them; CHAIN is the part one robot's lockstep tick waits on.
 STAGES = ("physics", "sensing", "policy", "safety", "arbiter", "codec")
 CHAIN = ("physics", "sensing", "policy", "arbiter")
@@ -52,7 +53,8 @@ class Robots:
         from services.safety.service import DEFAULT_PROFILE, PROFILES
 
         torch.set_num_threads(1)   # as the stack's policy runs (services/policy --threads default)
-        self.policy = Policy(policy_args(["--seed=0"]), load_model(str(DEFAULT_MODEL)), logging.getLogger("bench.floor"))
+        self.policy = Policy(policy_args(["--seed=0", f"--uncertainty={COMPOSE_ESTIMATOR}"]), load_model(str(DEFAULT_MODEL)),
+                             logging.getLogger("bench.floor"))
         self.sims = [Simulation(WORLD, seed=i) for i in range(n)]
         self.commands = [(0.0, 0.0)] * n
         self.profile, self.matrix = PROFILES[DEFAULT_PROFILE], DecisionMatrix()
