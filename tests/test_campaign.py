@@ -114,24 +114,41 @@ def test_a_yaml_matrix_gives_the_same_runs_as_the_same_options(tmp_path):
     assert {(r.mode, r.seed) for r in runs} == {("full", 0), ("full", 1), ("passthrough", 0), ("passthrough", 1)}
 
 
-def test_runs_sharing_fleet_stacks_give_the_rows_of_a_stack_each(tmp_path):
-    """--fleet K puts K model-driven rows in one stack (wary/stack/fleet.py); a row stays a
-    pure function of its parameters: the rows of --fleet 2 (a fleet of two and one of one)
-    are those of --fleet 1, bit for bit, and each recording is where results.csv says."""
-    matrix = ["--worlds", "turtlebot3_world,house", "--seeds", "0-1", "--duration", "3", "--workers", "2"]
-    runs = {}
-    for fleet in ("2", "1"):
-        out = tmp_path / f"fleet{fleet}"
-        done = subprocess.run([sys.executable, "-m", "wary.cli", "campaign", *matrix, "--fleet", fleet,
-                               "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=300)
-        assert done.returncode == 0, done.stderr[-3000:]
-        assert "4 runs, 12 simulated s" in done.stdout, done.stdout
-        runs[fleet] = rows(out)
-        for r in runs[fleet]:
-            odom = list(read_messages(out / r["recording"], keys="nav/*/odom"))
+def test_runs_sharing_fleet_stacks_give_the_rows_of_a_stack_each_even_killed_and_resumed(tmp_path):
+    """--fleet K puts K model-driven rows in one stack (wary/stack/fleet.py), journaled as one
+    task; a row stays a pure function of its parameters: the rows of --fleet 2 (two fleets
+    of two, one after the other), SIGKILLed after the first fleet and started again, are
+    those of an uninterrupted --fleet 1 campaign, and each recording is where results.csv says."""
+    matrix = ["--worlds", "turtlebot3_world,house", "--seeds", "0-1", "--duration", "3"]
+
+    def command(out, fleet, workers):
+        return [sys.executable, "-m", "wary.cli", "campaign", *matrix, "--fleet", fleet, "--workers", workers,
+                "--out", str(out)]
+    alone = tmp_path / "alone"
+    done = subprocess.run(command(alone, "1", "2"), cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and "4 runs, 12 simulated s" in done.stdout, done.stderr[-3000:]
+
+    fleets = tmp_path / "fleets"
+    proc = subprocess.Popen(command(fleets, "2", "1"), cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 200
+    while time.monotonic() < deadline and not journal_lines(fleets) and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert len(journal_lines(fleets)) == 1, "the kill was meant to land in the second fleet"
+    again = subprocess.run(command(fleets, "2", "1"), cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert "2 runs, 6 simulated s" in again.stdout and "(+2 runs journaled by an earlier start)" in again.stdout
+    assert len(journal_lines(fleets)) == 2 and not list((fleets / "runs").glob("*.partial"))
+
+    runs = {"fleets": rows(fleets), "alone": rows(alone)}
+    for name, got in runs.items():
+        for r in got:
+            odom = list(read_messages(tmp_path / name / r["recording"], keys="nav/*/odom"))
             assert len(odom) == 16 and int(r["ticks"]) == 16 and int(r["collisions"]) == 0, r
-    assert [r["recording"] for r in runs["2"]][:2] == [f"runs/fleet-000/{r['name']}/run.mcap" for r in runs["2"][:2]]
-    assert all(r["recording"] == f"runs/{r['name']}/run.mcap" for r in runs["1"])
-    same = [{k: v for k, v in r.items() if k not in ("wall_s", "recording")} for r in runs["2"]]
-    assert same == [{k: v for k, v in r.items() if k not in ("wall_s", "recording")} for r in runs["1"]]
-    assert len({r["distance_m"] for r in runs["2"]}) == 4       # four runs, not one copied
+    assert [r["recording"] for r in runs["fleets"]] == [f"runs/fleet-{k // 2:03d}/{r['name']}/run.mcap"
+                                                        for k, r in enumerate(runs["fleets"])]
+    assert all(r["recording"] == f"runs/{r['name']}/run.mcap" for r in runs["alone"])
+    same = [{k: v for k, v in r.items() if k not in ("wall_s", "recording")} for r in runs["fleets"]]
+    assert same == [{k: v for k, v in r.items() if k not in ("wall_s", "recording")} for r in runs["alone"]]
+    assert len({r["distance_m"] for r in runs["fleets"]}) == 4       # four runs, not one copied
