@@ -23,7 +23,7 @@ def tool(*argv: str, env: dict | None = None, timeout: float = 60) -> subprocess
 
 
 def test_a_second_terminal_joins_the_running_stack_through_nav_connect(tmp_path):
-    up, seen, endpoint = start_up(["--runs", str(tmp_path), "--duration", "25"])
+    up, seen, endpoint = start_up(["--runs", str(tmp_path), "--duration", "15"])
     assert endpoint and endpoint.startswith("unixsock-stream/"), seen
     try:
         join = {"NAV_CONNECT": endpoint}
@@ -55,7 +55,7 @@ def test_a_second_terminal_joins_the_running_stack_through_nav_connect(tmp_path)
     assert up.returncode == 0, (seen + out)[-4000:]
     seen += out
     # The status line while it ran: plain lines on a pipe, never rewritten in place.
-    status_lines = re.findall(r"^wary +\| sim (\d+\.\d)/25 s  distance \d+\.\d\d m  collisions \d+  stops \d+  u ",
+    status_lines = re.findall(r"^wary +\| sim (\d+\.\d)/15 s  distance \d+\.\d\d m  collisions \d+  stops \d+  u ",
                               seen, re.M)
     assert len(status_lines) >= 2 and float(status_lines[-1]) > float(status_lines[0]), seen[-3000:]
     assert "\r" not in seen
