@@ -1,7 +1,9 @@
 """The safety service over real Zenoh: scan in, risk out, malformed scans rejected."""
 import math
+import queue
 import subprocess
 import sys
+import time
 
 import msgpack
 import numpy as np
@@ -80,3 +82,30 @@ def test_unknown_profile_is_a_one_line_error_before_zenoh():
     assert done.returncode != 0
     assert done.stderr.strip().splitlines() == [
         "error: unknown risk profile 'gazebo' (known: footprint, paper)"]
+
+
+def test_a_fleet_flooded_with_made_up_robots_serves_the_first_1024_and_stays_bounded(bus, robot, start_service):
+    """An attacker (or a bug) publishing scans under ever new robot names must not grow a
+    --fleet service's per-robot state without bound: the runtime admits 1,024 robots
+    (common/runtime.py FLEET_ROBOTS), rejects the rest by name, and the admitted still get
+    their answers."""
+    risks = bus.listen("nav/*/risk")
+    svc = start_service("safety", "--fleet")
+    assert bus.alive(f"nav/{robot}/alive/safety", 30), svc.output()
+    names = [f"{robot}x{i}" for i in range(1100)]
+    for name in names:
+        bus.put(f"nav/{name}/scan", scan(1, wall_ahead(1.0)))
+    end, answered = time.time() + 60, set()
+    while time.time() < end and len(answered) < 1024:
+        try:
+            key, _, _ = risks.get(timeout=1.0)
+        except queue.Empty:
+            continue
+        answered.add(key.split("/")[1])
+    time.sleep(0.5)   # the last of the flood, counted
+    st = bus.query(f"nav/{robot}/safety/status")
+    assert len(answered) == 1024 and answered == set(names[:1024]), len(answered)
+    assert st["robots"] == 1024 and st["rejected"] == 1100 - 1024, st
+    bus.put(f"nav/{names[0]}/scan", scan(2, wall_ahead(1.0)))    # an admitted robot is still served
+    assert take(risks, lambda m: m["seq"] == 2, timeout=10) is not None, svc.output()
+    assert svc.stop() == 0

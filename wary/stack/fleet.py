@@ -23,7 +23,7 @@ from pathlib import Path
 from common import keys
 from common.contract import DEFAULT_WORLD
 from wary.stack.config import LaunchError, StackConfig, _units, check, option_value, plan_services, with_options
-from wary.stack.launch import RunResult, _stops_verdict
+from wary.stack.launch import RunResult, _stops_verdict, watch
 from wary.stack.processes import Stack, interrupt_on_signals
 
 FLEET_ROBOT = "fleet"                  # the shared services' status and liveliness go under nav/fleet/
@@ -148,17 +148,7 @@ def fleet_run(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path,
                 stack.wait_alive(spec.name, robot=robot, service=spec.name.partition(".")[0])
             if not interrupted.is_set():
                 stack.start(sim)
-            while not interrupted.is_set():
-                got = stack.next_message(0.1)
-                if got is not None:
-                    take(*got)
-                gone = stack.exited()
-                if gone:
-                    if gone.get("sim") == 0:
-                        break     # every robot ran its duration
-                    name, code = next(iter(gone.items()))
-                    failure = f"{name} exited with status {code}; stopping the fleet"
-                    break
+            failure = watch(stack, take, interrupted)      # the sim ends once every robot has
         except LaunchError as exc:
             failure = str(exc)
         finally:

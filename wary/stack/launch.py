@@ -137,20 +137,13 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
             stack.start_in_order(specs, interrupted)
             ends = time.monotonic() + config.duration if config.ros2 and config.duration else math.inf
             next_status = time.monotonic()
-            while not interrupted.is_set() and time.monotonic() < ends:
-                got = stack.next_message(0.1)
-                if got is not None:
-                    take(*got)
+
+            def renew_status() -> None:
+                nonlocal next_status
                 if status is not None and time.monotonic() >= next_status:
                     status(summary)
                     next_status = time.monotonic() + STATUS_S
-                gone = stack.exited()
-                if gone:
-                    if gone.get("sim") == 0:
-                        break     # the sim ran its --duration: the run is over
-                    name, code = next(iter(gone.items()))
-                    failure = f"{name} exited with status {code}; stopping the stack"
-                    break
+            failure = watch(stack, take, interrupted, ends, renew_status)
         except LaunchError as exc:
             failure = str(exc)
         finally:
@@ -171,6 +164,25 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     if fox is not None:
         fox.close()
     return result
+
+
+def watch(stack: Stack, take, interrupted, ends: float = math.inf, each=None) -> str | None:
+    """Hand `take(key, payload, t_recv)` every watched message until the sim exits 0 (the
+    run is over), `ends` (time.monotonic()) or an interrupt; `each()` after every wait.
+    The failure, when another service exited first; else None."""
+    while not interrupted.is_set() and time.monotonic() < ends:
+        got = stack.next_message(0.1)
+        if got is not None:
+            take(*got)
+        if each is not None:
+            each()
+        gone = stack.exited()
+        if gone:
+            if gone.get("sim") == 0:
+                return None
+            name, code = next(iter(gone.items()))
+            return f"{name} exited with status {code}; stopping the stack"
+    return None
 
 
 def one_run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
