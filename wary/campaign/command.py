@@ -19,7 +19,7 @@ examples:
   wary campaign --worlds turtlebot3_world,house --seeds 0-3 --duration 60 --out runs/c1
   wary campaign --policy straight,swing --mode full,passthrough --spawns 3 --seeds 0-9 --out runs/c2
   wary campaign --config campaign.yaml --workers 2 --out runs/c3
-  wary campaign --seeds 0-15 --fleet 8 --out runs/c4          # 8 runs a stack
+  wary campaign --seeds 0-15 --fleet 1 --out runs/c4          # a stack each run
 
 campaign.yaml holds the same names: worlds, spawns, models, policies, modes, seeds, duration.
 """
@@ -29,6 +29,7 @@ import argparse
 import csv
 import io
 import json
+import math
 import resource
 import sys
 import time
@@ -44,10 +45,11 @@ COLUMNS = ("name", "world", "spawn", "spawn_pose", "driver", "mode", "seed", "du
            "sim_s", "wall_s", "ticks", "collisions", "distance_m", "mean_speed", "min_clearance_m",
            "stale_stops", "invalid_stops", "on_time_pct", "mean_policy_speed", "mean_final_speed",
            "speed_reduction_pct", "u_mean", "u_high_pct", "mean_risk", "shield_pct", "recording")
-# Rows per fleet stack (wary/stack/fleet.py): on this 2-core machine 4 a fleet, two fleets at
-# once, ran the bench's campaign 1.6x faster than a stack a row, on two thirds of the CPU
-# (docs/campaigns.md).
-DEFAULT_FLEET = 4
+# --fleet auto: enough runs a stack that every worker gets a fleet, at most MAX_FLEET. On this
+# 2-core machine 8 runs in fleets of 4 (two at once) ran 1.59x faster than a stack a run, on
+# two thirds of the CPU, and 16 runs in fleets of 8 1.20x faster than in fleets of 4
+# (docs/campaigns.md); larger fleets were not measured.
+MAX_FLEET = 8
 # Figures the row takes from the run's summary as they are (wary/summary.py's names).
 FIGURES = ("ticks", "collisions", "distance_m", "mean_speed", "min_clearance_m", "on_time_pct",
            "mean_policy_speed", "mean_final_speed", "speed_reduction_pct", "u_mean", "u_high_pct",
@@ -70,14 +72,36 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the campaign's folder; run the same command again to resume it")
     p.add_argument("--workers", default="auto", metavar="N|auto",
                    help="stacks at once (default auto: one per core, what paid on this machine)")
-    p.add_argument("--fleet", type=int, default=DEFAULT_FLEET, metavar="K",
+    p.add_argument("--fleet", default="auto", metavar="K|auto",
                    help="runs per stack: K rows of the same model and mode share one sim process and one "
                         "policy, safety and arbiter (a recorder each), each row's figures those it has alone, "
                         "bit for bit; 1: a stack each; the rows of a --policy adversary always run alone "
-                        f"(default {DEFAULT_FLEET}, what paid on this machine: docs/campaigns.md)")
+                        f"(default auto: the model-driven runs over the workers, at most {MAX_FLEET}, what paid "
+                        "on this machine: docs/campaigns.md)")
     p.add_argument("--ray", metavar="ADDRESS",
                    help="run on the Ray cluster at ADDRESS (e.g. 10.0.0.5:6379) instead, one stack a CPU; "
                         "needs pip install -e '.[cluster]' on every node (docs/campaigns.md)")
+
+
+def auto_fleet(rows: list[matrix.Row], workers: int | None) -> int:
+    """--fleet auto: the model-driven runs spread over the workers, 1 to MAX_FLEET a stack."""
+    from wary.campaign.pool import default_workers
+
+    model_rows = sum(not r.driver.startswith("policy:") for r in rows)
+    return max(1, min(MAX_FLEET, math.ceil(model_rows / (workers or default_workers()))))
+
+
+def fleet_from(text: str) -> int | None:
+    """--fleet's K, or None for auto."""
+    if text == "auto":
+        return None
+    try:
+        k = int(text)
+    except ValueError:
+        k = 0
+    if k < 1:
+        raise matrix.MatrixError(f"--fleet must be auto or a whole number of at least 1 (runs per stack), got {text!r}")
+    return k
 
 
 def workers_from(text: str) -> int | None:
@@ -132,7 +156,7 @@ class Pass:
                 + (f" ({self.cpu_s:.0f} CPU s)" if self.cpu_s is not None else ""))
 
 
-def campaign_tasks(rows: list[matrix.Row], out: Path, robot: str = DEFAULT_ROBOT, fleet: int = DEFAULT_FLEET):
+def campaign_tasks(rows: list[matrix.Row], out: Path, robot: str, fleet: int):
     """The pool's tasks for the rows, and each row's recording (relative to out). fleet = 1:
     a StackRun each. fleet = K > 1: the rows driven by a model file, K at a time of the same
     model and mode in the matrix's order, share a FleetRun (runs/fleet-NNN/ROW/); the rows of
@@ -168,11 +192,12 @@ def row_results(results: dict[str, dict]) -> dict[str, dict]:
 
 
 def run_campaign(rows: list[matrix.Row], out: Path, workers: int | None, robot: str = DEFAULT_ROBOT,
-                 stream=sys.stderr, ray: str | None = None, fleet: int = DEFAULT_FLEET) -> Pass:
+                 stream=sys.stderr, ray: str | None = None, fleet: int | None = None) -> Pass:
+    """The rows on the pool, `fleet` runs a stack (None: auto_fleet)."""
     from wary.campaign.pool import read_journal, run_tasks
 
     journal = out / "journal.jsonl"
-    tasks, recordings = campaign_tasks(rows, out, robot, fleet)
+    tasks, recordings = campaign_tasks(rows, out, robot, fleet or auto_fleet(rows, workers))
     rows_of = {t.name: getattr(t, "names", (t.name,)) for t in tasks}
     known = row_results({n: e["result"] for n, e in read_journal(journal).items() if n in rows_of})
     bar = Progress("campaign", len(rows), "runs", stream=stream, every_s=30.0, already=len(known))
@@ -215,8 +240,7 @@ def run(args: argparse.Namespace) -> int:
         spec.update({k: getattr(args, k) for k in matrix.KEYS if getattr(args, k) is not None})
         rows = matrix.rows(spec)
         workers = workers_from(args.workers)
-        if args.fleet < 1:
-            raise matrix.MatrixError(f"--fleet must be at least 1 (runs per stack), got {args.fleet}")
+        fleet = fleet_from(args.fleet)
     except matrix.MatrixError as exc:
         print(f"wary campaign: error: {exc}", file=sys.stderr)
         return 2
@@ -225,7 +249,7 @@ def run(args: argparse.Namespace) -> int:
         json.dump({"matrix": spec, "runs": [asdict(r) | {"name": r.name} for r in rows]}, f, indent=1, default=str)
     print(f"wary campaign: {len(rows)} runs of {rows[0].duration:g} simulated s into {args.out}", file=sys.stderr)
     try:
-        done = run_campaign(rows, args.out, workers, ray=args.ray, fleet=args.fleet)
+        done = run_campaign(rows, args.out, workers, ray=args.ray, fleet=fleet)
     except (PoolError, ClusterError) as exc:
         print(f"wary campaign: error: {exc}", file=sys.stderr)
         return 2
