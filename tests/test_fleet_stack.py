@@ -67,4 +67,7 @@ def test_a_fleet_refuses_what_it_cannot_share_before_starting_anything(tmp_path)
         fleet_run([StackConfig(duration=3.0, lockstep=True, only=SERVICES,
                                replace={"policy": "python -m wary.adversary --policy straight"})],
                   [tmp_path / "a"], tmp_path / "fleet")
+    with pytest.raises(LaunchError, match="expert has no fleet mode"):
+        fleet_run([StackConfig(duration=3.0, lockstep=True, only=SERVICES + ("expert",))], [tmp_path / "a"],
+                  tmp_path / "fleet")
     assert not (tmp_path / "fleet").exists() and not (tmp_path / "a").exists()

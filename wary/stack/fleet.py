@@ -77,6 +77,10 @@ def plan_fleet(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path
         plans.append({s.name: s for s in specs})
     if any(set(p) != set(plans[0]) for p in plans) or "sim" not in plans[0]:
         raise LaunchError("the fleet's runs must run the same services, the sim among them")
+    others = sorted(set(plans[0]) - {"sim", "recorder", *SHARED})
+    if others:
+        raise LaunchError(f"a fleet runs the sim, {', '.join(SHARED)} and the recorder; {', '.join(others)} "
+                          f"has no fleet mode: leave it out (StackConfig.only) or run the configs alone")
     services = []
     for name in SHARED:
         if name in plans[0]:
