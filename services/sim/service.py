@@ -8,9 +8,9 @@
 The physics and the LiDAR are in navsim; this file declares the keys, paces the loop and
 publishes. With --fleet one process steps several robots, each in a simulation of its own
 (FILE: a JSON list of {"robot", "world", "spawn": [x, y, yaw] or null, "seed", "duration"}),
-in lockstep: every robot's scan of a period goes out, then each robot steps with its own
-command; each robot's messages go on its own keys and are those a sim of its own would
-publish for the same commands. Configuration is checked (world loaded, spawn tested) before Zenoh opens, so a
+each in lockstep with its own commands (it steps as soon as the command for its scan comes);
+each robot's messages go on its own keys and are those a sim of its own would publish for the
+same commands. Configuration is checked (world loaded, spawn tested) before Zenoh opens, so a
 bad option costs one line on stderr and exit status 2, never a half-started service.
 """
 from __future__ import annotations
@@ -24,9 +24,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from common import keys, robot as tb3
+from common.bus import add_bus_args, await_live_services, is_client, open_session
 from common.contract import DEFAULT_WORLD
 from common.keys import check_robot
-from common.bus import add_bus_args, await_live_services, is_client, open_session
 from common.messages import CMD_VEL, COLLISION, EPISODE, EXPERT, ODOM, SCAN, pack_ranges
 from common.runtime import Input, Node, Output, ServiceRuntime
 from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, SpawnError
