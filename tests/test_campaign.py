@@ -154,3 +154,17 @@ def test_runs_sharing_fleet_stacks_give_the_rows_of_a_stack_each_even_killed_and
     same = [{k: v for k, v in r.items() if k not in ("wall_s", "recording")} for r in runs["fleets"]]
     assert same == [{k: v for k, v in r.items() if k not in ("wall_s", "recording")} for r in runs["alone"]]
     assert len({r["distance_m"] for r in runs["fleets"]}) == 4       # four runs, not one copied
+
+
+def test_a_fleet_that_cannot_start_names_each_of_its_runs_and_writes_no_row(tmp_path):
+    broken = tmp_path / "broken.pt"
+    broken.write_bytes(b"not a model")
+    out = tmp_path / "c"
+    done = subprocess.run([sys.executable, "-m", "wary.cli", "campaign", "--model", str(broken), "--seeds", "0-2",
+                           "--duration", "2", "--fleet", "2", "--workers", "1", "--out", str(out)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1, done.stdout + done.stderr
+    failed = re.findall(r"^wary campaign: (\S+) failed twice: (.*)$", done.stderr, re.M)
+    assert [name for name, _ in failed] == [f"turtlebot3_world-s0-broken-full-seed{k}-2s" for k in range(3)]
+    assert all("--model" in why and "broken.pt" in why and "FleetRun fleet-00" in why for _, why in failed), failed
+    assert rows(out) == [] and journal_lines(out) == []

@@ -179,15 +179,15 @@ def campaign_tasks(rows: list[matrix.Row], out: Path, robot: str, fleet: int):
     return tasks, recordings
 
 
-def row_results(results: dict[str, dict]) -> dict[str, dict]:
-    """Task results by row: a FleetRun's rows each under its own name (a failed fleet's
-    error under each of its rows is not known here: its rows are simply missing)."""
+def row_results(results: dict[str, dict], rows_of: dict[str, tuple[str, ...]]) -> dict[str, dict]:
+    """Task results by row: a FleetRun's rows each under its own name; a failed fleet's
+    error under each of its rows (`rows_of`: a task's rows, by the task's name)."""
     out = {}
     for name, result in results.items():
         if "runs" in result:
             out.update(result["runs"])
         else:
-            out[name] = result
+            out.update(dict.fromkeys(rows_of.get(name, (name,)), result))
     return out
 
 
@@ -199,12 +199,12 @@ def run_campaign(rows: list[matrix.Row], out: Path, workers: int | None, robot: 
     journal = out / "journal.jsonl"
     tasks, recordings = campaign_tasks(rows, out, robot, fleet or auto_fleet(rows, workers))
     rows_of = {t.name: getattr(t, "names", (t.name,)) for t in tasks}
-    known = row_results({n: e["result"] for n, e in read_journal(journal).items() if n in rows_of})
+    known = row_results({n: e["result"] for n, e in read_journal(journal).items() if n in rows_of}, rows_of)
     bar = Progress("campaign", len(rows), "runs", stream=stream, every_s=30.0, already=len(known))
     done: dict[str, dict] = {}
 
     def progress(finished: int, total: int, name: str, result: dict) -> None:
-        fresh = row_results({name: result}) if "error" not in result else {r: result for r in rows_of[name]}
+        fresh = row_results({name: result}, rows_of)
         done.update(fresh)
         if "error" not in result:    # journaled: results.csv holds every journaled run, at every moment
             known.update(fresh)
@@ -217,7 +217,7 @@ def run_campaign(rows: list[matrix.Row], out: Path, workers: int | None, robot: 
                                   + (f" (and {len(fresh) - 1} more runs)" if len(fresh) > 1 else "")))
 
     t0, cpu0 = time.monotonic(), _children_cpu_s()
-    results = row_results(run_tasks(tasks, journal, workers, progress, ray=ray))
+    results = row_results(run_tasks(tasks, journal, workers, progress, ray=ray), rows_of)
     wall = time.monotonic() - t0
     with atomic_write(out / "results.csv", text=True) as f:   # also when every run was journaled already
         f.write(results_csv(rows, results, recordings))
