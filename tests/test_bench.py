@@ -62,7 +62,7 @@ def test_profiling_scripts_run_and_report_each_figure():
         return run.stdout
     echo = script("echo_cost.py")
     assert "callback " in echo and "fifo " in echo and echo.count("us a message") == 2
-    lockstep = script("lockstep_cpu.py", "10", "--only", "sim,policy,safety,arbiter")
+    lockstep = script("lockstep_cpu.py", "4", "--only", "sim,policy,safety,arbiter")
     assert "x real time" in lockstep and all(f"  {s} " in lockstep for s in ("sim", "policy", "safety", "arbiter"))
     campaign = script("campaign_cost.py", "--duration", "2", "--runs", "2", "--workers", "2", "--fleets", "2")
     assert all(f"  {s} " in campaign for s in ("policy", "safety", "arbiter", "recorder"))

@@ -13,6 +13,7 @@ import time
 from conftest import ROOT
 
 from common.recording import read_messages
+from wary import cli
 
 # Three short runs of an adversary (no torch in its start-up), two stacks at once.
 MATRIX = ["--worlds", "turtlebot3_world", "--policy", "straight", "--seeds", "0-2", "--duration", "4",
@@ -78,7 +79,7 @@ def test_killed_mid_way_and_started_again_it_gives_the_uninterrupted_campaigns_r
     assert len(journal_lines(resumed)) == 3
 
 
-def test_bad_matrices_are_refused_with_the_entry_named(tmp_path):
+def test_bad_matrices_are_refused_with_the_entry_named(tmp_path, capsys):
     cases = [(["--seeds", "3-1"], "the range '3-1' runs backwards"),
              (["--policy", "kamikaze"], "unknown policy 'kamikaze'"),
              (["--model", str(tmp_path / "none.pt")], "no such file"),
@@ -88,15 +89,15 @@ def test_bad_matrices_are_refused_with_the_entry_named(tmp_path):
              (["--fleet", "many"], "--fleet must be auto or a whole number of at least 1"),
              (["--duration", "-1"], "duration must be a positive number"),
              (["--worlds", "atlantis"], "world 'atlantis'")]
+    # In process: each is refused before any stack or pool starts.
     for argv, message in cases:
-        run = subprocess.run([sys.executable, "-m", "wary.cli", "campaign", "--out", str(tmp_path / "c"), *argv],
-                             cwd=ROOT, capture_output=True, text=True, timeout=60)
-        assert run.returncode == 2 and message in run.stderr, (argv, run.stderr)
+        code = cli.main(["campaign", "--out", str(tmp_path / "c"), *argv])
+        err = capsys.readouterr().err
+        assert code == 2 and message in err, (argv, err)
     spec = tmp_path / "c.yaml"
     spec.write_text("worlds: [turtlebot3_world]\nrobots: 3\n")
-    run = subprocess.run([sys.executable, "-m", "wary.cli", "campaign", "--config", str(spec), "--out",
-                          str(tmp_path / "c")], cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert run.returncode == 2 and "unknown key 'robots'" in run.stderr
+    code = cli.main(["campaign", "--config", str(spec), "--out", str(tmp_path / "c")])
+    assert code == 2 and "unknown key 'robots'" in capsys.readouterr().err
 
 
 def test_a_yaml_matrix_gives_the_same_runs_as_the_same_options(tmp_path):
