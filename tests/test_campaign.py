@@ -84,7 +84,7 @@ def test_bad_matrices_are_refused_with_the_entry_named(tmp_path, capsys):
              (["--policy", "kamikaze"], "unknown policy 'kamikaze'"),
              (["--model", str(tmp_path / "none.pt")], "no such file"),
              (["--mode", "reckless"], "unknown mode 'reckless'"),
-             (["--workers", "0"], "--workers must be auto or a whole number"),
+             (["--workers", "0"], "--workers must be auto or a whole number of at least 1"),
              (["--fleet", "0"], "--fleet must be auto or a whole number of at least 1"),
              (["--fleet", "many"], "--fleet must be auto or a whole number of at least 1"),
              (["--duration", "-1"], "duration must be a positive number"),

@@ -91,20 +91,8 @@ def auto_fleet(rows: list[matrix.Row], workers: int | None) -> int:
     return max(1, min(MAX_FLEET, math.ceil(model_rows / (workers or default_workers()))))
 
 
-def fleet_from(text: str) -> int | None:
-    """--fleet's K, or None for auto."""
-    if text == "auto":
-        return None
-    try:
-        k = int(text)
-    except ValueError:
-        k = 0
-    if k < 1:
-        raise matrix.MatrixError(f"--fleet must be auto or a whole number of at least 1 (runs per stack), got {text!r}")
-    return k
-
-
-def workers_from(text: str) -> int | None:
+def count_or_auto(text: str, option: str, what: str) -> int | None:
+    """`option`'s value: None for auto, else a whole number of at least 1 (MatrixError)."""
     if text == "auto":
         return None
     try:
@@ -112,7 +100,7 @@ def workers_from(text: str) -> int | None:
     except ValueError:
         n = 0
     if n < 1:
-        raise matrix.MatrixError(f"--workers must be auto or a whole number of at least 1, got {text!r}")
+        raise matrix.MatrixError(f"{option} must be auto or a whole number of at least 1 ({what}), got {text!r}")
     return n
 
 
@@ -239,8 +227,8 @@ def run(args: argparse.Namespace) -> int:
         spec = matrix.from_yaml(args.config) if args.config else {}
         spec.update({k: getattr(args, k) for k in matrix.KEYS if getattr(args, k) is not None})
         rows = matrix.rows(spec)
-        workers = workers_from(args.workers)
-        fleet = fleet_from(args.fleet)
+        workers = count_or_auto(args.workers, "--workers", "stacks at once")
+        fleet = count_or_auto(args.fleet, "--fleet", "runs per stack")
     except matrix.MatrixError as exc:
         print(f"wary campaign: error: {exc}", file=sys.stderr)
         return 2
