@@ -1,7 +1,8 @@
 """Behaviour cloning of the expert: the seed's recipe, seeded and bit-deterministic on the CPU.
 
 No Zenoh: `wary train`, `wary dagger`, `wary reproduce`, `wary bench` and the trainer
-service all call `train` and `model_card`, so every model is made by this one recipe. Read top to bottom: hyperparameters, split, loop, metrics, card.
+service all call `train` and `model_card`, so every model is made by this one recipe.
+Read top to bottom: hyperparameters, split, loop, metrics, card.
 
     data = navpolicy.dataset.load([...])
     result = train(data, TrainConfig(epochs=100), on_epoch=ConsoleProgress(100))

@@ -44,7 +44,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import torch
 
-from common.contract import U_HIGH, U_MEDIUM   # the scale every estimator publishes on
+from common.contract import U_HIGH, U_MEDIUM  # the scale every estimator publishes on
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.network import PolicyNet, summarize
 

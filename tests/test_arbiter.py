@@ -3,13 +3,11 @@ import dataclasses
 import json
 import math
 
+import numpy as np
 import pytest
 
-import numpy as np
-
 from common.contract import MODES
-from services.arbiter.decision import (DecisionMatrix, MatrixError, apply_shield, command_for, load_matrix,
-                                       matrix_from_map)
+from services.arbiter.decision import DecisionMatrix, MatrixError, apply_shield, command_for, load_matrix, matrix_from_map
 from services.arbiter.pairing import Pairing
 
 # The seed's decision matrix and thresholds (the seed paper's Table, README.md and

@@ -5,7 +5,6 @@ import sys
 import time
 
 import msgpack
-
 from conftest import ROOT, take
 
 

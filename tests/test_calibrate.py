@@ -38,6 +38,7 @@ def test_quick_benchmark_writes_its_report_and_holds_the_readme_claims(tmp_path)
 
 def test_a_model_without_a_reference_is_refused_in_one_line(tmp_path):
     import torch
+
     from navpolicy.modelfile import save_model
     from navpolicy.network import PolicyNet
     torch.manual_seed(0)

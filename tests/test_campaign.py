@@ -67,7 +67,7 @@ def test_killed_mid_way_and_started_again_it_gives_the_uninterrupted_campaigns_r
     assert again.returncode == 0, again.stderr[-3000:]
     assert f"(+{killed_with} runs journaled by an earlier start)" in again.stdout
     lines = journal_lines(resumed)
-    assert len(lines) == 3 and sorted(re.search(r'"name": "([^"]+)"', l)[1] for l in lines) == NAMES
+    assert len(lines) == 3 and sorted(re.search(r'"name": "([^"]+)"', line)[1] for line in lines) == NAMES
     got = rows(resumed)
     assert [{k: v for k, v in r.items() if k != "wall_s"} for r in got] == \
            [{k: v for k, v in r.items() if k != "wall_s"} for r in expected]
@@ -101,7 +101,8 @@ def test_bad_matrices_are_refused_with_the_entry_named(tmp_path, capsys):
 
 
 def test_a_yaml_matrix_gives_the_same_runs_as_the_same_options(tmp_path):
-    from wary.campaign.matrix import from_yaml, parse_seeds, rows as matrix_rows
+    from wary.campaign.matrix import from_yaml, parse_seeds
+    from wary.campaign.matrix import rows as matrix_rows
 
     assert parse_seeds("0-3") == [0, 1, 2, 3] and parse_seeds("0,5,7") == [0, 5, 7] and parse_seeds(4) == [4]
     options = {"worlds": "turtlebot3_world,house", "spawns": 2, "policies": "straight,swing",

@@ -15,7 +15,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT
 
 MATRIX = ["--worlds", "turtlebot3_world", "--policy", "straight", "--seeds", "0-1", "--duration", "3"]

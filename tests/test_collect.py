@@ -20,7 +20,7 @@ def test_collect_two_spawns_gives_one_labelled_recording_each(tmp_path):
     record = json.loads((out / "collect.json").read_text())
     assert [r["samples"] for r in record["runs"]] == [16, 16] and record["samples"] == 32
     assert record["command"].startswith("wary ")
-    for k, run in enumerate(record["runs"]):
+    for k, _run in enumerate(record["runs"]):
         data = extract(out / f"run-{k:02d}" / "run.mcap", cache=None)
         assert len(data) == 16 and data.report.dropped == {} and data.seq.tolist() == list(range(16))
     assert len(load([out], cache=None)) == 32   # the folder stands for its recordings

@@ -5,8 +5,8 @@ import sys
 import pytest
 import yaml
 
-from wary.compose import COMPOSE_FILE, ROOT, ComposeError, stack_services
 from wary import stack, up
+from wary.compose import COMPOSE_FILE, ROOT, ComposeError, stack_services
 
 DOC = yaml.safe_load(COMPOSE_FILE.read_text())
 

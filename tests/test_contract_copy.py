@@ -23,4 +23,4 @@ def test_the_copy_matches_the_shared_contract():
         return
     if SHARED.read_text() != COPY.read_text():
         warnings.warn(f"{COPY.relative_to(ROOT)} differs from {SHARED}: the shared contract moved on; "
-                      f"read the difference and update the copy (and the code)", UserWarning)
+                      f"read the difference and update the copy (and the code)", UserWarning, stacklevel=2)

@@ -3,8 +3,8 @@ import math
 
 import msgpack
 import numpy as np
-
 from conftest import take
+
 from services.expert.controller import command_from_scan
 
 INC = 2 * math.pi / 360

@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 from conftest import ROOT
+
 from services.expert.controller import ExpertParams
 from services.expert.evaluate import run_one
 

@@ -5,10 +5,10 @@ import subprocess
 import sys
 
 import pytest
+from conftest import ROOT
 
 from common.robot import MAX_V, MAX_W
 from services.expert.teleop import BANNER, TeleopCommand, apply_key
-from conftest import ROOT
 
 
 def press(keys: str, cmd: TeleopCommand = TeleopCommand()) -> TeleopCommand:

@@ -13,11 +13,11 @@ import time
 import msgpack
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-
 from conftest import ROOT
-from navsim.world import obstacle_outlines
+from mcap.reader import make_reader
 from ros2_peer import HASHES, laser_scan_cdr
+
+from navsim.world import obstacle_outlines
 from services.recorder.recorder import Recorder
 
 R = "tb3"

@@ -21,10 +21,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from common import messages as m
+from common.contract import MODES
 from common.recording import decode as recording_decode
 from common.runtime import Sample
 from navsim.core import Simulation
-from common.contract import MODES
 from services.arbiter.decision import DecisionMatrix, MatrixError, command_for, matrix_from_map
 from services.arbiter.pairing import Pairing
 from services.expert.controller import command_from_scan

@@ -56,3 +56,93 @@ def test_reading_recordings_into_arrays_does_not_load_torch():
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
+
+
+PACKAGES = ("common", "navpolicy", "navsim", "services", "wary", "worlds")
+
+
+def module_graph() -> dict[str, set[str]]:
+    """Each project module -> the project modules it imports (relative and lazy imports too)."""
+    files = {}
+    for package in PACKAGES:
+        for path in (ROOT / package).rglob("*.py"):
+            name = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+            files[name.removesuffix(".__init__")] = path
+
+    def known(name: str) -> str | None:    # `from pkg.mod import f` imports pkg.mod
+        while name and name not in files:
+            name = name.rpartition(".")[0]
+        return name or None
+
+    graph = {}
+    for name, path in files.items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        targets = set()
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                targets |= {known(a.name) for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    anchor = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
+                    base = f"{anchor}.{base}" if base else anchor
+                targets |= {known(f"{base}.{a.name}") for a in node.names}
+        graph[name] = targets - {None, name}
+    return graph
+
+
+def import_circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Every strongly connected set of more than one module (Tarjan), each sorted."""
+    index, low, stack, on_stack, circles = {}, {}, [], set(), []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            members = []
+            while (w := stack.pop()) != v:
+                on_stack.discard(w)
+                members.append(w)
+            on_stack.discard(v)
+            if members:
+                circles.append(sorted(members + [v]))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return circles
+
+
+def test_the_circle_finder_finds_a_circle_and_a_chain_is_none():
+    assert import_circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert import_circles({"a": {"b"}, "b": {"c"}, "c": set()}) == []
+
+
+def test_no_import_circles_anywhere_in_the_project():
+    graph = module_graph()
+    assert "wary.study.phases" in graph and "wary.study.seed" in graph["wary.study.phases"]   # the graph is read
+    assert import_circles(graph) == []
+
+
+# The layers, lowest first: a module may import its own layer and those below it.
+LAYERS = {"common": 0, "navpolicy": 1, "navsim": 1, "worlds": 1, "services": 2, "wary": 3}
+
+
+def test_no_import_goes_up_the_layers():
+    upward = sorted(f"{m} -> {t}" for m, targets in module_graph().items() for t in targets
+                    if LAYERS[t.split(".")[0]] > LAYERS[m.split(".")[0]])
+    assert upward == []
+
+
+def test_ruff_finds_nothing():
+    # The linter is configured in pyproject.toml ([tool.ruff]); `ruff check --fix` mends most.
+    out = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", "."], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout[-4000:] + out.stderr[-2000:]

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 import torch
+from conftest import ROOT
 
 from common.files import file_sha256
-from conftest import ROOT
 from navpolicy.mc_dropout import dropout, keep_masks, mask_rng, mc_forward, mc_forward_plain, train_forward
 from navpolicy.modelfile import FORMAT, ModelError, load_model, save_model
 from navpolicy.network import NetConfig, PolicyNet, deterministic_forward, parameter_count, summarize

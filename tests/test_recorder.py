@@ -14,8 +14,7 @@ import pytest
 import zenoh
 from mcap.reader import make_reader
 
-from common.recording import (META_EPISODE, TruncatedRecordingWarning, read_messages,
-                              read_metadata)
+from common.recording import META_EPISODE, TruncatedRecordingWarning, read_messages, read_metadata
 from tests.conftest import ROOT
 
 
@@ -110,7 +109,7 @@ def test_episode_metadata_and_rotation(bus, robot, start_service, tmp_path):
     out = tmp_path / "rec"
     rec = start_recorder(start_service, bus, robot, out, "--rotate-per-episode")
     n = 0
-    for ep, (world, seed) in enumerate([("house", 7), ("empty", 8)]):
+    for _ep, (world, seed) in enumerate([("house", 7), ("empty", 8)]):
         bus.put(f"nav/{robot}/episode", {"event": "start", "stamp": 0.0, "world": world, "seed": seed,
                                          "reason": ""})
         for seq in range(5):

@@ -10,8 +10,7 @@ import pytest
 from mcap.writer import Writer
 
 from common.messages import MessageError
-from common.recording import (RecordingError, TruncatedRecordingWarning, episodes, key_matcher,
-                              read_messages, read_metadata)
+from common.recording import RecordingError, TruncatedRecordingWarning, episodes, key_matcher, read_messages, read_metadata
 
 
 def scan(seq: int) -> dict:

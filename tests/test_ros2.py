@@ -6,12 +6,12 @@ import struct
 
 import numpy as np
 import pytest
+from ros2_peer import HASHES, laser_scan_cdr, odometry_cdr
 from rosbags.typesys import Stores, get_typestore
 
 from common import rmw_zenoh as rmw
 from common.messages import MessageError
 from services.ros2 import convert
-from ros2_peer import HASHES, laser_scan_cdr, odometry_cdr
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 

@@ -10,10 +10,9 @@ import time
 import msgpack
 import numpy as np
 import pytest
-from rosbags.typesys import Stores, get_typestore
-
 from conftest import ROOT, take
 from ros2_peer import HASHES, RobotPeer, laser_scan_cdr, odometry_cdr
+from rosbags.typesys import Stores, get_typestore
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 BEAMS_LDS02 = 230

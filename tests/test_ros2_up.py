@@ -10,11 +10,10 @@ import time
 
 import numpy as np
 import zenoh
-from mcap.reader import make_reader
-from rosbags.typesys import Stores, get_typestore
-
 from conftest import ROOT
+from mcap.reader import make_reader
 from ros2_peer import HASHES, RobotPeer, laser_scan_cdr, odometry_cdr
+from rosbags.typesys import Stores, get_typestore
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 SCAN_KEY = "0/scan/sensor_msgs::msg::dds_::LaserScan_/" + HASHES["sensor_msgs/msg/LaserScan"]

@@ -5,10 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from common.robot import HULL_HALF, RANGE_MIN
-from common.robot import hull_distance
-from services.safety.risk import (PROFILES, RiskProfile, is_sensor_fault,
-                                  level_of, risk_from_scan)
+from common.robot import HULL_HALF, RANGE_MIN, hull_distance
+from services.safety.risk import PROFILES, RiskProfile, is_sensor_fault, level_of, risk_from_scan
 
 PAPER, FOOTPRINT = PROFILES["paper"], PROFILES["footprint"]
 N = 360

@@ -7,7 +7,6 @@ import time
 
 import msgpack
 import numpy as np
-
 from conftest import ROOT, take
 
 N = 360

@@ -25,7 +25,8 @@ import zenoh
 
 from common.bus import open_session, zenoh_config
 from common.secure import client_config, issue
-from wary.stack import Stack, StackConfig, plan_services, run as run_stack
+from wary.stack import Stack, StackConfig, plan_services
+from wary.stack import run as run_stack
 
 
 def identity_session(path: Path, mode: str | None = None) -> zenoh.Session:

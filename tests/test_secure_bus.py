@@ -7,9 +7,9 @@ import sys
 
 import pytest
 import zenoh
+from conftest import ROOT
 
 from common.bus import zenoh_config
-from conftest import ROOT
 
 
 def _get(conf: zenoh.Config, key: str):

@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from services.arbiter.shield import shield_command
 from navsim.core import Simulation
+from services.arbiter.shield import shield_command
 
 BEAMS = 360
 INC = 2 * math.pi / BEAMS
@@ -182,7 +182,8 @@ def test_an_arc_that_clips_a_corner(tmp_path):
     # A box whose corner the hull's front-left corner meets on a left turn, while the
     # straight path and the sensor's own arc pass it.
     world = world_file(tmp_path, '<geom name="box" type="box" pos="0.35 0.30 0.2" size="0.1 0.1 0.2"/>')
-    arc = lambda k: (0.15, 0.6)
+    def arc(k):
+        return (0.15, 0.6)
     assert drive(world, (0, 0, 0), arc, 30, shield=False)[0] == ["box"]
     touched, least, _, words = drive(world, (0, 0, 0), arc, 30, shield=True)
     assert touched == [] and least > 0.0 and set(words) - {"none"}
@@ -193,7 +194,8 @@ def test_rotation_with_a_pillar_beside_the_rear_corner(tmp_path):
     # the axle; a 0.02 m pillar centred 0.135 m behind it is 0.013 m off the rear face, so a
     # disc or a sensor-centred square would call the turn safe.
     world = world_file(tmp_path, '<geom name="pillar" type="cylinder" pos="-0.135 0 0.2" size="0.02 0.2"/>')
-    spin = lambda k: (0.0, 2.84)
+    def spin(k):
+        return (0.0, 2.84)
     assert drive(world, (0, 0, 0), spin, 10, shield=False)[0] == ["pillar"]
     touched, least, _, words = drive(world, (0, 0, 0), spin, 10, shield=True)
     assert touched == [] and least > 0.0 and "stop" in words

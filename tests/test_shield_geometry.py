@@ -13,8 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from services.arbiter.shield import (BURGER, ShieldConfig, clearance, obstacle_points, safe_scale,
-                                     shield_command, sweep, time_to_contact)
+from services.arbiter.shield import BURGER, ShieldConfig, clearance, obstacle_points, safe_scale, shield_command, sweep, time_to_contact
 
 BOX = (-0.102, 0.038, -0.070, 0.070)
 WHEELS = (-0.033, 0.033, -0.089, 0.089)

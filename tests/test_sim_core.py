@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from navsim import core, world as worlds
+from navsim import core
+from navsim import world as worlds
 from navsim.core import CLEARANCE_CAP, LIDAR_NOISE_SIGMA, Simulation, SpawnError, random_spawn
 
 # Four sigma of range noise: a beam further than this from the geometry is a real error.

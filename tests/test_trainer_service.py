@@ -4,14 +4,14 @@ import time
 
 import msgpack
 import pytest
+from conftest import take
+from test_dataset import expert, record, scan
+from test_trainer import toy
 
 from common.files import file_sha256
 from common.messages import MODEL
-from conftest import take
 from navpolicy.modelfile import load_model, save_model
 from navpolicy.training import TrainConfig, model_card, train
-from test_dataset import expert, record, scan
-from test_trainer import toy
 
 
 def recording(path, n=40):

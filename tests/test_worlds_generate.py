@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from common import robot as tb3
-from services.expert.controller import command_from_scan
 from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
+from services.expert.controller import command_from_scan
 from tests.conftest import ROOT
 from worlds.generate import generate_world, write_world
 

@@ -97,6 +97,7 @@ def state_sets(quick: bool, generated: int) -> dict[str, tuple[np.ndarray, np.nd
             "clockwise": drive("turtlebot3_world", mirrored=True), "house": drive("house"), "empty": drive("empty")}
     if generated:
         import tempfile
+
         from worlds.generate import write_world
         folder = Path(tempfile.mkdtemp(prefix="wary-calibrate-"))
         for seed in range(generated):
@@ -117,6 +118,7 @@ def estimators_of(model) -> tuple[str, ...]:
 def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
     """Each estimator's command and u for each scan, and MC dropout's sigmas."""
     import torch
+
     from common.robot import RANGE_MIN
     from navpolicy.ensemble import ensemble_forward_batch
     from navpolicy.mc_dropout import mask_rng, mc_forward_batch
@@ -144,6 +146,7 @@ def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
 def cost_per_scan(model, scan: np.ndarray, repeats: int) -> dict[str, float]:
     """ms per scan of each estimator as the policy service runs it (one scan at a time)."""
     import torch
+
     from common.robot import RANGE_MIN
     from navpolicy.ensemble import ensemble_forward_batch
     from navpolicy.mc_dropout import mask_rng, mc_forward_batch
@@ -365,6 +368,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import torch
+
     from common.host import describe, machine
     from navpolicy.modelfile import DEFAULT_MODEL, ModelError, load_model
     torch.set_num_threads(1)
@@ -385,7 +389,7 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.monotonic()
     print("wary calibrate: driving the expert for the state sets ...", file=sys.stderr, flush=True)
     sets = state_sets(args.quick, 1 if args.quick else args.generated)
-    print(f"wary calibrate: {sum(len(l) for _, l in sets.values())} states in {len(sets)} sets "
+    print(f"wary calibrate: {sum(len(labels) for _, labels in sets.values())} states in {len(sets)} sets "
           f"({time.monotonic() - t0:.0f} s); estimating ...", file=sys.stderr, flush=True)
     report = evaluate(sets, model, args.seed)
     report["model"] = model.name

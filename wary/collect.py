@@ -48,6 +48,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def spawn_plan(world: str, count: int, seed: int, first: str | None = None) -> list[dict]:
     """Poses (as --spawn text, None for the world's own) and sim seeds of `count` runs."""
     import numpy as np
+
     from navsim.core import random_spawn
 
     plan = [{"spawn": first, "sim_seed": seed}]

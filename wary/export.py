@@ -226,9 +226,9 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> dict[str, int
     import foxglove
 
     from common.messages import MessageError, decode_contract
+    from common.progress import Progress
     from common.recording import RecordingError, episodes, read_messages
     from common.rmw_zenoh import ros_type_of
-    from wary.replay import Progress
 
     if not recording.is_file():
         raise ExportError(f"{recording}: no such recording")

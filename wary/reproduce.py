@@ -30,7 +30,8 @@ per configuration and repetition, Q1's uniform and all-states gates, Q3's live r
 
 A bar with an ETA counts the repetitions' finished steps (Phase 1 ... Q3, eight each) and the
 system runs. Every run is lockstep (same seeds, same numbers) except the one wall-clock run. The
-repetitions run --workers at a time through the campaign pool (wary/campaign/pool.py). --quick shortens everything (a few minutes): its numbers
+repetitions run --workers at a time through the campaign pool (wary/campaign/pool.py).
+--quick shortens everything (a few minutes): its numbers
 exercise the pipeline and mean nothing.
 
 examples:
@@ -58,8 +59,8 @@ from common.host import machine
 from common.progress import Progress
 from wary.campaign.pool import read_journal, run_tasks
 from wary.study import claims, seed
-from wary.study.phases import QUICK, REGIMES, STEPS, STEPS_FILE, Plan, Repetition, aggregate
-from wary.study.runner import RepetitionTask, load_series, logged
+from wary.study.phases import QUICK, REGIMES, STEPS, STEPS_FILE, Plan, Repetition, RepetitionTask, aggregate, load_series
+from wary.study.runner import logged
 
 SHIPPED_MODEL = Path(__file__).resolve().parent.parent / "models" / "default.pt"
 SYSTEM_SEED = 900        # spawns and LiDAR noise of the system runs

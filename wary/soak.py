@@ -22,11 +22,10 @@ import time
 from pathlib import Path
 
 from common.bus import add_robot_arg
+from common.contract import WORLDS
 from common.progress import Progress
 from wary.compose import COMPOSE_FILE, ROOT
-from wary.stack import (LaunchError, Stack, StackConfig, interrupt_on_signals, plan_services,
-                        service_line)
-from common.contract import WORLDS
+from wary.stack import LaunchError, Stack, StackConfig, interrupt_on_signals, plan_services, service_line
 
 # RSS is sampled this far into the first episode (imports done, buffers warm) and this far
 # before the end of the last one.

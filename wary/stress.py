@@ -124,6 +124,7 @@ def _expert_commands(world: str, seed: int, ticks: int) -> list[tuple[float, flo
 
 def _network_policy(name: str, seed: int):
     import torch
+
     from navpolicy.mc_dropout import mask_rng, mc_forward
     from navpolicy.modelfile import DEFAULT_MODEL, load_model
     from navpolicy.network import PolicyNet, summarize
@@ -153,9 +154,9 @@ def run_one(run: Run) -> Outcome:
 def drive(run: Run) -> tuple[Outcome, list[tuple[float, float]]]:
     """The run's outcome and the (v, w) the arbiter would have published at each tick."""
     from common.robot import RANGE_MAX, RANGE_MIN
+    from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
     from services.arbiter.decision import DecisionMatrix, apply_shield, command_for
     from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
-    from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
     t0 = time.perf_counter()
     spawn = random_spawn(run.world, np.random.default_rng(run.seed))
     sim = Simulation(run.world, spawn, seed=run.seed)

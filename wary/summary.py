@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from common.contract import U_HIGH   # the seed's tau_h: "% of ticks with u > 0.15"
+from common.contract import U_HIGH  # the seed's tau_h: "% of ticks with u > 0.15"
 from common.robot import MAX_V
 
 

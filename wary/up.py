@@ -64,8 +64,8 @@ from common.contract import DEFAULT_WORLD, MODES
 from common.progress import LiveLine
 from wary.compose import COMPOSE_FILE, ROOT
 from wary.export import DEFAULT_LISTEN as FOXGLOVE_LISTEN
-from wary.stack import (RECORDING, LaunchError, RunResult, StackConfig, option_value, plan_services,
-                        run as run_stack, service_line)
+from wary.stack import RECORDING, LaunchError, RunResult, StackConfig, option_value, plan_services, service_line
+from wary.stack import run as run_stack
 from wary.viewer import LOOPBACK
 
 OPTION_NAME = re.compile(r"[a-z][a-z0-9-]*")

@@ -24,8 +24,7 @@ from pathlib import Path
 
 import yaml
 
-from common.contract import (LEVELS, NO_LEVEL, RISK_HIGH, RISK_MEDIUM, U_HIGH, U_MEDIUM,
-                             USES_UNCERTAINTY)
+from common.contract import LEVELS, NO_LEVEL, RISK_HIGH, RISK_MEDIUM, U_HIGH, U_MEDIUM, USES_UNCERTAINTY
 from common.messages import scan_ranges
 from common.robot import MAX_V, MAX_W
 from services.arbiter.shield import ShieldConfig, shield_command

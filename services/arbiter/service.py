@@ -19,10 +19,9 @@ from common.bus import add_bus_args, open_session
 from common.contract import ARBITER_DEADLINE_S, MODES
 from common.messages import CMD_VEL, EPISODE, POLICY, RISK, SCAN
 from common.runtime import Input, Node, Output, RobotPublishers, ServiceRuntime
-from services.arbiter.decision import (MATRIX_FILE_HELP, DecisionMatrix, MatrixError, apply_shield,
-                                       command_for, load_matrix)
-from services.arbiter.shield import WORDS as SHIELD_WORDS
+from services.arbiter.decision import MATRIX_FILE_HELP, DecisionMatrix, MatrixError, apply_shield, command_for, load_matrix
 from services.arbiter.pairing import Pairing, Tick
+from services.arbiter.shield import WORDS as SHIELD_WORDS
 
 # All three inputs are rings (drop oldest): a command built on an old scan is worse than
 # none, so a lagging worker sheds the oldest samples. Losing a scan means no command for that

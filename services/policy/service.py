@@ -36,8 +36,8 @@ import numpy as np
 import torch
 
 from common import keys
-from common.keys import check_robot
 from common.bus import add_bus_args, open_session
+from common.keys import check_robot
 from common.messages import MODEL, POLICY, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, RobotPublishers, Sample, ServiceRuntime, setup_logging
 from navpolicy.ensemble import ensemble_forward_batch

@@ -23,7 +23,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from common import keys, robot as tb3
+from common import keys
+from common import robot as tb3
 from common.bus import add_bus_args, await_live_services, is_client, open_session
 from common.contract import DEFAULT_WORLD
 from common.keys import check_robot
@@ -337,7 +338,7 @@ class FleetSim:
                     else:
                         self.ignored += 1
                 now = time.monotonic()
-                for r, until in [w for w in self.awaiting.values() if w[1] <= now]:
+                for r, _until in [w for w in self.awaiting.values() if w[1] <= now]:
                     self.missed += 1
                     self._step(r, 0.0, 0.0)
             for r, _ in self.awaiting.values():

@@ -14,7 +14,8 @@
   + secure      only with --only secure: latency and lockstep speed, --secure beside plain
 
 Sections 3, 4, 6 and 7 start the real services with the stack launcher (wary/stack/,
-compose.yaml's commands); section 8 runs a campaign's pool of stacks (wary/campaign). Each figure is a median, p99, min and max; the JSON also holds the CPU, the
+compose.yaml's commands); section 8 runs a campaign's pool of stacks (wary/campaign).
+Each figure is a median, p99, min and max; the JSON also holds the CPU, the
 versions and the load average (other work on the machine skews every figure: rerun on a
 quiet machine before quoting one). --quick runs every section briefly, to prove the
 harness, not to measure.

@@ -11,14 +11,17 @@ project installed at the same commit (the tasks are its classes, by reference), 
 """
 from __future__ import annotations
 
-from wary.campaign.pool import Ledger, error_line, execute
+from typing import Any, Callable
 
 
 class ClusterError(RuntimeError):
     """No Ray, or no cluster at the address; the message says how to fix it."""
 
 
-def run_on_ray(ledger: Ledger, address: str) -> None:
+def run_on_ray(ledger: Any, address: str, execute: Callable, error_line: Callable) -> None:
+    """Every task `ledger.next()` gives, as `execute(task)` on the cluster, settled into the
+    ledger (the pool's Ledger; the pool passes its own `execute` and `error_line`, so this
+    module needs nothing of the pool's)."""
     try:
         import ray
     except ImportError:

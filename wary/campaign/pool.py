@@ -265,7 +265,7 @@ def run_tasks(tasks: Iterable[Task], journal: Path, workers: int | None = None,
     if ray is not None:
         from wary.campaign.cluster import run_on_ray
 
-        run_on_ray(ledger, ray)
+        run_on_ray(ledger, ray, execute, error_line)
     elif ledger.todo:
         _run_local(ledger, min(workers or default_workers(), len(ledger.todo)))
     return {t.name: ledger.results[t.name] for t in tasks}

@@ -8,8 +8,9 @@ import numpy as np
 from common.contract import DEFAULT_WORLD as TB3
 from common.contract import U_HIGH, U_MEDIUM
 from wary.study import seed
-from wary.study.phases import SEED_ABLATIONS, U_GATE
+from wary.study.phases import SEED_ABLATIONS
 from wary.study.questions import ESTIMATORS, Q1_ARMS
+from wary.study.seed import U_GATE
 from wary.study.statistics import mean_ci
 
 WORLD_ORDER = ("empty", "house", TB3)
@@ -70,7 +71,9 @@ def u_over_time(out: Path, m: dict, series: dict):
             ax.plot(s[:, 1], s[:, 4], lw=0.8, label=label)
         for t, style in ((U_MEDIUM, "--"), (U_HIGH, "-."), (U_GATE, ":")):
             ax.axhline(t, color="k", ls=style, lw=0.7)
-        ax.set_ylabel("u"); ax.set_title(f"{g}, repetition 0, same spawn", fontsize=8); ax.legend(fontsize=7)
+        ax.set_ylabel("u")
+        ax.set_title(f"{g}, repetition 0, same spawn", fontsize=8)
+        ax.legend(fontsize=7)
     axes[-1, 0].set_xlabel("sim time (s)")
     return _save(fig, out, "fig02_u_over_time.png",
                  "MC-dropout u before and after the seed's DAgger (lines: 0.10, 0.15 and the 0.20 gate).")
@@ -89,7 +92,8 @@ def paired_changes(out: Path, m: dict, series: dict):
         ax.plot([0, 1], [seed.seed("3", row, 0), seed.seed("3", row, 1)], "k--", lw=1, label="seed")
         ax.set_xticks(range(2 * len(m["regimes"])), [f"{g}\n{ph}" for g in m["regimes"] for ph in ("P2", "P2.5")],
                       fontsize=7)
-        ax.set_title(title, fontsize=9); ax.legend(fontsize=7)
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=7)
     return _save(fig, out, "fig03_dagger_paired.png",
                  "Table 3's change per repetition (one line each), both regimes; dashed: the seed's before and after.")
 
@@ -126,7 +130,8 @@ def q1_labels(out: Path, m: dict, series: dict):
     fig, ax = plt.subplots(figsize=(7, 3.4))
     groups = {g: [[r["q1"]["arms"][a]["held_out_mse"] for r in m["reps"][g]] for a in Q1_ARMS] for g in m["regimes"]}
     _bars(ax, list(Q1_ARMS), groups)
-    ax.set_ylabel("MSE vs expert on Phase 4 states"); ax.legend(fontsize=7)
+    ax.set_ylabel("MSE vs expert on Phase 4 states")
+    ax.legend(fontsize=7)
     return _save(fig, out, "fig06_q1_labels.png", "Q1: held-out error by the labels DAgger added (mean, 95% interval).")
 
 

@@ -9,8 +9,9 @@ from common.contract import DEFAULT_WORLD as TB3
 from navpolicy.uncertainty import DEFAULT_ESTIMATOR
 from wary.report.format import NA, ci, clearance, fmt, over, seed_cell, table, tmean
 from wary.study import seed
-from wary.study.phases import ABLATIONS, MC_SAMPLES, U_GATE
+from wary.study.phases import ABLATIONS
 from wary.study.questions import ESTIMATORS, Q1_ARMS, THRESHOLD_QUANTILES
+from wary.study.seed import MC_SAMPLES, U_GATE
 
 WORLD_ORDER = ("empty", "house", TB3)
 

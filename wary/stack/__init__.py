@@ -21,11 +21,9 @@ another command's arguments.
 """
 # The package: config.py (StackConfig, plan_services, check), processes.py (the rendezvous,
 # Stack), launch.py (run, one_run, RunResult). Its users import from here.
-from wary.stack.config import (RECORDING, REPEATABLE, LaunchError, StackConfig, check, option_value,
-                               plan_services, with_options)
+from wary.stack.config import RECORDING, REPEATABLE, LaunchError, StackConfig, check, option_value, plan_services, with_options
 from wary.stack.launch import RunResult, one_run, run
-from wary.stack.processes import (READY_TIMEOUT_S, Stack, interrupt_on_signals, open_rendezvous,
-                                  service_line, start_secure_router)
+from wary.stack.processes import READY_TIMEOUT_S, Stack, interrupt_on_signals, open_rendezvous, service_line, start_secure_router
 
 __all__ = ["RECORDING", "READY_TIMEOUT_S", "REPEATABLE", "LaunchError", "RunResult", "Stack", "StackConfig", "check",
            "interrupt_on_signals", "one_run", "open_rendezvous", "option_value", "plan_services", "run",

@@ -180,8 +180,8 @@ def check(config: StackConfig, specs: list[ServiceSpec]) -> None:
     by_name = {s.name: s for s in specs}
     if "sim" in by_name and "services.sim" in by_name["sim"].command:
         from navsim.core import Simulation, SpawnError
-        from services.sim.service import _parse_spawn
         from navsim.world import WorldError
+        from services.sim.service import _parse_spawn
 
         command = by_name["sim"].command
         world = option_value(command, "--world") or DEFAULT_WORLD

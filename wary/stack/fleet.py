@@ -126,7 +126,7 @@ def fleet_run(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path,
         (d / "config.json").write_text(json.dumps(
             {**asdict(c), "compose": str(c.compose), "seeds": c.seeds(), "fleet": str(fleet_dir),
              "services": commands}, indent=2, default=str))
-    for spec, c, d in zip([s for s in services if s.name.startswith("recorder.")], configs, run_dirs):
+    for spec, d in zip([s for s in services if s.name.startswith("recorder.")], run_dirs):
         spec.command.append(f"--run-config={d / 'config.json'}")   # kept in run.mcap's metadata
     summaries = {c.robot: RunSummary(measure_latency=False) for c in configs}
     failure = None

@@ -15,8 +15,7 @@ from common.contract import DEFAULT_WORLD as TB3
 from navpolicy.uncertainty import DEFAULT_ESTIMATOR
 from wary.study import seed
 from wary.study.phases import SEED_ABLATIONS
-from wary.study.statistics import (NOT_REPRODUCED, REPRODUCED, UNDECIDED, direction_verdict, mean_ci, paired,
-                                   shifted, zero_events_upper)
+from wary.study.statistics import NOT_REPRODUCED, REPRODUCED, UNDECIDED, direction_verdict, mean_ci, paired, shifted, zero_events_upper
 
 # Table 3's rows: (row in seed.TABLE3, key in a run table or "test_mse", direction the seed shows)
 TABLE3_ROWS = (("mean u", "u_mean", -1), ("% high u (u > 0.15)", "u_high_pct", -1),

@@ -16,17 +16,17 @@ OUT/REGIME/rep-K/; `repetition()` returns the numbers and the runs' series.
 from __future__ import annotations
 
 import json
+import pickle
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from common.contract import DEFAULT_WORLD as TB3   # the seed's training world
+from common.contract import DEFAULT_WORLD as TB3  # the seed's training world
 from common.contract import WORLDS
 from wary.study.runner import logged, retried
+from wary.study.seed import U_GATE
 from wary.study.series import run_figures, series, uncertain_poses
 
 REGIMES = ("scripted", "teleop-like")
-MC_SAMPLES = 20          # the seed's T
-U_GATE = 0.20            # the seed's DAgger regions: u > 0.20
 STACK = ("sim", "policy", "safety", "arbiter", "expert", "recorder")
 # Seeds of repetition K: every stream moves by K * SEED_STRIDE.
 SEED_STRIDE = 100
@@ -250,3 +250,34 @@ def repetition(out: Path, plan: Plan, regime: str, index: int, robot: str) -> tu
                 f.write(name + "\n")
     rep.m.update(runs=list(rep.runs.values()), step_wall_s=walls, retries=rep.retries, plan=asdict(rep.plan))
     return rep.m, {f"{regime}/{index}/{k}": v for k, v in rep.series.items()}
+
+
+# The study's pool task: `RepetitionTask` is a task of the campaign pool (wary/campaign/pool.py),
+# a frozen dataclass whose `run` executes one repetition in a worker process. It writes under
+# OUT/REGIME/rep-K/ itself (no pool folder: the paths it records must stay valid), keeps the
+# runs' time series in series.pickle there (numpy, not JSON) and returns the repetition's
+# numbers (JSON-able, as the pool's journal needs).
+SERIES_FILE = "series.pickle"
+
+
+@dataclass(frozen=True)
+class RepetitionTask:
+    name: str
+    out: str
+    plan: Plan
+    regime: str
+    index: int
+    robot: str
+    folder: None = None
+
+    def run(self, folder: None) -> dict:
+        metrics, series = repetition(Path(self.out), self.plan, self.regime, self.index, self.robot)
+        with open(Path(self.out) / self.regime / f"rep-{self.index}" / SERIES_FILE, "wb") as f:
+            pickle.dump(series, f)
+        # The journal is JSON: numpy scalars become floats on the way.
+        return json.loads(json.dumps(metrics, default=float))
+
+
+def load_series(out: Path, regime: str, index: int) -> dict:
+    with open(out / regime / f"rep-{index}" / SERIES_FILE, "rb") as f:
+        return pickle.load(f)

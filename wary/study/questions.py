@@ -17,7 +17,7 @@ import numpy as np
 
 from common.contract import DEFAULT_WORLD as TB3
 from common.contract import U_HIGH, U_MEDIUM
-from wary.study.phases import MC_SAMPLES, U_GATE
+from wary.study.seed import MC_SAMPLES, U_GATE
 from wary.study.statistics import auroc, risk_coverage, spearman
 
 Q1_ARMS = ("none", "u > 0.20", "targeted")
@@ -114,7 +114,8 @@ def q3_thresholds(rep) -> None:
 
     from navpolicy import dataset
     from navpolicy.modelfile import load_model
-    from navpolicy.training import TrainConfig, held_out as split
+    from navpolicy.training import TrainConfig
+    from navpolicy.training import held_out as split
 
     model = load_model(rep.model("phase2.5"))
     data = dataset.load([rep.folder / "phase1" / "data", rep.folder / "phase2.5" / "data"], cache=rep.folder / "cache")

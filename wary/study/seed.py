@@ -9,6 +9,9 @@ from __future__ import annotations
 
 SOURCE = "../shared/seed/000_769e66e6c320ca38.txt"
 
+MC_SAMPLES = 20          # the seed's T
+U_GATE = 0.20            # the seed's DAgger regions: u > 0.20
+
 # Table 1: Phase 1 Baseline Performance Metrics
 TABLE1 = {
     "training samples": 1113,

@@ -49,7 +49,8 @@ class Robots:
         from navpolicy.modelfile import DEFAULT_MODEL, load_model
         from navsim.core import Simulation
         from services.arbiter.decision import DecisionMatrix
-        from services.policy.service import Policy, parse_args as policy_args
+        from services.policy.service import Policy
+        from services.policy.service import parse_args as policy_args
         from services.safety.service import DEFAULT_PROFILE, PROFILES
 
         torch.set_num_threads(1)   # as the stack's policy runs (services/policy --threads default)
