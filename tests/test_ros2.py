@@ -1,5 +1,5 @@
 """services/ros2's pure parts: rmw_zenoh's key expressions, tokens and attachments, REP 2011
-type hashes, CDR and the LaserScan resampling. Expected values are ROS 2's and rmw_zenoh's
+type hashes and CDR (the LaserScan resampling: test_scan_pairing.py). Expected values are ROS 2's and rmw_zenoh's
 (see ros2_peer.py for where each hash comes from), written out as literals."""
 import math
 import struct
@@ -74,38 +74,6 @@ def test_gid_is_xxh3_128_of_the_token_low_half_first():
     assert rmw.gid("").hex() == "7f498d4624c30160" "d8984701d306aa99"
     gid = rmw.gid("@ros2_lv/0/abc123/0/0/NN/%/%/wary_bridge")
     assert len(gid) == 16 and gid != rmw.gid("@ros2_lv/0/abc123/0/0/NN/%/%/another")
-
-
-def test_an_lds02_scan_of_230_beams_is_resampled_to_the_nearest_beam_by_angle():
-    inc = 2 * math.pi / 230
-    ranges = np.arange(230, dtype=np.float32) + 1.0      # beam j reads j + 1 metres
-    out = convert.resample(ranges, 0.0, inc)
-    assert out.dtype == np.float32 and out.size == 360
-    # Output beam i (at i degrees) takes input beam j (at j * 360/230 degrees) nearest to it:
-    # 1 deg is 0.64 beams -> 1; 100 deg is 63.9 -> 64; 359 deg is 229.4 -> 229.
-    assert out[0] == 1.0 and out[1] == 2.0 and out[100] == 65.0 and out[359] == 230.0
-
-
-def test_a_scan_from_minus_pi_is_read_all_round():
-    ranges = np.arange(360, dtype=np.float32) + 1.0     # beam j at -180 + j degrees
-    out = convert.resample(ranges, -math.pi, math.radians(1))
-    assert out[0] == 181.0 and out[90] == 271.0 and out[180] == 1.0 and out[270] == 91.0
-
-
-def test_rep117_values_are_kept_and_zero_means_no_reading():
-    ranges = np.full(360, np.inf, dtype=np.float32)
-    ranges[10], ranges[20], ranges[30], ranges[40] = -np.inf, np.nan, 0.0, 0.5
-    out = convert.resample(ranges, 0.0, math.radians(1))
-    assert np.isneginf(out[10]) and np.isnan(out[20]) and np.isnan(out[30]) and out[40] == 0.5
-    assert np.isposinf(out[0]) and np.isposinf(out[359])
-
-
-def test_angles_a_narrow_lidar_does_not_see_are_nan():
-    ranges = np.ones(270, dtype=np.float32)               # -135 .. +134 degrees
-    out = convert.resample(ranges, -math.radians(135), math.radians(1))
-    # Within one input increment of a beam counts as seen: 135 deg (beam at 134) and 224 deg
-    # (-136, beam at -135) are; 136 to 223 are not.
-    assert np.all(out[:136] == 1.0) and np.all(np.isnan(out[136:224])) and np.all(out[224:] == 1.0)
 
 
 def test_laser_scan_cdr_becomes_a_contract_scan():

@@ -1,13 +1,9 @@
 """ROS 2 messages <-> the contract's: CDR through `rosbags`, the rest numpy. No Zenoh.
 
-- LaserScan -> contract scan: any beam count and start angle becomes the contract's 360
-  beams, beam i at i degrees counter-clockwise from ahead. Each output beam takes the input
-  beam nearest to it in angle (wrapping at 360 degrees), so REP 117's values pass through
-  untouched: an interpolation would turn `+inf` next to a wall into a wall, and `NaN` into
-  anything. An output beam no input beam lies within one input increment of (a LiDAR that
-  does not see all round) is NaN, "no valid reading". A finite reading <= 0 is no distance
-  at all (the TurtleBot3's LDS drivers write 0.0 where they got no return): NaN too, so a
-  sensor that returns nothing in many directions is a sensor fault for safety, not contact.
+- LaserScan -> contract scan: any beam count, angle range and range limits becomes the
+  contract's 360 beams by common.scan_pairing.resample, the one resampling of the project
+  (a bag's scans go through it too): the nearest input beam by angle, REP 117's values
+  untouched, unseen angles and readings outside the scan's limits as the contract says.
 - Odometry -> contract odom: x, y, yaw of the pose, v and w of the twist (the body frame's
   forward and yaw rates). `clearance` is the simulator's ground truth and a real robot has
   none: it is sent as navsim's CLEARANCE_CAP, what the sim says when nothing is in reach
@@ -19,10 +15,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from common.messages import MAX_BEAMS, MessageError
 from common.rmw_zenoh import TYPESTORE
+from common.scan_pairing import ANGLE_INCREMENT, resample
 from navsim.core import CLEARANCE_CAP
 
 LASER_SCAN = "sensor_msgs/msg/LaserScan"
@@ -31,8 +26,6 @@ TWIST = "geometry_msgs/msg/Twist"
 TWIST_STAMPED = "geometry_msgs/msg/TwistStamped"
 CMD_TYPES = {"Twist": TWIST, "TwistStamped": TWIST_STAMPED}
 
-BEAMS = 360
-ANGLE_INCREMENT = 2 * math.pi / BEAMS
 # TwistStamped's frame: the TurtleBot3's root link, whose x axis is the robot's forward.
 CMD_FRAME = "base_footprint"
 
@@ -54,24 +47,6 @@ def seconds(stamp) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
 
-def resample(ranges: np.ndarray, angle_min: float, angle_increment: float) -> np.ndarray:
-    """The contract's 360 beams (float32) from any beam count; see the module's docstring."""
-    ranges = np.asarray(ranges, dtype=np.float32)
-    n, turn = ranges.size, 2 * math.pi
-    out_angles = np.arange(BEAMS) * ANGLE_INCREMENT
-    # The nearest input beam to each output angle, trying the angle a turn either way too,
-    # so that a scan from -pi to pi (or one that wraps past 2 pi) is read all round.
-    candidates = np.stack([np.clip(np.rint((out_angles + k * turn - angle_min) / angle_increment), 0, n - 1)
-                           for k in (-1, 0, 1)]).astype(np.int64)
-    gaps = np.abs(np.mod(angle_min + candidates * angle_increment - out_angles + math.pi, turn) - math.pi)
-    best = np.argmin(gaps, axis=0)
-    nearest = candidates[best, np.arange(BEAMS)]
-    covered = gaps[best, np.arange(BEAMS)] <= abs(angle_increment)
-    out = np.where(covered, ranges[nearest], np.float32(np.nan)).astype(np.float32)
-    out[np.isfinite(out) & (out <= 0)] = np.nan
-    return out
-
-
 def check_scan(msg, key: str) -> None:
     n = len(msg.ranges)
     if n == 0 or n > MAX_BEAMS:
@@ -91,7 +66,8 @@ def contract_scan(msg, seq: int) -> dict:
     return {"seq": seq, "stamp": seconds(msg.header.stamp), "angle_min": 0.0,
             "angle_increment": ANGLE_INCREMENT, "range_min": float(msg.range_min),
             "range_max": float(msg.range_max),
-            "ranges": resample(msg.ranges, msg.angle_min, msg.angle_increment).tobytes()}
+            "ranges": resample(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min,
+                               msg.range_max).tobytes()}
 
 
 def yaw(q) -> float:
