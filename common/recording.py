@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from typing import Iterable, Iterator
 
 from mcap.exceptions import RecordLengthLimitExceeded
-from mcap.records import Channel, Message, Metadata
+from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
 from common import messages as m
@@ -60,6 +60,7 @@ class Record:
     publish_time: int    # ns: the message's stamp (sim time) where it has one, else log_time
     data: bytes          # the payload exactly as it was on the bus
     sequence: int        # per-key count of the recorder, from 1: a gap means loss
+    schema: str = ""     # the channel's schema name (a ROS 2 type in a ROS 2 MCAP; none in the recorder's)
 
     @property
     def stamp(self) -> float:
@@ -147,8 +148,11 @@ def read_messages(path: str | os.PathLike, keys: str | Iterable[str] | None = No
     wanted = key_matcher(keys)
     lo, hi = _seconds_to_ns(start), _seconds_to_ns(end)
     channels: dict[int, Channel] = {}
+    schemas: dict[int, str] = {}
     for record in _records(path):
-        if isinstance(record, Channel):
+        if isinstance(record, Schema):
+            schemas[record.id] = record.name
+        elif isinstance(record, Channel):
             channels[record.id] = record
         elif isinstance(record, Message):
             channel = channels.get(record.channel_id)
@@ -161,7 +165,7 @@ def read_messages(path: str | os.PathLike, keys: str | Iterable[str] | None = No
             if (lo is not None and t < lo) or (hi is not None and t >= hi):
                 continue
             yield Record(channel.topic, record.log_time, record.publish_time, record.data,
-                         record.sequence)
+                         record.sequence, schemas.get(channel.schema_id, ""))
 
 
 def read_metadata(path: str | os.PathLike) -> list[tuple[str, dict]]:

@@ -13,6 +13,12 @@ Pairing (`ExtractOptions.join`):
   within `tolerance` seconds, as the seed paired keyboard teleop with scans. For command
   streams that are not seq-aligned (other rates, other publishers).
 
+ROS 2 bags (a rosbag2 folder, or one ROS 2 .mcap or .db3: common.rosbag) are the other kind
+of recording: a robot's own, where nothing pairs a scan with a command but time. Each scan
+is labelled with the command received within `lag` after it (common.scan_pairing); `seq` is
+then the scan's index in the bag and `stamp` its receipt time. `scan_topic` and `cmd_topic`
+name the topics when finding them by type is not enough.
+
 Pairs never cross robots or episodes: seq restarts with every sim run, so an `episode`
 start message opens a new pairing scope. Each scan also carries the policy's `u` for its seq
 when the recording has one (NaN otherwise): DAgger's gate reads it.
@@ -37,6 +43,8 @@ from common import keys
 from common.files import atomic_write, file_sha256
 from common.messages import MessageError, scan_ranges
 from common.recording import RecordingError, read_messages
+from common.rosbag import BagError, is_bag, read_robot_log
+from common.scan_pairing import REASONS, LagWindow, clock_jumps, label_scans
 from navpolicy.preprocess import Preprocessing, preprocess
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,7 +53,15 @@ FORMAT = "wary-dataset/1"
 JOINS = ("seq", "stamp", "log")
 # Why a scan did not become a sample; the report counts each.
 DROP_REASONS = ("no expert label", "beyond tolerance", "bad beam count", "invalid scan",
-                "duplicate seq")
+                "duplicate seq", *REASONS.values(), "clock jump")
+# The lag window's default, measured on bags made from a collected run whose true pairing is
+# known (tests/robot_bag.py; docs/ros2.md "Pairing"): a scan's answer arrives after the
+# operator's reaction, the teleop node's next repeat (up to 0.1 s at 10 Hz) and transport,
+# and the next scan's answer no sooner than one scan period (0.2 s at 5 Hz) later. Every
+# latest edge from 0.19 to 0.20 s labelled every scan right, with 3 ms and 40 ms of transport.
+DEFAULT_LAG = (0.0, 0.19)
+# s: zero commands for longer than this are the operator not driving (common.scan_pairing).
+DEFAULT_IDLE_AFTER = 1.0
 
 
 class DatasetError(ValueError):
@@ -57,8 +73,17 @@ class ExtractOptions:
     join: str = "seq"          # seq | stamp | log, see the module docstring
     tolerance: float = 0.1     # s, the most a label may lie from its scan (stamp/log joins)
     beams: int = 360           # scans with another beam count are dropped
+    # ROS 2 bags (see the module docstring): the topics (None: found by type) and the pairing.
+    scan_topic: str | None = None
+    cmd_topic: str | None = None
+    lag: tuple = DEFAULT_LAG   # s, (earliest, latest) after the scan's receipt
+    idle_after: float = DEFAULT_IDLE_AFTER
 
     def __post_init__(self):
+        object.__setattr__(self, "lag", tuple(self.lag))     # a list when read back from JSON
+        LagWindow(*self.lag)
+        if not (isinstance(self.idle_after, (int, float)) and self.idle_after > 0):
+            raise ValueError(f"idle_after must be a positive number of seconds, not {self.idle_after!r}")
         if self.join not in JOINS:
             raise ValueError(f"join must be one of {', '.join(JOINS)}, not {self.join!r}")
         if not (isinstance(self.tolerance, (int, float)) and 0 < self.tolerance < float("inf")):
@@ -74,6 +99,7 @@ class Report:
     dropped: Counter = field(default_factory=Counter)   # reason -> scans
     invalid_labels: int = 0
     unused_labels: int = 0
+    notes: list = field(default_factory=list)   # one line each: what a bag held, what was cut
 
     def add(self, other: "Report") -> None:
         self.scans += other.scans
@@ -81,15 +107,18 @@ class Report:
         self.dropped.update(other.dropped)
         self.invalid_labels += other.invalid_labels
         self.unused_labels += other.unused_labels
+        self.notes += other.notes
 
     def as_dict(self) -> dict:
         return {"scans": self.scans, "kept": self.kept, "dropped": dict(self.dropped),
-                "invalid_labels": self.invalid_labels, "unused_labels": self.unused_labels}
+                "invalid_labels": self.invalid_labels, "unused_labels": self.unused_labels,
+                "notes": self.notes}
 
     def line(self) -> str:
         drops = ", ".join(f"{n} {why}" for why, n in sorted(self.dropped.items())) or "none"
-        return (f"{self.kept} of {self.scans} scans kept; dropped: {drops}; labels invalid "
-                f"{self.invalid_labels}, unused {self.unused_labels}")
+        return "".join(f"{note}\n" for note in self.notes) + (
+            f"{self.kept} of {self.scans} scans kept; dropped: {drops}; labels invalid "
+            f"{self.invalid_labels}, unused {self.unused_labels}")
 
 
 @dataclass
@@ -239,7 +268,7 @@ def extract(path: str | os.PathLike, options: ExtractOptions = ExtractOptions(),
     """One recording's samples; from the cache when this file was extracted with these options."""
     path = Path(path)
     try:
-        size, digest = path.stat().st_size, file_sha256(path)
+        size, digest = _size_and_sha256(path)
     except OSError as exc:
         raise DatasetError(f"{path}: cannot read ({exc.strerror})") from None
     cached = Path(cache) / f"{digest[:20]}-{_options_digest(options, prep)[:12]}.npz" if cache else None
@@ -247,26 +276,68 @@ def extract(path: str | os.PathLike, options: ExtractOptions = ExtractOptions(),
         data = _read_npz(cached)
         data.sources = [{**data.sources[0], "path": str(path)}]
         return data
+    data = _extract_bag(path, options, prep) if is_bag(path) else _extract_recording(path, options, prep)
+    data.sources = [{"path": str(path), "sha256": digest, "bytes": size, "samples": len(data)}]
+    if cached is not None:
+        data.save(cached)
+    return data
+
+
+def _size_and_sha256(path: Path) -> tuple[int, str]:
+    """Of a file, or of a folder's files (a rosbag2 bag): their names and contents in order."""
+    if not path.is_dir():
+        return path.stat().st_size, file_sha256(path)
+    files = sorted(p for p in path.rglob("*") if p.is_file())
+    text = "".join(f"{p.relative_to(path)}\0{file_sha256(p)}\n" for p in files)
+    return sum(p.stat().st_size for p in files), hashlib.sha256(text.encode()).hexdigest()
+
+
+def _samples(ranges, range_min, y, u, seq, stamp, prep: Preprocessing, report: Report) -> Dataset:
+    n = len(y)
+    report.kept = n
+    return Dataset(x=preprocess(ranges, range_min, prep), y=np.asarray(y, np.float32).reshape(n, 2),
+                   u=np.asarray(u, np.float32), seq=np.asarray(seq, np.int64),
+                   stamp=np.asarray(stamp, np.float64), origin=np.zeros(n, np.int32), sources=[],
+                   prep=prep, report=report)
+
+
+def _extract_recording(path: Path, options: ExtractOptions, prep: Preprocessing) -> Dataset:
     report = Report()
     try:
         pairs = [p for s in _scopes(path, options, report) for p in _pair(s, options, report)]
     except RecordingError as exc:
         raise DatasetError(str(exc)) from None
-    report.kept = len(pairs)
-    n, beams = len(pairs), options.beams
-    ranges = np.stack([p[0][3] for p in pairs]) if n else np.zeros((0, beams), np.float32)
-    data = Dataset(
-        x=preprocess(ranges, np.array([p[0][4] for p in pairs], np.float32), prep),
-        y=np.array([(p[1][2], p[1][3]) for p in pairs], np.float32).reshape(n, 2),
-        u=np.array([p[2] for p in pairs], np.float32),
-        seq=np.array([p[0][0] for p in pairs], np.int64),
-        stamp=np.array([p[0][1] for p in pairs], np.float64),
-        origin=np.zeros(n, np.int32),
-        sources=[{"path": str(path), "sha256": digest, "bytes": size, "samples": n}],
-        prep=prep, report=report)
-    if cached is not None:
-        data.save(cached)
-    return data
+    ranges = np.stack([p[0][3] for p in pairs]) if pairs else np.zeros((0, options.beams), np.float32)
+    return _samples(ranges, [p[0][4] for p in pairs], [(p[1][2], p[1][3]) for p in pairs],
+                    [p[2] for p in pairs], [p[0][0] for p in pairs], [p[0][1] for p in pairs], prep, report)
+
+
+def _extract_bag(path: Path, options: ExtractOptions, prep: Preprocessing) -> Dataset:
+    """A robot's bag: each scan labelled by time (common.scan_pairing), the rest counted."""
+    try:
+        log = read_robot_log(path, options.scan_topic, options.cmd_topic)
+    except BagError as exc:
+        raise DatasetError(str(exc)) from None
+    lag = LagWindow(*options.lag)
+    labels = label_scans(log.scan_t, log.cmd_t, log.cmd_v, log.cmd_w, lag, options.idle_after)
+    jumps = clock_jumps(log.scan_t, log.scan_stamp, lag)
+    report = Report(scans=len(log.scan_t) + log.invalid_scans, invalid_labels=log.invalid_commands,
+                    notes=list(log.notes))
+    report.notes.append(f"{path}: {len(log.scan_t)} scans on {log.scan_topic}, {len(log.cmd_t)} commands on "
+                        f"{log.cmd_topic} ({labels.repeats} repeats), {log.odometry} odometry; "
+                        f"labels: the newest command {lag.earliest:g} to {lag.latest:g} s after each scan")
+    for at, size in zip(jumps.at, jumps.size):
+        report.notes.append(f"{path}: clock jump at {at:.3f} s (bag clock): the scans' stamps and the bag's "
+                            f"clock part by {size:+.3f} s; the scans around it are dropped")
+    # Each dropped scan counted once: a clock jump before any other reason.
+    drops = {"invalid scan": log.invalid_scans, "clock jump": int(jumps.dropped.sum()),
+             **{why: int(np.sum((labels.reason == code) & ~jumps.dropped)) for code, why in REASONS.items()}}
+    report.dropped.update({why: n for why, n in drops.items() if n})
+    keep = (labels.command >= 0) & ~jumps.dropped
+    command = labels.command[keep]
+    report.unused_labels = len(log.cmd_t) - len(np.unique(command))
+    return _samples(log.ranges[keep], log.range_min[keep], np.stack([log.cmd_v[command], log.cmd_w[command]], 1),
+                    np.full(len(command), np.nan), np.flatnonzero(keep), log.scan_t[keep], prep, report)
 
 
 def concat(parts: list[Dataset]) -> Dataset:
@@ -288,13 +359,17 @@ def concat(parts: list[Dataset]) -> Dataset:
 
 
 def expand(paths: list[str | os.PathLike]) -> list[Path]:
-    """Recordings and datasets named by `paths`; a folder stands for the .mcap files under it."""
+    """Recordings, bags and datasets named by `paths`; a folder that is no bag stands for the
+    recordings (.mcap) and bags (folders with metadata.yaml) under it."""
     out = []
     for p in map(Path, paths):
-        if p.is_dir():
-            found = sorted(p.rglob("*.mcap"))
+        if p.is_dir() and is_bag(p):
+            out.append(p)
+        elif p.is_dir():
+            bags = sorted({m.parent for m in p.rglob("metadata.yaml")})
+            found = bags + sorted(f for f in p.rglob("*.mcap") if not any(b in f.parents for b in bags))
             if not found:
-                raise DatasetError(f"{p}: folder holds no .mcap recording")
+                raise DatasetError(f"{p}: folder holds no .mcap recording or ROS 2 bag")
             out += found
         elif p.exists():
             out.append(p)
@@ -305,7 +380,8 @@ def expand(paths: list[str | os.PathLike]) -> list[Path]:
 
 def load(paths: list[str | os.PathLike], options: ExtractOptions = ExtractOptions(),
          prep: Preprocessing = Preprocessing(), cache: str | os.PathLike | None = DEFAULT_CACHE) -> Dataset:
-    """All samples of recordings (.mcap), folders of them and datasets (.npz), joined in order."""
+    """All samples of recordings (.mcap), ROS 2 bags, folders of them and datasets (.npz),
+    joined in order."""
     parts = []
     for path in expand(paths):
         if path.suffix == ".npz":

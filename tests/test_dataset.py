@@ -94,7 +94,7 @@ def test_drops_are_counted_by_reason(tmp_path):
     assert len(data) == 1
     assert data.report.as_dict() == {"scans": 4, "kept": 1, "dropped": {"bad beam count": 1, "invalid scan": 1,
                                                                       "duplicate seq": 1},
-                                     "invalid_labels": 1, "unused_labels": 2}
+                                     "invalid_labels": 1, "unused_labels": 2, "notes": []}
 
 
 def test_cache_is_keyed_by_file_and_options_and_datasets_round_trip(tmp_path):

@@ -2,13 +2,16 @@
 
 The same trainer as the trainer service (navpolicy/training.py): the seed's recipe by
 default (MSE, Adam lr 1e-3, batch 32, 100 epochs, seeded 80/20 split), deterministic on the
-CPU. Inputs: recordings (.mcap), folders of them (e.g. a `wary collect` output) and datasets
-(.npz, e.g. a DAgger round's labels). Writes the model and its card (navpolicy/modelfile.py).
+CPU. Inputs: recordings (.mcap), ROS 2 bags (a rosbag2 folder, or one ROS 2 .mcap or .db3:
+a robot's /scan and /cmd_vel, each scan labelled with the command received after it, see
+docs/ros2.md), folders of them (e.g. a `wary collect` output) and datasets (.npz, e.g. a
+DAgger round's labels). Writes the model and its card (navpolicy/modelfile.py).
 
 examples:
   wary train data/phase1 --out models/phase1.pt
   wary train data/phase1 data/dagger/round-1/labels.npz --out models/mine.pt --epochs 50
   wary train teleop.mcap --join stamp --tolerance 0.1 --out models/teleop.pt
+  wary train rosbag2_2026_12_20-10_00_00 --out models/tb3.pt                  a robot's bag
 """
 from __future__ import annotations
 
@@ -41,19 +44,32 @@ def add_training_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--tolerance", type=float, default=ExtractOptions.tolerance,
                    help="seconds a nearest-time label may lie from its scan (default 0.1)")
     g.add_argument("--cache", default=None, help="where extracted arrays are cached (default data/cache)")
+    g = p.add_argument_group("ROS 2 bags (a rosbag2 folder, or one .mcap or .db3 of a robot)")
+    g.add_argument("--scan-topic", help="the LaserScan topic (default: the only one, or /scan)")
+    g.add_argument("--cmd-topic", help="the Twist or TwistStamped topic (default: the only one, or /cmd_vel)")
+    g.add_argument("--lag", default=",".join(map(str, ExtractOptions.lag)), metavar="EARLIEST,LATEST",
+                   help="seconds after a scan's receipt in which the command answering it is received; "
+                        "the newest there is its label (default %(default)s, measured: docs/ros2.md)")
+    g.add_argument("--idle-after", type=float, default=ExtractOptions.idle_after, metavar="S",
+                   help="zero commands for longer than this are the operator not driving: their scans "
+                        "are dropped (default %(default)s)")
 
 
 def configs(args: argparse.Namespace):
     """(TrainConfig, ExtractOptions) from parsed options; ValueError names a bad one."""
+    from common.scan_pairing import LagWindow
     from navpolicy.dataset import ExtractOptions
     from navpolicy.training import TrainConfig
 
+    lag = LagWindow.parse(args.lag)
     return (TrainConfig.from_options(vars(args)),
-            ExtractOptions(join=args.join, tolerance=args.tolerance))
+            ExtractOptions(join=args.join, tolerance=args.tolerance, scan_topic=args.scan_topic,
+                           cmd_topic=args.cmd_topic, lag=(lag.earliest, lag.latest), idle_after=args.idle_after))
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("inputs", nargs="+", metavar="RECORDING", help=".mcap files, folders of them, or .npz datasets")
+    p.add_argument("inputs", nargs="+", metavar="RECORDING",
+                   help=".mcap recordings, ROS 2 bags, folders of them, or .npz datasets")
     p.add_argument("--out", required=True, help="the model file to write, e.g. models/NAME.pt")
     p.add_argument("--name", help="the model's name, published as policy.model (default: the file's stem)")
     p.add_argument("--ensemble", type=int, default=1, metavar="N",

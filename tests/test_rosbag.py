@@ -1,0 +1,150 @@
+"""ROS 2 bags in: real bags written by rosbags (MCAP and sqlite3) from a collected run, as a
+robot records them (tests/robot_bag.py), read back through common.rosbag into training
+data; and bad bags, each refused or cut in one line."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from robot_bag import EPOCH, robot_bag
+from rosbags.rosbag2 import StoragePlugin, Writer
+
+from common.rosbag import LASER_SCAN, TWIST, TYPESTORE, is_bag
+from navpolicy.dataset import extract
+from wary import cli
+from wary.export_rosbag2 import laser_scan, twist_of
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("collect")
+    assert cli.main(["collect", "--world", "turtlebot3_world", "--duration", "12", "--seed", "3",
+                     "--out", str(out)]) == 0
+    return out / "run-00" / "run.mcap"
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+@pytest.mark.parametrize("transport", [0.003, 0.04])
+def test_a_robots_bag_of_a_collected_run_gives_the_recordings_own_samples(run, tmp_path, storage, transport):
+    bag = tmp_path / "bag"
+    truth = robot_bag(run, bag, storage=storage, transport=transport, seed=1)
+    assert is_bag(bag) and len(truth) == 61
+    own, from_bag = extract(run, cache=None), extract(bag, cache=None)
+    # Every scan paired with the command that answered it, at 5 Hz scans against 10 Hz
+    # repeats and wall-clock stamps: the same inputs and labels as the seq-paired recording.
+    # (A scan the expert did not answer in time, on a busy machine, has no label in the
+    # recording; in the bag it has the command still in force, as on a robot.)
+    assert len(from_bag) == 61 and len(own) >= 55 and from_bag.seq.tolist() == list(range(61))
+    assert np.array_equal(from_bag.x[own.seq], own.x) and np.array_equal(from_bag.y[own.seq], own.y)
+    assert from_bag.report.kept == 61 and from_bag.report.dropped == {}
+    assert "61 scans on /scan" in from_bag.report.notes[0] and "odometry" in from_bag.report.notes[0]
+
+
+def test_wary_train_takes_a_bag_and_prints_what_it_kept(run, tmp_path, capsys):
+    bag = tmp_path / "bag"
+    robot_bag(run, bag, storage="sqlite3", transport=0.04)
+    assert cli.main(["train", str(bag / "bag.db3"), "--out", str(tmp_path / "m.pt"), "--epochs", "1",
+                     "--cache", str(tmp_path / "cache")]) == 0
+    out = capsys.readouterr().out
+    assert "61 scans on /scan, 121 commands on /cmd_vel (60 repeats)" in out
+    assert "61 of 61 scans kept; dropped: none" in out and (tmp_path / "m.pt").exists()
+
+
+def write_bag(path, messages, storage=StoragePlugin.MCAP):
+    """messages: (topic, ros type, time s, rosbags message)."""
+    writer = Writer(path, version=8, storage_plugin=storage)
+    writer.open()
+    connections = {}
+    for topic, ros_type, t, msg in messages:
+        if topic not in connections:
+            connections[topic] = writer.add_connection(topic, ros_type, typestore=TYPESTORE)
+        writer.write(connections[topic], int(t * 1e9), TYPESTORE.serialize_cdr(msg, ros_type))
+    writer.close()
+    return path
+
+
+def scan_at(t, stamp=None):
+    return laser_scan({"stamp": t if stamp is None else stamp, "angle_min": 0.0,
+                       "angle_increment": 2 * math.pi / 360, "range_min": 0.12, "range_max": 3.5},
+                      np.full(360, 1.5, np.float32))
+
+
+def drive(seconds, scan_topic="/scan", cmd_topic="/cmd_vel", scan_type=LASER_SCAN, step=None):
+    """5 Hz scans answered 0.05 s later by 10 Hz commands; `step` shifts the bag's clock (s)
+    from the middle on while the scans' own stamps go on."""
+    out = []
+    for k in range(int(seconds * 5)):
+        shift = step if step is not None and k >= seconds * 5 // 2 else 0.0
+        t = EPOCH + 0.2 * k
+        scan = scan_at(t) if scan_type == LASER_SCAN else twist_of(0.1, 0.0)
+        out.append((scan_topic, scan_type, t + shift + 0.003, scan))
+        for half in (0.05, 0.15):
+            out.append((cmd_topic, TWIST, t + shift + half, twist_of(0.1, 0.2 * (k % 3))))
+    return out
+
+
+def train_error(bag, tmp_path, capsys, *extra) -> tuple[int, list[str], str]:
+    code = cli.main(["train", str(bag), "--out", str(tmp_path / "m.pt"), "--epochs", "1", "--cache",
+                     str(tmp_path / "cache"), *extra])
+    captured = capsys.readouterr()   # (the epochs' progress goes to stderr too)
+    return code, [line for line in captured.err.strip().splitlines() if not line.startswith("epoch ")], captured.out
+
+
+@pytest.mark.parametrize("messages, extra, message", [
+    ([m for m in drive(2) if m[0] != "/scan"], (), "no scan topic (sensor_msgs/msg/LaserScan); topics: /cmd_vel (geometry_msgs/msg/Twist)"),
+    ([m for m in drive(2) if m[0] != "/cmd_vel"], (), "no command topic (geometry_msgs/msg/Twist or "
+                                                      "geometry_msgs/msg/TwistStamped); topics: /scan (sensor_msgs/msg/LaserScan)"),
+    (drive(2, scan_type=TWIST), (), "/scan is geometry_msgs/msg/Twist, not sensor_msgs/msg/LaserScan"),
+    (drive(2, "/front/scan") + [(t, ty, s + 0.01, m) for t, ty, s, m in drive(2, "/rear/scan", "/teleop")], (),
+     "several scan topics (/front/scan, /rear/scan): name one with --scan-topic"),
+    (drive(2), ("--cmd-topic", "/teleop"), "no topic /teleop (--cmd-topic); topics: "
+                                           "/cmd_vel (geometry_msgs/msg/Twist), /scan (sensor_msgs/msg/LaserScan)"),
+    (drive(2), ("--scan-topic", "/cmd_vel"), "/cmd_vel is geometry_msgs/msg/Twist, not sensor_msgs/msg/LaserScan"),
+])
+def test_a_bag_without_what_training_needs_is_refused_in_one_line(tmp_path, capsys, messages, extra, message):
+    bag = write_bag(tmp_path / "bag", messages)
+    code, err, _ = train_error(bag, tmp_path, capsys, *extra)
+    assert code == 2 and len(err) == 1 and err[0] == f"wary train: error: {bag}: {message}"
+
+
+def test_an_empty_bag_is_refused_in_one_line(tmp_path, capsys):
+    empty = tmp_path / "empty.db3"
+    empty.write_bytes(b"")
+    code, err, _ = train_error(empty, tmp_path, capsys)
+    assert code == 2 and err == [f"wary train: error: {empty}: empty file"]
+    bag = write_bag(tmp_path / "none", [], StoragePlugin.SQLITE3)
+    code, err, _ = train_error(bag, tmp_path, capsys)
+    assert code == 2 and err == [f"wary train: error: {bag}: no messages"]
+
+
+def test_a_truncated_bag_is_read_up_to_the_cut_and_says_so(tmp_path):
+    bag = write_bag(tmp_path / "bag", drive(200))             # rosbags closes a chunk at 1 MiB: 1000
+    storage = bag / "bag.mcap"                                # scans make one and a half
+    data = storage.read_bytes()
+    storage.write_bytes(data[: len(data) * 2 // 3])          # the recorder killed: no footer
+    report = extract(bag, cache=None).report
+    assert any("truncated (its recorder did not finish the file); read the" in n for n in report.notes)
+    assert 500 < report.kept < 1000 and report.dropped == {}  # the first chunk's scans
+    (bag / "metadata.yaml").unlink()                          # and the folder as a killed recorder leaves it
+    again = extract(bag, cache=None).report
+    assert any("cannot be read whole (no metadata.yaml" in n for n in again.notes) and again.kept == report.kept
+
+
+def test_a_clock_step_is_said_and_the_scans_around_it_dropped(tmp_path):
+    bag = write_bag(tmp_path / "bag", sorted(drive(20, step=-1.0), key=lambda m: m[2]))
+    report = extract(bag, cache=None).report
+    assert any("clock jump at" in n and "part by -1.000 s" in n for n in report.notes)
+    # 100 scans; the bag's clock went back 1 s at scan 50, so 1 s of scans from after the
+    # step lie among those before it: those 5 and the 5 they interleave with, and the lag
+    # window after, are dropped.
+    assert report.scans == 100 and 10 <= report.dropped["clock jump"] <= 12
+    assert report.kept == 100 - report.dropped["clock jump"]
+
+
+def test_idle_stretches_are_dropped_and_counted(tmp_path):
+    parked = [(topic, ty, t, twist_of(0.0, 0.0) if topic == "/cmd_vel" and t > EPOCH + 4 else m)
+              for topic, ty, t, m in drive(10)]
+    report = extract(write_bag(tmp_path / "bag", parked), cache=None).report
+    # Scans from 4 s on are answered by zero commands: 6 s of them, the robot parked, not a stop.
+    assert report.dropped == {"idle (zero command)": 30} and report.kept == 20
