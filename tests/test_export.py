@@ -177,3 +177,53 @@ def test_wary_up_serves_the_running_stack_on_foxglove_websocket(tmp_path):
         proc.send_signal(signal.SIGINT)
         proc.communicate(timeout=60)
     assert proc.returncode == 0
+
+
+def test_the_rosbag2_export_reads_back_with_rosbags_every_message_values_equal(recording, tmp_path):
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    humble = get_typestore(Stores.ROS2_HUMBLE)
+    out = tmp_path / "bag"
+    done = export(recording, "--rosbag2", out)
+    assert done.returncode == 0, done.stderr
+    assert "1 message(s) broke the contract and were left out" in done.stderr
+    sent = {}
+    for topic, msg in ticks():
+        sent.setdefault(topic, []).append(msg)
+    got: dict[str, list] = {}
+    with Reader(out) as bag:
+        assert bag.ros_distro is None or isinstance(bag.ros_distro, str)
+        types = {c.topic: c.msgtype for c in bag.connections}
+        for connection, t, data in bag.messages():
+            got.setdefault(connection.topic, []).append((t, humble.deserialize_cdr(data, connection.msgtype)))
+    assert types == {"/scan": "sensor_msgs/msg/LaserScan", "/odom": "nav_msgs/msg/Odometry",
+                     "/tf": "tf2_msgs/msg/TFMessage", "/tf_static": "tf2_msgs/msg/TFMessage",
+                     "/cmd_vel": "geometry_msgs/msg/Twist", "/wary/decision": "diagnostic_msgs/msg/DiagnosticArray",
+                     "/wary/u": "std_msgs/msg/Float64", "/wary/risk": "std_msgs/msg/Float64"}
+    assert {k: len(v) for k, v in got.items()} == {**{k: TICKS for k in types}, "/tf_static": 1}
+    stamp_ns = lambda m: int(round(m["stamp"] * 1e9))  # noqa: E731
+    for s, (t, scan) in zip(sent["scan"], got["/scan"]):
+        assert t == stamp_ns(s) and scan.header.stamp.sec * 10**9 + scan.header.stamp.nanosec == t
+        assert scan.ranges.tobytes() == s["ranges"] and scan.header.frame_id == "base_scan"
+        for field in ("angle_min", "angle_increment", "range_min", "range_max"):   # float32 in LaserScan
+            assert getattr(scan, field) == np.float32(s[field])
+    for o, (t, odom), (_, tf) in zip(sent["odom"], got["/odom"], got["/tf"]):
+        p, q = odom.pose.pose.position, odom.pose.pose.orientation
+        assert t == stamp_ns(o) and (p.x, p.y, odom.twist.twist.linear.x, odom.twist.twist.angular.z) == \
+            (o["x"], o["y"], o["v"], o["w"])
+        assert math.atan2(2 * q.w * q.z, 1 - 2 * q.z * q.z) == pytest.approx(o["yaw"], abs=1e-12)
+        frame = tf.transforms[0]
+        assert (frame.header.frame_id, frame.child_frame_id) == ("odom", "base_footprint")
+        assert (frame.transform.translation.x, frame.transform.translation.y) == (o["x"], o["y"])
+    for c, (t, twist), (_, decision) in zip(sent["cmd_vel"], got["/cmd_vel"], got["/wary/decision"]):
+        assert t == stamp_ns(c) and (twist.linear.x, twist.angular.z) == (c["v"], c["w"])
+        values = {kv.key: kv.value for kv in decision.status[0].values}
+        assert float(values["alpha"]) == c["alpha"] and values["reason"] == c["reason"] == decision.status[0].message
+        assert (values["unc_level"], values["risk_level"], float(values["v_policy"])) == \
+            (c["unc_level"], c["risk_level"], c["v_policy"])
+    assert [m.data for _, m in got["/wary/u"]] == [p["u"] for p in sent["policy"]]
+    assert [m.data for _, m in got["/wary/risk"]] == [r["risk"] for r in sent["risk"]]
+    again = export(recording, "--rosbag2", out)
+    assert again.returncode == 2 and again.stderr.strip().splitlines()[-1] == \
+        f"wary export: error: {out} exists: give --overwrite to replace it"

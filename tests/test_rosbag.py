@@ -148,3 +148,11 @@ def test_idle_stretches_are_dropped_and_counted(tmp_path):
     report = extract(write_bag(tmp_path / "bag", parked), cache=None).report
     # Scans from 4 s on are answered by zero commands: 6 s of them, the robot parked, not a stop.
     assert report.dropped == {"idle (zero command)": 30} and report.kept == 20
+
+
+def test_a_run_exported_as_a_bag_trains_on_the_same_samples(run, tmp_path):
+    assert cli.main(["export", str(run), "--rosbag2", str(tmp_path / "bag")]) == 0
+    own, from_bag = extract(run, cache=None), extract(tmp_path / "bag", cache=None)
+    # The expert's commands on /expert/cmd_vel (the only Twist topic), stamped as their scans.
+    assert "commands on /expert/cmd_vel (0 repeats)" in from_bag.report.notes[0]
+    assert np.array_equal(from_bag.x[own.seq], own.x) and np.array_equal(from_bag.y[own.seq], own.y)

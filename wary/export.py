@@ -1,4 +1,5 @@
-"""A recording in the form Foxglove's panels read: `wary export RUN.mcap --foxglove OUT.mcap`.
+"""A recording in the form Foxglove's panels read: `wary export RUN.mcap --foxglove OUT.mcap`,
+or as a ROS 2 bag: `wary export RUN.mcap --rosbag2 DIR` (wary/export_rosbag2.py has the mapping).
 
 The recorder's files are msgpack without schemas (the contract's format), which Foxglove
 cannot decode. The export writes, with the foxglove-sdk, per robot r:
@@ -19,6 +20,7 @@ Open OUT.mcap in Foxglove (File > Open local file, or drag it in) and add a 3D p
 
 examples:
   wary export runs/2026-12-14T10-00-00/run.mcap --foxglove run.foxglove.mcap
+  wary export runs/2026-12-14T10-00-00/run.mcap --rosbag2 run_bag      then: ros2 bag info run_bag
 """
 from __future__ import annotations
 
@@ -46,8 +48,10 @@ class ExportError(Exception):
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("recording", metavar="RUN.mcap", help="a recording of the recorder (runs/<time>/run.mcap)")
-    p.add_argument("--foxglove", required=True, metavar="OUT.mcap", help="the MCAP file to write for Foxglove")
-    p.add_argument("--overwrite", action="store_true", help="replace OUT.mcap if it exists")
+    into = p.add_mutually_exclusive_group(required=True)
+    into.add_argument("--foxglove", metavar="OUT.mcap", help="the MCAP file to write for Foxglove")
+    into.add_argument("--rosbag2", metavar="DIR", help="the ROS 2 bag (a folder, MCAP storage) to write")
+    p.add_argument("--overwrite", action="store_true", help="replace the output if it exists")
 
 
 def _time(stamp: float):
@@ -317,10 +321,17 @@ class FoxgloveLive:
 
 
 def run(args: argparse.Namespace) -> int:
-    out = Path(args.foxglove)
+    from wary import export_rosbag2
+
+    out = Path(args.foxglove or args.rosbag2)
     try:
-        counts = export(Path(args.recording), out, args.overwrite)
-    except ExportError as exc:
+        if args.rosbag2:
+            counts, bad = export_rosbag2.export(Path(args.recording), out, args.overwrite)
+            if bad:
+                print(f"export: {bad} message(s) broke the contract and were left out", file=sys.stderr)
+        else:
+            counts = export(Path(args.recording), out, args.overwrite)
+    except (ExportError, ValueError) as exc:
         print(f"wary export: error: {exc}", file=sys.stderr)
         return 2
     width = max((len(t) for t in counts), default=5)

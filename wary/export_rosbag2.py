@@ -151,3 +151,54 @@ class BagExport:
 
     def close(self) -> None:
         self.writer.close()
+
+
+def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[str, int], int]:
+    """Write the bag `out` (a folder) from `recording`: the messages written per topic, and
+    how many broke the contract. ValueError for a file that cannot be read or a bag that
+    cannot be written, one line naming it. The bag is written beside `out` and renamed when
+    whole, so a failed export leaves no half bag."""
+    import shutil
+
+    from common.messages import MessageError, decode_contract
+    from common.progress import Progress
+    from common.recording import RecordingError, read_messages
+
+    if not recording.is_file():
+        raise ValueError(f"{recording}: no such recording")
+    if out.exists() and not (overwrite and (out / "metadata.yaml").is_file()):
+        raise ValueError(f"{out} exists: give --overwrite to replace it" if not overwrite else
+                         f"{out} exists and is no bag (no metadata.yaml): it is left alone")
+    try:
+        keys = [rec.key for rec in read_messages(recording)]
+    except RecordingError as exc:
+        raise ValueError(str(exc)) from None
+    contract = lambda key: len(key.split("/")) == 3 and key.startswith("nav/")  # noqa: E731
+    robots = sorted({key.split("/")[1] for key in keys if contract(key)})
+    partial = out.with_name(f".{out.name}.partial")
+    shutil.rmtree(partial, ignore_errors=True)
+    try:
+        bag = BagExport(partial, robots)
+    except Exception as exc:   # rosbags' WriterError, or the folder cannot be made
+        raise ValueError(f"cannot write {out}: {exc}") from None
+    progress, bad = Progress("export", len(keys)), 0
+    try:
+        for rec in read_messages(recording):
+            progress.step()
+            if not contract(rec.key):
+                continue
+            try:
+                msg = decode_contract(rec.key, rec.data)
+            except MessageError:
+                bad += 1      # what broke the contract on the bus is in the file, not in the bag
+                continue
+            if msg is not None:
+                bag.contract(rec.key.split("/")[2], rec.key.split("/")[1], msg)
+        bag.close()
+    except BaseException:
+        shutil.rmtree(partial, ignore_errors=True)
+        raise
+    if out.exists():
+        shutil.rmtree(out)
+    partial.rename(out)
+    return bag.counts, bad
