@@ -64,10 +64,13 @@ def _mcap_profile(path: Path) -> str | None:
 
 
 def is_bag(path: str | os.PathLike) -> bool:
-    """A rosbag2 folder, a .db3 file, or an .mcap file of the ROS 2 profile."""
+    """A rosbag2 folder, a .db3 file, or an .mcap file of the ROS 2 profile. A folder without
+    metadata.yaml (its recorder was killed) is a bag when its storage is named after it, as
+    rosbag2 names it (`<folder>_0.mcap`); other folders merely hold bags."""
     path = Path(path)
     if path.is_dir():
-        return (path / "metadata.yaml").is_file() or any(_storage_files(path))
+        return (path / "metadata.yaml").is_file() or \
+            any(p.name.startswith(path.name) for p in _storage_files(path))
     if path.suffix == ".db3":
         return True
     return path.suffix == ".mcap" and _mcap_profile(path) == "ros2"

@@ -156,3 +156,20 @@ def test_a_run_exported_as_a_bag_trains_on_the_same_samples(run, tmp_path):
     # The expert's commands on /expert/cmd_vel (the only Twist topic), stamped as their scans.
     assert "commands on /expert/cmd_vel (0 repeats)" in from_bag.report.notes[0]
     assert np.array_equal(from_bag.x[own.seq], own.x) and np.array_equal(from_bag.y[own.seq], own.y)
+
+
+def test_a_jazzy_teleops_twist_stamped_and_an_lds02s_230_beams_are_read(tmp_path):
+    stamped = TYPESTORE.types["geometry_msgs/msg/TwistStamped"]
+    messages = []
+    for k in range(25):
+        t = EPOCH + 0.2 * k
+        scan = laser_scan({"stamp": t, "angle_min": 0.0, "angle_increment": 2 * math.pi / 230,
+                           "range_min": 0.16, "range_max": 8.0}, np.arange(230, dtype=np.float32) * 0.01)
+        twist = stamped(header=scan.header, twist=twist_of(0.05, -0.1 * (k % 2)))
+        messages += [("/scan", LASER_SCAN, t + 0.003, scan),
+                     ("/cmd_vel", "geometry_msgs/msg/TwistStamped", t + 0.08, twist)]
+    data = extract(write_bag(tmp_path / "bag", messages, StoragePlugin.SQLITE3), cache=None)
+    assert len(data) == 25 and np.array_equal(data.y[:2], np.array([[0.05, 0.0], [0.05, -0.1]], np.float32))
+    # Beam 1 (1 degree) takes LDS-02 beam 1 (0.01 m): below range_min, so no reading: 3.5 m.
+    # Beam 100 takes beam 64 (0.64 m): 0.64 / 3.5 as the network's input.
+    assert data.x[0, 1] == 1.0 and data.x[0, 100] == np.float32(np.float32(0.64) * np.float32(1 / 3.5))
