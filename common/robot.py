@@ -23,6 +23,9 @@ BEAMS = 360
 RANGE_MIN = 0.12      # m
 RANGE_MAX = 3.5       # m
 CONTROL_RATE = 5.0    # Hz, the seed's control loop
+# m: odom.clearance where nothing is in reach (the sim) or nothing is known (a real robot's,
+# sent with clearance_known False): finite, as the contract wants, and read as "none".
+CLEARANCE_CAP = 10.0
 
 
 def hull_distance(angles, half: float = HULL_HALF) -> np.ndarray:

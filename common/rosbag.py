@@ -22,18 +22,23 @@ that fails part way.
 """
 from __future__ import annotations
 
+import math
 import os
 import struct
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from common.recording import MAGIC, RecordingError, TruncatedRecordingWarning, read_messages
-from common.scan_pairing import resample
+from common.contract import DEFAULT_ROBOT
+from common.messages import BY_TOPIC
+from common.recording import MAGIC, Record, RecordingError, TruncatedRecordingWarning, key_matcher, read_messages
+from common.robot import CLEARANCE_CAP
+from common.scan_pairing import ANGLE_INCREMENT, resample
 
 # Humble's definitions: a TurtleBot3's distribution. The four types are the same in Jazzy.
 TYPESTORE = get_typestore(Stores.ROS2_HUMBLE)
@@ -90,10 +95,11 @@ class RobotLog:
     scan_stamp: np.ndarray    # (N,) the scan's header stamp (the robot's clock)
     ranges: np.ndarray        # (N, 360) float32, the contract's beams
     range_min: np.ndarray     # (N,) float32
+    range_max: np.ndarray     # (N,) float32
     cmd_t: np.ndarray         # (M,) receipt
     cmd_v: np.ndarray         # (M,) m/s
     cmd_w: np.ndarray         # (M,) rad/s
-    odometry: int = 0         # Odometry messages (counted; learning does not use them)
+    odom: np.ndarray          # (K, 6): receipt, x, y, yaw, v, w of each Odometry (learning does not use it)
     invalid_scans: int = 0    # LaserScans that could not be decoded or used
     invalid_commands: int = 0
     notes: list[str] = field(default_factory=list)
@@ -203,7 +209,7 @@ def read_robot_log(path: str | os.PathLike, scan_topic: str | None = None,
     scan = _pick(path, topics, (LASER_SCAN,), scan_topic, DEFAULT_SCAN_TOPIC, "scan", "--scan-topic")
     cmd = _pick(path, topics, COMMAND_TYPES, cmd_topic, DEFAULT_CMD_TOPIC, "command", "--cmd-topic")
     messages.sort(key=lambda m: m[2])
-    scans, commands, odometry, invalid_scans, invalid_commands = [], [], 0, 0, 0
+    scans, commands, odometry, invalid_scans, invalid_commands = [], [], [], 0, 0
     for topic, kind, t, data in messages:
         if topic == scan:
             try:
@@ -217,7 +223,7 @@ def read_robot_log(path: str | os.PathLike, scan_topic: str | None = None,
                 continue
             scans.append((t * 1e-9, msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9,
                           resample(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min,
-                                   msg.range_max), msg.range_min))
+                                   msg.range_max), msg.range_min, msg.range_max))
         elif topic == cmd:
             try:
                 msg = TYPESTORE.deserialize_cdr(data, kind)
@@ -230,15 +236,70 @@ def read_robot_log(path: str | os.PathLike, scan_topic: str | None = None,
                 continue
             commands.append((t * 1e-9, v, w))
         elif kind == ODOMETRY:
-            odometry += 1
+            try:
+                msg = TYPESTORE.deserialize_cdr(data, ODOMETRY)
+            except Exception:
+                continue
+            p, twist = msg.pose.pose.position, msg.twist.twist
+            odometry.append((t * 1e-9, p.x, p.y, yaw(msg.pose.pose.orientation), twist.linear.x, twist.angular.z))
     if not scans:
         raise BagError(f"{path}: no usable scan on {scan}" +
                        (f" ({invalid_scans} could not be read)" if invalid_scans else ""))
     if not commands:
         raise BagError(f"{path}: no usable command on {cmd}" +
                        (f" ({invalid_commands} could not be read)" if invalid_commands else ""))
-    scan_t, scan_stamp, ranges, range_min = zip(*scans)
+    scan_t, scan_stamp, ranges, range_min, range_max = zip(*scans)
     cmd_t, cmd_v, cmd_w = (np.array(c, np.float64) for c in zip(*commands))
     return RobotLog(scan, cmd, np.array(scan_t), np.array(scan_stamp), np.stack(ranges),
-                    np.array(range_min, np.float32), cmd_t, cmd_v, cmd_w, odometry, invalid_scans,
-                    invalid_commands, notes)
+                    np.array(range_min, np.float32), np.array(range_max, np.float32), cmd_t, cmd_v, cmd_w,
+                    np.array(odometry, np.float64).reshape(-1, 6), invalid_scans, invalid_commands, notes)
+
+
+def yaw(q) -> float:
+    """The rotation about z of a quaternion (a planar robot's heading)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def read_contract(path: str | os.PathLike, robot: str = DEFAULT_ROBOT, scan_topic: str | None = None,
+                  cmd_topic: str | None = None) -> list[Record]:
+    """A bag as the contract's messages, in receipt order, for what shows or replays a run:
+    `nav/<robot>/scan` per LaserScan (seq from 0, the contract's 360 beams), `odom` per
+    Odometry and `expert` per command (the operator is the demonstrator), each with the seq
+    of the newest scan before it. A real robot knows no clearance: CLEARANCE_CAP with
+    `clearance_known` False, as the bridge sends it. `stamp` is seconds on the bag's clock
+    since its first of these (the robot's clock may be anything), `log_time` the receipt."""
+    log = read_robot_log(path, scan_topic, cmd_topic)
+    start = min(log.scan_t[0], log.cmd_t[0], *log.odom[:1, 0])
+    newest_scan = lambda t: max(0, int(np.searchsorted(log.scan_t, t, side="right")) - 1)  # noqa: E731
+    out = []
+
+    def add(topic: str, t: float, msg: dict) -> None:
+        stamp = float(t - start)
+        data = BY_TOPIC[topic].encode({**msg, "stamp": stamp})
+        out.append(Record(f"nav/{robot}/{topic}", int(round(t * 1e9)), int(round(stamp * 1e9)), data, len(out) + 1))
+
+    for seq, t in enumerate(log.scan_t):
+        add("scan", t, {"seq": seq, "angle_min": 0.0, "angle_increment": ANGLE_INCREMENT,
+                        "range_min": float(log.range_min[seq]), "range_max": float(log.range_max[seq]),
+                        "ranges": log.ranges[seq].astype("<f4").tobytes()})
+    for t, x, y, heading, v, w in log.odom:
+        add("odom", t, {"seq": newest_scan(t), "x": x, "y": y, "yaw": heading, "v": v, "w": w,
+                        "clearance": CLEARANCE_CAP, "clearance_known": False})
+    for t, v, w in zip(log.cmd_t, log.cmd_v, log.cmd_w):
+        add("expert", t, {"seq": newest_scan(t), "v": float(v), "w": float(w)})
+    out.sort(key=lambda r: r.log_time)
+    return out
+
+
+def read_run(path: str | os.PathLike, keys=None, start: float | None = None,
+             end: float | None = None) -> Iterator[Record]:
+    """The messages of a recording (common.recording.read_messages, same arguments) or of a
+    bag (read_contract, the stamps its seconds since its start): what wary replay and wary
+    export read, so that each takes either by the same path."""
+    if not is_bag(path):
+        yield from read_messages(path, keys, start, end)
+        return
+    wanted = key_matcher(keys)
+    for rec in read_contract(path):
+        if wanted(rec.key) and (start is None or rec.stamp >= start) and (end is None or rec.stamp < end):
+            yield rec

@@ -324,7 +324,7 @@ def _extract_bag(path: Path, options: ExtractOptions, prep: Preprocessing) -> Da
     report = Report(scans=len(log.scan_t) + log.invalid_scans, invalid_labels=log.invalid_commands,
                     notes=list(log.notes))
     report.notes.append(f"{path}: {len(log.scan_t)} scans on {log.scan_topic}, {len(log.cmd_t)} commands on "
-                        f"{log.cmd_topic} ({labels.repeats} repeats), {log.odometry} odometry; "
+                        f"{log.cmd_topic} ({labels.repeats} repeats), {len(log.odom)} odometry; "
                         f"labels: the newest command {lag.earliest:g} to {lag.latest:g} s after each scan")
     for at, size in zip(jumps.at, jumps.size):
         report.notes.append(f"{path}: clock jump at {at:.3f} s (bag clock): the scans' stamps and the bag's "

@@ -31,7 +31,7 @@ MAX_ANGULAR_ACCEL = 2 * tb3.MAX_ACCEL / tb3.WHEEL_SEPARATION
 CONTACT_RELEASE = 0.01     # m
 
 # clearance() reports farther obstacles (or none at all) as this, so it stays finite.
-CLEARANCE_CAP = 10.0       # m
+CLEARANCE_CAP = tb3.CLEARANCE_CAP
 
 # A period that starts with more clearance than the robot can cover in it cannot begin a
 # contact, so its substeps skip the contact check (a third of a period's cost). Covered

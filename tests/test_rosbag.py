@@ -173,3 +173,26 @@ def test_a_jazzy_teleops_twist_stamped_and_an_lds02s_230_beams_are_read(tmp_path
     # Beam 1 (1 degree) takes LDS-02 beam 1 (0.01 m): below range_min, so no reading: 3.5 m.
     # Beam 100 takes beam 64 (0.64 m): 0.64 / 3.5 as the network's input.
     assert data.x[0, 1] == 1.0 and data.x[0, 100] == np.float32(np.float32(0.64) * np.float32(1 / 3.5))
+
+
+def test_a_bag_replays_as_the_contracts_messages(run, tmp_path, capsys):
+    from common.recording import decode, read_messages
+    from common.rosbag import read_contract
+
+    bag = tmp_path / "bag"
+    robot_bag(run, bag, storage="sqlite3", transport=0.04)
+    records = read_contract(bag)
+    by_topic = {}
+    for rec in records:
+        by_topic.setdefault(rec.key, []).append(decode(rec.key, rec.data))
+    assert {k: len(v) for k, v in by_topic.items()} == {"nav/tb3/scan": 61, "nav/tb3/odom": 61, "nav/tb3/expert": 121}
+    recorded = [decode(r.key, r.data) for r in read_messages(run, keys="nav/*/scan")]
+    for mine, theirs in zip(by_topic["nav/tb3/scan"], recorded):
+        a, b = np.frombuffer(mine["ranges"], "<f4"), np.frombuffer(theirs["ranges"], "<f4")
+        # The robot's LDS wrote 0.0 for no return (the contract's +inf): no valid reading, NaN.
+        assert np.array_equal(a[np.isfinite(b)], b[np.isfinite(b)]) and np.isnan(a[~np.isfinite(b)]).all()
+    odom = [decode(r.key, r.data) for r in read_messages(run, keys="nav/*/odom")]
+    assert [(o["x"], o["y"]) for o in by_topic["nav/tb3/odom"]] == [(o["x"], o["y"]) for o in odom]
+    assert all(o["clearance_known"] is False for o in by_topic["nav/tb3/odom"])
+    assert cli.main(["replay", str(bag), "--save", str(tmp_path / "bag.rrd")]) == 0
+    assert "121 expert, 61 odom, 61 scan" in capsys.readouterr().err and (tmp_path / "bag.rrd").stat().st_size > 0

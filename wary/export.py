@@ -47,7 +47,9 @@ class ExportError(Exception):
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("recording", metavar="RUN.mcap", help="a recording of the recorder (runs/<time>/run.mcap)")
+    p.add_argument("recording", metavar="RUN.mcap",
+                   help="a recording of the recorder (runs/<time>/run.mcap), or a robot's ROS 2 bag "
+                        "(its scans, odometry and commands, as wary replay reads it)")
     into = p.add_mutually_exclusive_group(required=True)
     into.add_argument("--foxglove", metavar="OUT.mcap", help="the MCAP file to write for Foxglove")
     into.add_argument("--rosbag2", metavar="DIR", help="the ROS 2 bag (a folder, MCAP storage) to write")
@@ -231,19 +233,20 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> dict[str, int
 
     from common.messages import MessageError, decode_contract
     from common.progress import Progress
-    from common.recording import RecordingError, episodes, read_messages
+    from common.recording import RecordingError, episodes
     from common.rmw_zenoh import ros_type_of
+    from common.rosbag import BagError, is_bag, read_run
 
-    if not recording.is_file():
+    if not recording.exists():
         raise ExportError(f"{recording}: no such recording")
     if out.exists() and not overwrite:
         raise ExportError(f"{out} exists: give --overwrite to replace it")
     if out.resolve() == recording.resolve():
         raise ExportError(f"{out} is the recording itself: write the export to another file")
     try:
-        first = episodes(recording)
-        total = sum(1 for _ in read_messages(recording))
-    except RecordingError as exc:
+        first = [] if is_bag(recording) else episodes(recording)
+        total = sum(1 for _ in read_run(recording))
+    except (RecordingError, BagError) as exc:
         raise ExportError(str(exc)) from None
     ctx = foxglove.Context()
     try:
@@ -257,7 +260,7 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> dict[str, int
         for meta in first:
             if meta.get("world"):
                 fox.world(str(meta["world"]), float(meta.get("stamp") or 0.0))
-        for rec in read_messages(recording):
+        for rec in read_run(recording):
             progress.step()
             if ros_type_of(rec.key) is not None:
                 fox.ros2(rec.key, rec.data, rec.publish_time)

@@ -162,16 +162,17 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[st
 
     from common.messages import MessageError, decode_contract
     from common.progress import Progress
-    from common.recording import RecordingError, read_messages
+    from common.recording import RecordingError
+    from common.rosbag import BagError, read_run
 
-    if not recording.is_file():
+    if not recording.exists():
         raise ValueError(f"{recording}: no such recording")
     if out.exists() and not (overwrite and (out / "metadata.yaml").is_file()):
         raise ValueError(f"{out} exists: give --overwrite to replace it" if not overwrite else
                          f"{out} exists and is no bag (no metadata.yaml): it is left alone")
     try:
-        keys = [rec.key for rec in read_messages(recording)]
-    except RecordingError as exc:
+        keys = [rec.key for rec in read_run(recording)]
+    except (RecordingError, BagError) as exc:
         raise ValueError(str(exc)) from None
     contract = lambda key: len(key.split("/")) == 3 and key.startswith("nav/")  # noqa: E731
     robots = sorted({key.split("/")[1] for key in keys if contract(key)})
@@ -183,7 +184,7 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[st
         raise ValueError(f"cannot write {out}: {exc}") from None
     progress, bad = Progress("export", len(keys)), 0
     try:
-        for rec in read_messages(recording):
+        for rec in read_run(recording):
             progress.step()
             if not contract(rec.key):
                 continue

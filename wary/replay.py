@@ -5,6 +5,7 @@
     wary replay RUN.mcap --serve-web          # web viewer, for a headless machine
     wary replay RUN.mcap --connect rerun+http://HOST:9876/proxy
     wary replay RUN.mcap --into-stack --keys 'nav/*/scan' --speed 0 --connect tcp/HOST:7447
+    wary replay BAG                           # a robot's ROS 2 bag (docs/ros2.md), the same ways
 
 What rerun shows is described in wary/viewer.py (the view `wary up --rerun` shares): the
 `sim_time` timeline, a top view of the world, robot, trajectory, LiDAR beams by safety band
@@ -20,6 +21,10 @@ is an error. --spawn needs a display (DISPLAY or WAYLAND_DISPLAY); without one,
 
 --connect takes either kind of address: a rerun URL (`rerun+http://...`) is the viewer to
 stream to; anything else is a Zenoh endpoint for --into-stack.
+
+A ROS 2 bag (a rosbag2 folder, or one ROS 2 .mcap or .db3) replays as the contract's
+messages it holds (common.rosbag.read_contract): its scans as `nav/tb3/scan`, its
+odometry, its commands as `nav/tb3/expert`, times in seconds from the bag's start.
 
 --into-stack republishes the recorded payloads, byte for byte, on their recorded keys:
 at the recorded pace times --speed, or with --speed 0 in lockstep: after each scan it waits
@@ -39,7 +44,7 @@ from wary.viewer import GRPC_PORT, LOOPBACK, TIMELINE, WEB_PORT, ViewerError, op
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("recording", metavar="RUN.mcap", help="a file written by services.recorder")
+    p.add_argument("recording", metavar="RUN.mcap", help="a file written by services.recorder, or a ROS 2 bag")
     p.add_argument("--save", nargs="?", const="", default=None, metavar="OUT.rrd",
                    help="write a rerun file (default when no viewer is asked for; default path: "
                         "beside the recording, same stem, .rrd)")
@@ -68,13 +73,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     path = Path(args.recording)
-    if not path.is_file():
+    if not path.exists():
         print(f"error: {path}: no such recording", file=sys.stderr)
         return 2
     if args.speed < 0:
         print("error: --speed must be >= 0", file=sys.stderr)
         return 2
     from common.recording import RecordingError, TruncatedRecordingWarning
+    from common.rosbag import BagError
     urls, zenoh_endpoints = _rerun_urls(args)
     warned: list[str] = []
 
@@ -91,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
                 from wary.republish import into_stack
                 return into_stack(path, args, zenoh_endpoints)
             return to_rerun(path, args, urls, warned)
-    except RecordingError as exc:
+    except (RecordingError, BagError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
@@ -109,7 +115,8 @@ def to_rerun(path: Path, args, urls: list[str], warned: list[str]) -> int:
     """The recording into rerun. The input is read through before any output is opened, and
     the .rrd is written under a temporary name and renamed at the end, so a failed replay
     leaves no file and never touches one that was there."""
-    from common.recording import episodes, read_messages
+    from common.recording import episodes
+    from common.rosbag import is_bag, read_run
     viewer = args.spawn or args.serve_web or bool(urls)
     save = args.save or (str(path.with_suffix(".rrd")) if args.save == "" or not viewer else None)
     if save and (Path(save).resolve() == path.resolve() or (Path(save).exists() and os.path.samefile(save, path))):
@@ -117,14 +124,14 @@ def to_rerun(path: Path, args, urls: list[str], warned: list[str]) -> int:
               f"--save OUT.rrd" + ("" if path.suffix == ".mcap" else f" (is {path} an .mcap recording?)"),
               file=sys.stderr)
         return 2
-    total = sum(1 for _ in read_messages(path, args.keys, args.start, args.end))
+    total = sum(1 for _ in read_run(path, args.keys, args.start, args.end))
     if total == 0:
         filtered = args.keys or args.start is not None or args.end is not None
         why = (" on --keys / between --start and --end" if filtered else
                ": it was cut before its first complete chunk of messages" if warned else "")
         print(f"error: {path}: no messages to replay{why}", file=sys.stderr)
         return 1
-    first = episodes(path)[:1]
+    first = [] if is_bag(path) else episodes(path)[:1]
     partial = Path(save).with_name(f".{Path(save).name}.partial") if save else None
     try:
         logger = open_logger(path.stem, str(partial) if partial else None, args.spawn, args.serve_web, urls,
@@ -142,14 +149,15 @@ def to_rerun(path: Path, args, urls: list[str], warned: list[str]) -> int:
 def _log_recording(path: Path, args, logger, first: list[dict], total: int, save: str | None,
                    partial: Path | None) -> int:
     from common.messages import MessageError
-    from common.recording import decode, read_messages
+    from common.recording import decode
+    from common.rosbag import read_run
     # The world is known from the metadata even when the file starts after the episode event.
     for meta in first:
         stamp = meta.get("stamp")
         logger.stream.set_time(TIMELINE, duration=float(stamp) if isinstance(stamp, (int, float)) else 0.0)
         logger.show_world(str(meta["world"]))
     progress, bad = Progress("replay", total, "messages"), 0
-    for rec in read_messages(path, args.keys, args.start, args.end):
+    for rec in read_run(path, args.keys, args.start, args.end):
         try:
             msg = decode(rec.key, rec.data)
         except MessageError:

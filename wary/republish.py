@@ -42,10 +42,10 @@ def into_stack(path: Path, args, zenoh_endpoints: list[str]) -> int:
     import zenoh
 
     from common.bus import await_live_services, is_client, open_session
-    from common.recording import read_messages
+    from common.rosbag import read_run
     args.connect = zenoh_endpoints or None
     keys = args.keys or "nav/*/scan"
-    records = list(read_messages(path, keys, args.start, args.end))
+    records = list(read_run(path, keys, args.start, args.end))
     if not records:
         print(f"error: {path}: no messages on {keys}", file=sys.stderr)
         return 1

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from common.messages import MAX_BEAMS, MessageError
 from common.rmw_zenoh import TYPESTORE
+from common.rosbag import yaw
 from common.scan_pairing import ANGLE_INCREMENT, resample
 from navsim.core import CLEARANCE_CAP
 
@@ -68,10 +69,6 @@ def contract_scan(msg, seq: int) -> dict:
             "range_max": float(msg.range_max),
             "ranges": resample(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min,
                                msg.range_max).tobytes()}
-
-
-def yaw(q) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 @dataclass(frozen=True)
