@@ -1,6 +1,7 @@
 """ROS 2 bags in: real bags written by rosbags (MCAP and sqlite3) from a collected run, as a
 robot records them (tests/robot_bag.py), read back through common.rosbag into training
-data; and bad bags, each refused or cut in one line."""
+data, a replay, and a model that drives a stand-in robot through the bridge (docs/ros2.md's
+walkthrough); and bad bags, each refused or cut in one line."""
 from __future__ import annotations
 
 import math
@@ -10,6 +11,7 @@ import pytest
 from robot_bag import EPOCH, robot_bag
 from rosbags.rosbag2 import StoragePlugin, Writer
 
+from common.recording import decode
 from common.rosbag import LASER_SCAN, TWIST, TYPESTORE, is_bag
 from navpolicy.dataset import extract
 from wary import cli
@@ -41,14 +43,72 @@ def test_a_robots_bag_of_a_collected_run_gives_the_recordings_own_samples(run, t
     assert "61 scans on /scan" in from_bag.report.notes[0] and "odometry" in from_bag.report.notes[0]
 
 
-def test_wary_train_takes_a_bag_and_prints_what_it_kept(run, tmp_path, capsys):
+def test_the_walkthrough_train_from_a_bag_then_drive_back_through_the_bridge(run, tmp_path, capsys):
+    """docs/ros2.md's walkthrough with a stand-in robot: the bag trains a model (`wary train
+    BAG` prints what it kept), then a peer plays the bag's own LaserScan and Odometry CDR onto
+    rmw_zenoh's keys as the robot's drivers would, and `wary up --ros2 --model` answers it
+    with Twists from that model."""
+    import json
+    import signal
+    import subprocess
+    import sys
+    import threading
+    import time
+
+    import zenoh
+    from conftest import ROOT
+    from mcap.reader import make_reader
+    from ros2_peer import RobotPeer
+    from rosbags.rosbag2 import Reader
+
     bag = tmp_path / "bag"
     robot_bag(run, bag, storage="sqlite3", transport=0.04)
-    assert cli.main(["train", str(bag / "bag.db3"), "--out", str(tmp_path / "m.pt"), "--epochs", "1",
+    model = tmp_path / "tb3.pt"
+    assert cli.main(["train", str(bag / "bag.db3"), "--out", str(model), "--epochs", "1",
                      "--cache", str(tmp_path / "cache")]) == 0
     out = capsys.readouterr().out
     assert "61 scans on /scan, 121 commands on /cmd_vel (60 repeats)" in out
-    assert "61 of 61 scans kept; dropped: none" in out and (tmp_path / "m.pt").exists()
+    assert "61 of 61 scans kept; dropped: none" in out
+
+    endpoint = f"unixsock-stream/{tmp_path}/rmw_zenohd.sock"    # a stand-in for rmw_zenohd
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"router"')
+    conf.insert_json5("listen/endpoints", json.dumps([endpoint]))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    router = zenoh.open(conf)
+    peer = RobotPeer(endpoint)
+    proc = subprocess.Popen([sys.executable, "-m", "wary.cli", "up", "--ros2", "--connect", endpoint,
+                             "--duration", "0", "--skip", "expert,trainer", "--robot", "walk",
+                             "--model", str(model), "--runs", str(tmp_path / "runs")],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: list[str] = []
+    threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True).start()
+    twists = []
+    try:
+        assert peer.bridge_tokens(timeout=90), "".join(lines)
+        with Reader(bag) as reader:
+            for connection, _, data in reader.messages():
+                if connection.topic == "/odom":
+                    peer.put_odom(bytes(data))
+                elif connection.topic == "/scan":
+                    peer.put_scan(bytes(data))
+                    twists += peer.take_commands(1, timeout=1.0)
+                if len(twists) >= 10:
+                    break
+        time.sleep(0.5)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+        peer.close()
+        router.close()
+    assert proc.returncode == 0 and len(twists) >= 10, "".join(lines[-40:])
+    for payload, _ in twists:
+        twist = TYPESTORE.deserialize_cdr(payload, TWIST)
+        assert abs(twist.linear.x) <= 0.22 and abs(twist.angular.z) <= 2.84
+    [run_dir] = list((tmp_path / "runs").iterdir())
+    with open(run_dir / "run.mcap", "rb") as f:     # the policy that answered is the bag's model
+        policies = [decode("nav/walk/policy", m.data) for _, _, m in make_reader(f).iter_messages(topics=["nav/walk/policy"])]
+    assert len(policies) >= 10 and {p["model"] for p in policies} == {"tb3"}
 
 
 def write_bag(path, messages, storage=StoragePlugin.MCAP):
@@ -176,7 +236,7 @@ def test_a_jazzy_teleops_twist_stamped_and_an_lds02s_230_beams_are_read(tmp_path
 
 
 def test_a_bag_replays_as_the_contracts_messages(run, tmp_path, capsys):
-    from common.recording import decode, read_messages
+    from common.recording import read_messages
     from common.rosbag import read_contract
 
     bag = tmp_path / "bag"
