@@ -83,11 +83,11 @@ class LagWindow:
 
     @classmethod
     def parse(cls, text: str) -> "LagWindow":
-        """From 'EARLIEST,LATEST' in seconds, e.g. '0,0.18'."""
+        """From 'EARLIEST,LATEST' in seconds, e.g. '0,0.19'."""
         try:
             earliest, latest = (float(v) for v in text.split(","))
         except ValueError:
-            raise ValueError(f"a lag window is EARLIEST,LATEST in seconds (e.g. 0,0.18), not {text!r}") from None
+            raise ValueError(f"a lag window is EARLIEST,LATEST in seconds (e.g. 0,0.19), not {text!r}") from None
         return cls(earliest, latest)
 
     def __str__(self) -> str:
