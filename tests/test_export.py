@@ -117,6 +117,95 @@ def test_the_export_has_foxglove_schemas_channels_and_counts(recording, tmp_path
     assert by_topic["/scan"][0].data == laser_scan_cdr(np.ones(230, dtype=np.float32), 5.0)
 
 
+def tick_messages(episode: int, seq: int, skip: set[str]) -> dict[str, dict]:
+    """Tick `seq` of `episode` (the sim counts seq from 0 in each): the three messages a
+    series row joins, each value telling its episode and tick apart."""
+    t = 0.2 * seq
+    out = {"policy": {"seq": seq, "stamp": t, "v": 0.2, "w": 0.1, "sigma_v": 0.01, "sigma_w": 0.02,
+                      "u": None if (episode, seq) == (0, 7) else 0.001 * seq + episode, "samples": 20,
+                      "model": "m", "infer_ms": 1.0},
+           "risk": {"seq": seq, "stamp": t, "risk": 0.5 + 0.004 * seq - 0.25 * episode, "level": "medium",
+                    "min_range": 0.5, "bearing": 0.0, "profile": "footprint"},
+           "cmd_vel": {"seq": seq, "stamp": t, "v": 0.1, "w": -0.1 * episode, "alpha": 0.01 * seq,
+                       "unc_level": "low", "risk_level": "medium", "reason": "ok", "v_policy": 0.2,
+                       "w_policy": 0.1}}
+    return {topic: msg for topic, msg in out.items() if topic not in skip}
+
+
+def test_every_series_row_has_the_u_and_r_of_its_own_tick_however_late_or_missing(tmp_path):
+    """Two episodes (seq from 0 again in the second) in one file, as `wary soak` records
+    them; u and R arrive before or after their command, some 40 ticks late, some never, and
+    one command never comes. Each row must carry what the file holds for its tick: the
+    policy's u and the risk's R of the same seq in the same episode, null where the file has
+    none (and u null where the policy sent nil)."""
+    ticks = 60
+    missing = {3: {"policy"}, 4: {"risk"}, 5: {"policy", "risk"}, 6: {"cmd_vel"}}
+    rec = Recorder(str(tmp_path / "rec"), "nav/**", R, rotate_per_episode=False)
+    rec.open()
+    t, expected = 100.0, []
+    for episode in range(2):
+        t += 0.01
+        rec.record(f"nav/{R}/episode", pack({"event": "start", "stamp": 0.0, "world": "empty", "seed": episode,
+                                             "reason": "start"}), t)
+        late: list[tuple[int, str, dict]] = []
+        for seq in range(ticks):
+            msgs = tick_messages(episode, seq, missing.get(seq, set()) if episode == 0 else set())
+            if "cmd_vel" in msgs:
+                cmd = msgs["cmd_vel"]
+                expected.append((seq, cmd["stamp"], cmd["v"], cmd["w"], cmd["alpha"],
+                                 msgs["policy"]["u"] if "policy" in msgs else None,
+                                 msgs["risk"]["risk"] if "risk" in msgs else None))
+            # Receipt order by tick: cmd_vel before both values, between them, after them,
+            # and values a tick or 40 ticks after their command.
+            order = [["cmd_vel", "policy", "risk"], ["policy", "cmd_vel", "risk"], ["policy", "risk", "cmd_vel"],
+                     ["risk", "cmd_vel"], ["cmd_vel"]][seq % 5]
+            for topic in order:
+                if topic in msgs:
+                    t += 0.01
+                    rec.record(f"nav/{R}/{topic}", pack(msgs.pop(topic)), t)
+            for topic, msg in msgs.items():
+                late.append((seq + (40 if seq % 10 == 9 else 1), topic, msg))
+            for _, topic, msg in [x for x in late if x[0] == seq]:
+                t += 0.01
+                rec.record(f"nav/{R}/{topic}", pack(msg), t)
+            late = [x for x in late if x[0] != seq]
+        for _, topic, msg in late:             # after the episode's last command
+            t += 0.01
+            rec.record(f"nav/{R}/{topic}", pack(msg), t)
+    rec.close()
+
+    out = tmp_path / "fox.mcap"
+    done = export(rec.files[0], "--foxglove", out)
+    assert done.returncode == 0, done.stderr
+    with open(out, "rb") as f:
+        rows = [json.loads(m.data) for _, channel, m in make_reader(f).iter_messages()
+                if channel.topic == f"/{R}/series"]
+    got = [(r["seq"], r["stamp"], r["v"], r["w"], r["alpha"], r["u"], r["R"]) for r in rows]
+    assert len(got) == 2 * ticks - 1
+    assert sorted(got, key=str) == sorted(expected, key=str)
+
+
+def test_the_live_view_waits_a_few_ticks_for_a_late_value_then_goes_on_without_it():
+    """`wary up --foxglove` cannot wait for the end of the run: a row waits for its u and R
+    until the robot's messages are LIVE_SERIES_WAIT_TICKS past its seq."""
+    from wary.export import LIVE_SERIES_WAIT_TICKS, SeriesJoin
+
+    join, rows = SeriesJoin(LIVE_SERIES_WAIT_TICKS), []
+    late_policy = tick_messages(1, 0, set())["policy"]
+    for seq in range(LIVE_SERIES_WAIT_TICKS + 3):
+        msgs = tick_messages(1, seq, {"policy"} if seq in (0, 1) else set())
+        for topic in ("cmd_vel", "risk", "policy"):
+            if topic in msgs:
+                rows += join.add(topic, msgs[topic])
+        if seq == 2:
+            rows += join.add("policy", late_policy)       # two ticks late: still joined
+    by_seq = {r["seq"]: r for r in rows}
+    assert by_seq[0]["u"] == late_policy["u"] and by_seq[0]["R"] is not None
+    assert by_seq[1]["u"] is None and by_seq[1]["R"] is not None      # never came: not waited for
+    assert sorted(by_seq) == list(range(LIVE_SERIES_WAIT_TICKS + 3))
+    assert join.flush() == []
+
+
 def test_export_errors_are_one_line_and_status_2(recording, tmp_path):
     done = export(tmp_path / "missing.mcap", "--foxglove", tmp_path / "o.mcap")
     assert done.returncode == 2 and done.stderr.strip().count("\n") == 0 and "no such recording" in done.stderr

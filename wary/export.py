@@ -9,7 +9,9 @@ cannot decode. The export writes, with the foxglove-sdk, per robot r:
   /<r>/robot         foxglove.SceneUpdate: the hull, frame-locked to <r>/base_scan
   /<r>/trajectory    foxglove.SceneUpdate: the path so far, one strip per second added
   /<r>/series        JSON, one per command: v, w, alpha (cmd_vel), u (policy), R (risk),
-                     for the Plot panel (/<r>/series.u ...)
+                     for the Plot panel (/<r>/series.u ...); u and R are the policy's and
+                     the risk of the command's seq, whatever order the three arrived in
+                     (SeriesJoin)
   /world/obstacles   foxglove.SceneUpdate: the outline of each obstacle of the run's world
 
 and the ROS 2 topics of a `wary up --ros2` run as they were (CDR with their ros2msg
@@ -40,6 +42,11 @@ SERIES_SCHEMA = {"type": "object", "properties": {
     "R": {"type": ["number", "null"], "description": "the LiDAR collision risk"}}}
 
 
+# `wary up --foxglove`: how many ticks past its seq a row waits for a late u or R before it
+# goes out without it (a live view cannot wait for the end); a file waits for its episode's end.
+LIVE_SERIES_WAIT_TICKS = 5
+
+
 class ExportError(Exception):
     """What stops an export; one line naming the file and what was wrong."""
 
@@ -63,10 +70,59 @@ def _yaw_quaternion(yaw: float):
     return fm.Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
 
 
-class FoxgloveExport:
-    """Contract messages in, Foxglove channels out; one instance per output file."""
+class SeriesJoin:
+    """One robot's /<r>/series rows: each command (cmd_vel) joined by seq with the policy's u
+    and the safety's R of the same tick, in whatever order the three arrive.
 
-    def __init__(self, ctx):
+    A row goes out as soon as its command, u and R are all in; one still missing a value goes
+    out without it (null) once the robot's messages have come `wait_ticks` seqs past it, or
+    at the end of its episode (`flush`); `wait_ticks` None waits for the episode's end. The
+    sim counts seq from 0 in each episode, so an episode's start flushes the one before."""
+
+    def __init__(self, wait_ticks: int | None):
+        self.wait_ticks = wait_ticks
+        self.commands: dict[int, dict] = {}           # seq -> the row, waiting for u or R
+        self.values: dict[str, dict[int, float | None]] = {"u": {}, "R": {}}
+        self.newest = -1
+
+    def add(self, topic: str, msg: dict) -> list[dict]:
+        """The rows that are complete (or done waiting) once `msg` (cmd_vel, policy or risk) is in."""
+        seq = msg["seq"]
+        if topic == "cmd_vel":
+            self.commands[seq] = {"seq": seq, "stamp": float(msg["stamp"]), "v": msg["v"], "w": msg["w"],
+                                  "alpha": msg["alpha"]}
+        elif topic == "policy":
+            self.values["u"][seq] = msg["u"]
+        else:
+            self.values["R"][seq] = msg["risk"]
+        self.newest = max(self.newest, seq)
+        # A row is complete only when one of its own three parts comes.
+        done = [seq] if seq in self.commands and all(seq in v for v in self.values.values()) else []
+        if self.wait_ticks is not None:
+            oldest = self.newest - self.wait_ticks
+            done += sorted(s for s in self.commands if s < oldest and s != seq)
+            for values in self.values.values():     # a value whose command did not come in time
+                for s in [s for s in values if s < oldest and s not in self.commands]:
+                    del values[s]
+        return [self._row(s) for s in done]
+
+    def flush(self) -> list[dict]:
+        """Every row still waiting, with what came; the join starts afresh (a new episode)."""
+        rows = [self._row(s) for s in sorted(self.commands)]
+        self.values = {"u": {}, "R": {}}
+        self.newest = -1
+        return rows
+
+    def _row(self, seq: int) -> dict:
+        return {**self.commands.pop(seq), **{name: values.pop(seq, None) for name, values in self.values.items()}}
+
+
+class FoxgloveExport:
+    """Contract messages in, Foxglove channels out; one instance per output file.
+
+    series_wait_ticks: how long a series row waits for a late u or R (SeriesJoin)."""
+
+    def __init__(self, ctx, series_wait_ticks: int | None = None):
         import foxglove
         from foxglove import channels as ch
 
@@ -75,6 +131,7 @@ class FoxgloveExport:
         self.obstacles = ch.SceneUpdateChannel("/world/obstacles", context=ctx)
         self._series_schema = foxglove.Schema(name=SERIES_SCHEMA_NAME, encoding="jsonschema",
                                               data=json.dumps(SERIES_SCHEMA).encode())
+        self._series_wait_ticks = series_wait_ticks
         self._robots: dict[str, dict] = {}
         self._worlds: set[str] = set()
         self._ros: dict[str, object] = {}
@@ -94,7 +151,7 @@ class FoxgloveExport:
                 "trajectory": ch.SceneUpdateChannel(f"/{r}/trajectory", context=self.ctx),
                 "series": self._foxglove.Channel(f"/{r}/series", schema=self._series_schema,
                                                  message_encoding="json", context=self.ctx),
-                "policy": {}, "risk": {}, "path": [], "strips": 0, "strip_t": -math.inf}
+                "join": SeriesJoin(self._series_wait_ticks), "path": [], "strips": 0, "strip_t": -math.inf}
             self._log_robot(r, robot["robot"], stamp)
         return self._robots[r]
 
@@ -150,11 +207,12 @@ class FoxgloveExport:
         from common.robot import LIDAR_OFFSET_X
 
         stamp = float(msg.get("stamp", 0.0))
+        robot = self._robot(r, stamp)
         if topic == "episode":
             if msg["event"] == "start":
+                self._series(robot, robot["join"].flush())
                 self.world(msg["world"], stamp)
             return
-        robot = self._robot(r, stamp)
         if topic == "scan":
             ranges = np.frombuffer(msg["ranges"], "<f4").astype(float)
             end = msg["angle_min"] + msg["angle_increment"] * (ranges.size - 1)
@@ -174,14 +232,12 @@ class FoxgloveExport:
             robot["path"].append((msg["x"], msg["y"]))
             if stamp - robot["strip_t"] >= TRAJECTORY_EVERY_S and len(robot["path"]) >= 2:
                 self._trajectory(r, robot, stamp)
-        elif topic in ("policy", "risk"):
-            robot[topic][msg["seq"]] = msg["u"] if topic == "policy" else msg["risk"]
-            while len(robot[topic]) > 256:    # a value waits only for its seq's command
-                robot[topic].pop(next(iter(robot[topic])))
-        elif topic == "cmd_vel":
-            row = {"seq": msg["seq"], "stamp": stamp, "v": msg["v"], "w": msg["w"], "alpha": msg["alpha"],
-                   "u": robot["policy"].pop(msg["seq"], None), "R": robot["risk"].pop(msg["seq"], None)}
-            robot["series"].log(json.dumps(row).encode(), log_time=max(0, int(round(stamp * 1e9))))
+        elif topic in ("cmd_vel", "policy", "risk"):
+            self._series(robot, robot["join"].add(topic, msg))
+
+    def _series(self, robot: dict, rows: list[dict]) -> None:
+        for row in rows:
+            robot["series"].log(json.dumps(row).encode(), log_time=max(0, int(round(row["stamp"] * 1e9))))
             self._count(robot["series"])
 
     def _trajectory(self, r: str, robot: dict, stamp: float) -> None:
@@ -216,6 +272,7 @@ class FoxgloveExport:
 
     def finish(self, stamp: float) -> None:
         for r, robot in self._robots.items():
+            self._series(robot, robot["join"].flush())
             if len(robot["path"]) >= 2:
                 self._trajectory(r, robot, stamp)
 
@@ -297,7 +354,7 @@ class FoxgloveLive:
         except Exception as exc:
             say("wary", f"foxglove: cannot serve on {listen}: {exc}; the run goes on without it")
             return
-        self.fox = FoxgloveExport(ctx)
+        self.fox = FoxgloveExport(ctx, series_wait_ticks=LIVE_SERIES_WAIT_TICKS)
         say("wary", f"foxglove: ws://{host or '127.0.0.1'}:{self.server.port} (in Foxglove: Open "
                     f"connection > Foxglove WebSocket)")
 
