@@ -11,6 +11,7 @@ import msgpack
 import numpy as np
 import pytest
 from conftest import ROOT, take
+from mcap.reader import make_reader
 from ros2_peer import HASHES, RobotPeer, laser_scan_cdr, odometry_cdr
 from rosbags.typesys import Stores, get_typestore
 
@@ -168,6 +169,75 @@ def test_nothing_goes_out_when_the_arbiter_is_silent_late_or_answers_a_seq_not_s
     assert bridge.stop() == 0
 
 
+def quaternion_yaw(q) -> float:
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def test_the_odom_of_each_scan_is_the_robots_odometry_of_that_tick_whichever_came_first(
+        bus, robot, start_service, tmp_path):
+    """A robot publishes each tick's LaserScan and Odometry (same stamp) and two Odometry in
+    between (15 Hz odometry, 5 Hz LiDAR); the Odometry of a tick comes before its scan, just
+    after it, or a tick's wait after it. The recording's nav/<r>/odom of each seq must be the
+    pose of the ROS 2 Odometry stamped like that seq's scan, decoded here from the
+    recording's CDR."""
+    recorder = start_service("recorder", "--out", str(tmp_path / "rec"), "--keys", f"nav/{robot}/**",
+                             "--keys", "0/**")
+    bridge = start_service("ros2", "--odom-wait", "5")     # generous: the machine is shared
+    for svc in (recorder, bridge):
+        assert bus.alive(f"nav/{robot}/alive/{svc.name}", timeout=60), svc.output()
+    peer = RobotPeer(bus.endpoint)
+    ticks, t0 = 24, 2000.0
+    try:
+        assert peer.bridge_tokens(), bridge.output()
+
+        def odometry(t: float) -> None:
+            d = t - t0
+            peer.put_odom(odometry_cdr(0.5 + 0.1 * d, -0.2 * d, 0.3 + 0.05 * d, 0.1 + d, -0.3 * d, t))
+
+        for k in range(ticks):
+            t = t0 + k / HZ
+            scan = laser_scan_cdr(lds02_ranges(1.5), t)
+            if k % 3 == 0:
+                odometry(t)
+                peer.put_scan(scan)
+            else:
+                peer.put_scan(scan)
+                if k % 3 == 2:
+                    time.sleep(0.5 / HZ)     # its odometry comes well after the scan
+                odometry(t)
+            for j in (1, 2):
+                time.sleep(1 / (3 * HZ))
+                odometry(t + j / (3 * HZ))
+        time.sleep(0.5)
+        st = bus.query(f"nav/{robot}/ros2/status")
+        assert st is not None and st["scans"] == ticks and st["odoms"] == 3 * ticks, st
+    finally:
+        peer.close()
+    assert bridge.stop() == 0 and recorder.stop() == 0
+
+    [path] = (tmp_path / "rec").glob("*.mcap")
+    scans, odoms, ros_odoms = {}, {}, {}
+    with open(path, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            if channel.topic == f"nav/{robot}/scan":
+                msg = msgpack.unpackb(message.data)
+                scans[msg["seq"]] = msg["stamp"]
+            elif channel.topic == f"nav/{robot}/odom":
+                msg = msgpack.unpackb(message.data)
+                assert msg["seq"] not in odoms, "one odom per scan"
+                odoms[msg["seq"]] = msg
+            elif channel.topic.startswith("0/odom/"):
+                ros = TS.deserialize_cdr(message.data, "nav_msgs/msg/Odometry")
+                p, tw = ros.pose.pose, ros.twist.twist
+                ros_odoms[round(ros.header.stamp.sec + ros.header.stamp.nanosec * 1e-9, 6)] = (
+                    p.position.x, p.position.y, quaternion_yaw(p.orientation), tw.linear.x, tw.angular.z)
+    assert len(scans) == ticks and sorted(odoms) == sorted(scans) and len(ros_odoms) == 3 * ticks
+    for seq, stamp in scans.items():
+        o = odoms[seq]
+        assert o["stamp"] == stamp
+        assert (o["x"], o["y"], o["yaw"], o["v"], o["w"]) == pytest.approx(ros_odoms[round(stamp, 6)]), seq
+
+
 def test_tokens_domain_topics_and_twist_stamped(bus, robot, start_service):
     bridge = start_bridge(start_service, bus, robot, "--domain", "7", "--cmd-type", "TwistStamped")
     scans = bus.listen(f"nav/{robot}/scan")
@@ -206,7 +276,8 @@ def test_tokens_domain_topics_and_twist_stamped(bus, robot, start_service):
 
 def test_bad_options_are_one_line_errors():
     for args, word in ((["--cmd-type", "Twisty"], "--cmd-type"), (["--domain", "300"], "--domain"),
-                       (["--scan-topic", "scan"], "--scan-topic"), (["--max-age", "0"], "--max-age")):
+                       (["--scan-topic", "scan"], "--scan-topic"), (["--max-age", "0"], "--max-age"),
+                       (["--odom-wait", "nan"], "--odom-wait")):
         p = subprocess.run([sys.executable, "-m", "services.ros2", *args], capture_output=True, text=True,
                            timeout=60, cwd=ROOT)
         lines = p.stderr.strip().splitlines()

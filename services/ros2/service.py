@@ -13,6 +13,7 @@ import argparse
 import math
 import re
 import time
+from collections import deque
 
 import zenoh
 
@@ -28,6 +29,10 @@ RING = 16
 PENDING = 64
 NODE_NAME = "wary_bridge"
 DEFAULT_MAX_AGE_S = 0.25
+# A scan's odom is the Odometry stamped nearest the scan, from the newest ODOM_RING that came;
+# it goes out once one stamped at or after the scan has come, or --odom-wait after the scan.
+ODOM_RING = 32
+DEFAULT_ODOM_WAIT_S = 0.25
 
 NODE = Node("ros2",
             inputs={"ros_scan": Input(rmw.topic_key(0, "/scan", convert.LASER_SCAN), None, capacity=RING),
@@ -64,6 +69,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--max-age", type=float, default=DEFAULT_MAX_AGE_S, metavar="S",
                         help="a cmd_vel that comes more than S wall seconds after its scan went out "
                              f"is stale and not sent: the robot's driver timeout stops it (default {DEFAULT_MAX_AGE_S})")
+    parser.add_argument("--odom-wait", type=float, default=DEFAULT_ODOM_WAIT_S, metavar="S",
+                        help="a scan's odom is the Odometry stamped nearest the scan: it goes out once an "
+                             "Odometry stamped at or after the scan has come, or S wall seconds after the "
+                             f"scan with the newest before it (default {DEFAULT_ODOM_WAIT_S})")
     add_bus_args(parser)
     args = parser.parse_args(argv)
     for option in ("scan_topic", "odom_topic", "cmd_topic"):
@@ -75,8 +84,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         parser.exit(2, f"error: --cmd-type must be Twist or TwistStamped, got {args.cmd_type!r}\n")
     if not 0 <= args.domain <= 232:
         parser.exit(2, f"error: --domain must be a ROS_DOMAIN_ID from 0 to 232, got {args.domain}\n")
-    if not (math.isfinite(args.max_age) and args.max_age > 0):
-        parser.exit(2, f"error: --max-age must be a positive number of seconds, got {args.max_age}\n")
+    for option in ("max_age", "odom_wait"):
+        if not (math.isfinite(getattr(args, option)) and getattr(args, option) > 0):
+            parser.exit(2, f"error: --{option.replace('_', '-')} must be a positive number of seconds, "
+                           f"got {getattr(args, option)}\n")
     return args
 
 
@@ -88,7 +99,9 @@ def main(argv: list[str] | None = None) -> int:
     cmd_key = rmw.topic_key(args.domain, args.cmd_topic, cmd_type)
     counts = {"scans": 0, "odoms": 0, "commands_sent": 0, "stale": 0, "unmatched": 0, "scans_without_odom": 0}
     sent_at: dict[int, float] = {}     # seq -> monotonic time its scan went out, until answered
-    pose: convert.Pose | None = None
+    odometry: deque[tuple[float, convert.Pose]] = deque(maxlen=ODOM_RING)   # (stamp, pose), newest last
+    # seq -> (its scan's stamp, when the scan came): scans whose odom has not gone out yet.
+    awaiting_odom: dict[int, tuple[float, float]] = {}
     seq = 0
 
     def status_extra() -> dict:
@@ -108,30 +121,49 @@ def main(argv: list[str] | None = None) -> int:
         cmd_publisher = session.declare_publisher(cmd_key, congestion_control=zenoh.CongestionControl.BLOCK,
                                                   express=True)
         scan_out, odom_out = rt.publisher("scan"), rt.publisher("odom")
+
+        def send_odometry(now: float) -> None:
+            """The odom of each scan that has its Odometry now: one stamped at or after the scan
+            has come, or its wait is over. `now` is the arrival time of the sample just taken
+            (the monotonic clock when none came), so a bridge that falls behind still pairs
+            each scan with Odometry that had already arrived."""
+            newest = max((stamp for stamp, _ in odometry), default=-math.inf)
+            for n, (stamp, came) in list(awaiting_odom.items()):
+                if newest < stamp and now - came < args.odom_wait and len(awaiting_odom) <= PENDING:
+                    continue
+                del awaiting_odom[n]
+                if odometry:
+                    pose = min(odometry, key=lambda sp: abs(sp[0] - stamp))[1]
+                    odom_out.put(convert.contract_odom(pose, n, stamp))
+                else:
+                    counts["scans_without_odom"] += 1
+
         rt.set_ready()
         rt.log.info("ROS 2 domain %d: %s -> scan, %s -> odom, cmd_vel -> %s (%s)", args.domain,
                     args.scan_topic, args.odom_topic, args.cmd_topic, args.cmd_type)
         try:
-            for sample in rt.samples():
+            while rt.running:
+                wait_ends = min((came + args.odom_wait for _, came in awaiting_odom.values()), default=None)
+                sample = rt.next_sample(None if wait_ends is None else max(0.0, wait_ends - time.monotonic()))
+                if sample is None:
+                    send_odometry(time.monotonic())
+                    continue
                 try:
                     if sample.input == "ros_scan":
                         scan = convert.decode(sample.payload, convert.LASER_SCAN, sample.key)
                         convert.check_scan(scan, sample.key)
                         msg = convert.contract_scan(scan, seq)
-                        if pose is not None:
-                            odom_out.put(convert.contract_odom(pose, seq, msg["stamp"]))
-                        else:
-                            counts["scans_without_odom"] += 1
                         sent_at[seq] = time.monotonic()
                         while len(sent_at) > PENDING:
                             sent_at.pop(next(iter(sent_at)))
                         rt.last_seq = seq
                         scan_out.put(msg)
+                        awaiting_odom[seq] = (msg["stamp"], sample.t_recv)
                         counts["scans"] += 1
                         seq += 1
                     elif sample.input == "ros_odom":
-                        pose = convert.pose_of(convert.decode(sample.payload, convert.ODOMETRY, sample.key),
-                                               sample.key)
+                        odom = convert.decode(sample.payload, convert.ODOMETRY, sample.key)
+                        odometry.append((convert.seconds(odom.header.stamp), convert.pose_of(odom, sample.key)))
                         counts["odoms"] += 1
                     else:
                         cmd = sample.msg
@@ -149,6 +181,7 @@ def main(argv: list[str] | None = None) -> int:
                             counts["commands_sent"] = n
                 except MessageError as exc:
                     rt.reject(exc)
+                send_odometry(sample.t_recv)
         finally:
             cmd_publisher.undeclare()
             for t in declared:
