@@ -281,14 +281,16 @@ GARBAGE = [b"", b"\xc1", b"\xff" * 64, msgpack.packb([1, 2, 3]), msgpack.packb("
 INPUTS = ("scan", "odom", "policy", "risk", "cmd_vel", "expert", "collision", "episode")
 
 
-def rss(pid: int) -> int:
-    return psutil.Process(pid).memory_info().rss
+def private_rss(pid: int) -> int:
+    """The process's own resident memory: RSS less the pages it shares (libraries, and the
+    shared-memory segments Zenoh maps; see the flood test)."""
+    info = psutil.Process(pid).memory_info()
+    return info.rss - info.shared
 
 
 def test_flood_of_garbage_every_service_keeps_answering_and_memory_is_bounded(stack):
     stack.driving()
     pids = stack.running()
-    rejected0 = {n: stack.status(n)["rejected"] for n in pids}
     # 10x the scan rate (5 Hz) of garbage on every input key and on nav/model.
     keys = [stack.key(t) for t in INPUTS] + ["nav/model"]
 
@@ -303,12 +305,27 @@ def test_flood_of_garbage_every_service_keeps_answering_and_memory_is_bounded(st
             next_put += period
             time.sleep(max(0.0, next_put - time.monotonic()))
 
-    # The first payload above Zenoh's 64 kB batch costs each receiver a one-off ~20 MB of
-    # reassembly buffers (measured: flat afterwards), so the baseline is taken after one
-    # round of every kind of garbage: what is bounded is the growth under the flood.
-    flood(len(GARBAGE) / 50)
-    time.sleep(1)
-    rss0 = {n: rss(p) for n, p in pids.items()}
+    def counted(field: str) -> dict[str, int]:
+        return {n: stack.status(n)[field] for n in pids}
+
+    # What a flood costs once, measured on this project's host (AMD EPYC, 2 cores; RSS of
+    # each service sampled every second through a 10 s flood, then a 20 s one): within the
+    # first second of payloads above 3 kB every service's RSS steps up by about 20 MiB, then
+    # stays flat (the 20 s flood added 0 to 0.8 MiB, the policy 2.7, the recorder 4 with its
+    # chunk buffer). 17.2 MiB of the step, in every service alike, is RssShmem: Zenoh's
+    # shared-memory transport (on by default in zenoh 1.10) puts each payload above 3 kB in
+    # the sending session's 16 MiB pool (/dev/shm/<id>.zenoh, beside a 1.2 MiB segment),
+    # which each receiver maps on the first such payload and then counts in its RSS: shared,
+    # one-off, the same for any flood. The rest, 3 to 5 MiB of RssAnon, came in the same
+    # second. Whether the step fell before or after the old baseline (one round of garbage)
+    # decided whether safety and expert met an absolute 20 MiB bound on RSS.
+    # What must not happen is memory that grows *with* the flood: after a first flood has
+    # paid the one-off costs, a second, longer one may grow a service's private memory by
+    # less than half of what keeping the garbage it received in it would.
+    flood(3.0)
+    stack.driving()
+    rejected0, received0 = counted("rejected"), counted("received")
+    private0 = {n: private_rss(p) for n, p in pids.items()}
     stack.drain(stack.cmd)
     flood(10.0)
     during = stack.drain(stack.cmd)
@@ -321,9 +338,13 @@ def test_flood_of_garbage_every_service_keeps_answering_and_memory_is_bounded(st
         assert st["pid"] == pid and st["ready"], st
         if name != "recorder":   # it stores whatever comes, garbage included
             assert st["rejected"] - rejected0[name] > 0, (name, st)
-    grown = {n: (rss(p) - rss0[n]) / 2**20 for n, p in pids.items()}
-    print("RSS growth over the flood (MiB):", {n: round(g, 1) for n, g in grown.items()})
-    assert all(g < 20 for g in grown.values()), grown
+    grown = {n: (private_rss(p) - private0[n]) / 2**20 for n, p in pids.items()}
+    # The flood cycles through GARBAGE; the real traffic is a tenth of what is received.
+    mean_size = sum(map(len, GARBAGE)) / len(GARBAGE)
+    kept = {n: (received - received0[n]) * mean_size / 2**20 for n, received in counted("received").items()}
+    print("private memory grown in the second flood, and its garbage (MiB):",
+          {n: (round(grown[n], 1), round(kept[n], 1)) for n in pids})
+    assert all(grown[n] < kept[n] / 2 for n in pids), (grown, kept)
 
 
 # A stand-in for the policy that honours the contract but answers every third scan only
