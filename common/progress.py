@@ -22,10 +22,10 @@ ETA_FROM = 0.01   # share of the (fresh) work done before an ETA is shown
 
 
 class LiveLine:
-    def __init__(self, stream=None, every_s: float = 5.0):
+    def __init__(self, stream=None, every_s: float = 5.0, clock=time.monotonic):
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty()
-        self.every_s = every_s
+        self.every_s, self.clock = every_s, clock
         self._text = ""
         self._last = -float("inf")
         self._lock = threading.Lock()
@@ -37,8 +37,8 @@ class LiveLine:
                 width = shutil.get_terminal_size((100, 24)).columns - 1
                 self._text = text[:width]
                 self.stream.write(CLEAR_LINE + self._text)
-            elif force or time.monotonic() - self._last >= self.every_s:
-                self._last = time.monotonic()
+            elif force or self.clock() - self._last >= self.every_s:
+                self._last = self.clock()
                 self.stream.write(text + "\n")
             self.stream.flush()
 
@@ -73,18 +73,20 @@ class Progress:
     """`total` steps of `what` (e.g. "replay", "runs"), shown on a LiveLine."""
 
     def __init__(self, what: str, total: float, unit: str = "", stream=None, every_s: float = 5.0,
-                 already: float = 0, counted: bool = True):
+                 already: float = 0, counted: bool = True, clock=time.monotonic):
         # `already`: steps done by an earlier start (a resumed campaign's journaled runs), left
         # out of the ETA so that they do not make the rest look fast. `counted=False`: the
-        # steps are an estimate (the bench's seconds), shown as a percentage only.
+        # steps are an estimate (the bench's seconds), shown as a percentage only. `clock`:
+        # seconds, for the elapsed time and the ETA (a test gives its own).
         self.what, self.total, self.unit, self.done, self.already = what, max(0, total), unit, already, already
         self.counted, self.note = counted, ""
-        self.line = LiveLine(stream, every_s)
-        self._t0 = time.monotonic()
+        self.clock = clock
+        self.line = LiveLine(stream, every_s, clock)
+        self._t0 = clock()
         self._drawn = -float("inf")
 
     def elapsed(self) -> float:
-        return time.monotonic() - self._t0
+        return self.clock() - self._t0
 
     def text(self, note: str = "") -> str:
         elapsed = self.elapsed()
@@ -110,9 +112,9 @@ class Progress:
         self.done, self.note = min(done, self.total), note
         last = self.done >= self.total
         # On a terminal at most ten redraws a second: a fast loop must not spend its time drawing.
-        if self.line.tty and not last and time.monotonic() - self._drawn < 0.1:
+        if self.line.tty and not last and self.clock() - self._drawn < 0.1:
             return
-        self._drawn = time.monotonic()
+        self._drawn = self.clock()
         self.line.show(self.text(note), force=last)
         if last:
             self.line.close()

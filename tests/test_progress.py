@@ -4,24 +4,32 @@ from __future__ import annotations
 
 import io
 import json
-import re
 import time
 
 from common.progress import Progress
 from wary.bench.stats import expected_seconds
 
 
+class Clock:
+    """The seconds a Progress reads, moved by the test: ETAs that no load can change."""
+
+    def __init__(self):
+        self.now = 1000.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
 def test_a_log_gets_no_eta_before_the_first_step_and_resumed_steps_do_not_count():
-    log = io.StringIO()
-    bar = Progress("campaign", 10, "runs", stream=log, every_s=0.0, already=4)
+    log, clock = io.StringIO(), Clock()
+    bar = Progress("campaign", 10, "runs", stream=log, every_s=0.0, already=4, clock=clock)
     bar.update(4)
     assert "4/10 runs (40%)" in log.getvalue() and "ETA ?" in log.getvalue()
-    time.sleep(0.2)
+    clock.now += 2.0
     bar.update(5)
-    # One fresh run in >= 0.2 s leaves five: an ETA of about a second, not 5/5 of 0.2 s.
+    # One fresh run in 2 s leaves five: an ETA of 10 s, not 5/5 of 2 s.
     last = log.getvalue().splitlines()[-1]
-    eta = re.search(r"ETA 0:(\d\d)", last)
-    assert "5/10 runs (50%)" in last and eta and 1 <= int(eta.group(1)) <= 3, last
+    assert "5/10 runs (50%)" in last and "0:02 elapsed" in last and "ETA 0:10" in last, last
     assert "[" not in last        # no bar in a log
 
 
@@ -39,7 +47,9 @@ def test_ticking_redraws_between_steps_with_the_work_done_so_far():
     bar.update(1.0, "a long step")
     seen = []
     with bar.ticking(lambda: seen.append(1) or 10.0 * len(seen), every_s=0.05):
-        time.sleep(0.4)
+        hang = time.monotonic() + 60     # what is asserted is the redraws, not their pace
+        while len(seen) < 3 and time.monotonic() < hang:
+            time.sleep(0.01)
     lines = log.getvalue().splitlines()
     assert len(lines) >= 4 and all(line.endswith("a long step") for line in lines)
     assert "10/100" in lines[1] and f"{10 * len(seen)}/100" in lines[-1]
@@ -68,10 +78,10 @@ def test_the_bench_expects_each_section_to_take_as_long_as_in_its_newest_result_
 
 def test_no_eta_is_extrapolated_from_a_sliver_of_the_work():
     # The bench's bar a moment into its first section: 0.001 of 600 expected seconds done.
-    log = io.StringIO()
-    bar = Progress("wary bench", 600.0, stream=log, every_s=0.0, counted=False)
+    log, clock = io.StringIO(), Clock()
+    bar = Progress("wary bench", 600.0, stream=log, every_s=0.0, counted=False, clock=clock)
     bar.update(0.001, "[1/10 floor] start")
     assert "ETA ?" in log.getvalue(), log.getvalue()
-    time.sleep(0.1)
-    bar.update(60.0, "[2/10 inference] start")   # a tenth of it in >= 0.1 s: a real estimate
-    assert re.search(r"ETA 0:0\d", log.getvalue().splitlines()[-1]), log.getvalue()
+    clock.now += 1.0
+    bar.update(60.0, "[2/10 inference] start")   # a tenth of it in 1 s: a real estimate
+    assert "ETA 0:09" in log.getvalue().splitlines()[-1], log.getvalue()
