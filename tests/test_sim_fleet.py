@@ -92,7 +92,9 @@ def test_a_fleet_answers_garbage_and_a_missing_command_as_a_sim_does(bus, robot,
     assert all(s is not None and s["seq"] == 1 for s in second.values()), fleet.output()
     st = status(bus, robot, lambda st: st.get("missed", 0) >= 1)
     assert st["fleet"] is True and st["robots"] == 2 and st["running"] == 2
-    assert st["rejected"] == len(GARBAGE) and st["ignored"] == 1 and st["missed"] == 1 and st["commands"] == 1, st
+    # b's miss; a's own next one (no command comes for its second scan) follows b's by the
+    # few milliseconds a's command took, so it may be counted by the time the status answers.
+    assert st["rejected"] == len(GARBAGE) and st["ignored"] == 1 and st["missed"] >= 1 and st["commands"] == 1, st
     # Each robot's sim is alive on its own key as well as the fleet's.
     assert bus.alive(f"nav/{robot}a/alive/sim", 5) and bus.alive(f"nav/{robot}/alive/sim", 5)
     assert fleet.stop() == 0

@@ -118,7 +118,9 @@ def test_lockstep_holds_zero_velocity_when_a_command_misses_its_deadline(bus, ro
     """CONTRACT.md, Timing: with no command for scan N within --deadline the sim "holds zero
     velocity", it does not go on with the last command it had."""
     scans, odom = bus.listen(f"nav/{robot}/scan"), bus.listen(f"nav/{robot}/odom")
-    svc = start_service("sim", "--world", "empty", "--lockstep", "--deadline", "0.3")
+    # The deadline is the test's round trip (scan to it, command back) with room for a
+    # loaded machine: beating it is not what is tested, missing it on purpose is.
+    svc = start_service("sim", "--world", "empty", "--lockstep", "--deadline", "2")
     s = take(scans, timeout=60)
     assert s is not None, svc.output()
     for _ in range(8):                       # up to 0.2 m/s (0.2 s at 1 m/s^2, then held)
@@ -126,7 +128,7 @@ def test_lockstep_holds_zero_velocity_when_a_command_misses_its_deadline(bus, ro
         s = take(scans, lambda m, q=s["seq"]: m["seq"] == q + 1, timeout=10)
     moving = take(odom, lambda m: m["seq"] == s["seq"])
     assert moving["v"] > 0.18, moving
-    # No command for this scan: after 0.3 s the sim steps with zero, braking at 1 m/s^2:
+    # No command for this scan: after 2 s the sim steps with zero, braking at 1 m/s^2:
     # 0.2 m/s is gone within the 0.2 s period.
     after = take(scans, lambda m, q=s["seq"]: m["seq"] == q + 1, timeout=10)
     braked = take(odom, lambda m: m["seq"] == after["seq"])
