@@ -104,8 +104,13 @@ class ServiceProcess:
         self.proc = subprocess.Popen(self.cmd, cwd=ROOT, stdout=self._log_file, stderr=subprocess.STDOUT,
                                      stdin=subprocess.DEVNULL)
 
-    def stop(self, timeout: float = 5.0) -> int | None:
-        """SIGTERM and wait; the exit code, or None if it had to be killed."""
+    def stop(self, timeout: float = 30.0) -> int | None:
+        """SIGTERM and wait; the exit code, or None if it had to be killed.
+
+        The wait only catches a hang: with both cores busy the policy took 2.3 to 3.4 s to
+        exit 0 (the contract's 2 s is the conformance checker's to test), and a 5 s wait
+        once ran out on it (test_policy_service's hot swap; that run did not tell whether
+        it was slow or hung)."""
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
             try:
