@@ -100,11 +100,11 @@ class SeriesJoin:
         done = [seq] if seq in self.commands and all(seq in v for v in self.values.values()) else []
         if self.wait_ticks is not None:
             oldest = self.newest - self.wait_ticks
-            done += sorted(s for s in self.commands if s < oldest and s != seq)
+            done += [s for s in self.commands if s < oldest and s != seq]
             for values in self.values.values():     # a value whose command did not come in time
                 for s in [s for s in values if s < oldest and s not in self.commands]:
                     del values[s]
-        return [self._row(s) for s in done]
+        return [self._row(s) for s in sorted(done)]
 
     def flush(self) -> list[dict]:
         """Every row still waiting, with what came; the join starts afresh (a new episode)."""
