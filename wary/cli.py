@@ -1,14 +1,22 @@
 """`wary`: one console script for every user-facing command.
 
 Each command lives in its own module under `wary/` that defines `add_arguments(parser)` and
-`run(args) -> int`; only the command being run is imported. This file only names them.
+`run(args) -> int`; only the command being run is imported. This file names them and ends
+every one the same way (wary/errors.py, docs/cli.md): one line `wary <command>: error: ...`,
+exit status 2 for a usage error, 1 for a failure, 130 for Ctrl-C and 143 for SIGTERM, and a
+traceback only with --debug.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
+import traceback
 from importlib.metadata import PackageNotFoundError, version
+
+from wary.errors import CommandError, Interrupted, Terminated, UsageError, signal_exit_status, signal_of
 
 COMMANDS = {
     "up": ("wary.up", "run the stack from compose.yaml as local processes"),
@@ -43,6 +51,13 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefau
         return super()._get_help_string(action)
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse's parser, whose errors are the CLI's usage errors: one line, not the usage block."""
+
+    def error(self, message: str):
+        raise UsageError(f"{message} (see {self.prog} --help)")
+
+
 def package_version() -> str:
     try:
         return version("wary")
@@ -53,10 +68,12 @@ def package_version() -> str:
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser; only `command`'s module is imported and given its options, so that
     `wary --help` and each command's start-up never pay for the others' imports."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="wary", description="wary: uncertainty-aware imitation learning for safe indoor "
                                  "navigation, as Zenoh services over MuJoCo.")
     parser.add_argument("--version", action="version", version=f"wary {package_version()}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an error (also accepted after the command)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (module_name, help_text) in COMMANDS.items():
         if name != command:
@@ -70,11 +87,54 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def _terminated(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    # --debug anywhere: it is the whole CLI's, and a user adds it to the command that failed.
+    debug = "--debug" in argv
+    argv = [a for a in argv if a != "--debug"]
     command = next((a for a in argv if not a.startswith("-")), None)
-    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
-    return args._run(args) or 0
+    command = command if command in COMMANDS else None
+    prog = f"wary {command}" if command else "wary"
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    if in_main_thread:
+        previous = signal.signal(signal.SIGTERM, _terminated)
+    try:
+        args = build_parser(command).parse_args(argv)
+        return args._run(args) or 0
+    except Interrupted as exc:
+        print(f"\n{prog}: interrupted ({exc.signal_name}): {exc.kept}", file=sys.stderr)
+        return exc.exit_status
+    except KeyboardInterrupt as exc:
+        signum = signal_of(exc)
+        if debug:
+            traceback.print_exc()
+        print(f"\n{prog}: interrupted ({signal.Signals(signum).name}) before it finished", file=sys.stderr)
+        return signal_exit_status(signum)
+    except CommandError as exc:
+        if debug:
+            traceback.print_exc()
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return exc.exit_status
+    except SystemExit as exc:
+        if not isinstance(exc.code, str):
+            raise
+        # A library's own one-line exit (common/bus.py's endpoints, a Zenoh config file).
+        print(f"{prog}: error: {exc.code.removeprefix('error: ')}", file=sys.stderr)
+        return getattr(exc, "exit_status", 1)
+    except Exception as exc:
+        if debug:
+            traceback.print_exc()
+        reason = (str(exc).strip().splitlines() or [""])[0]
+        print(f"{prog}: error: {type(exc).__name__}{': ' + reason if reason else ''} "
+              f"(--debug shows where)", file=sys.stderr)
+        return 1
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":
