@@ -19,6 +19,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
+import socket
 import sys
 import time
 
@@ -126,18 +128,83 @@ def is_client(args: argparse.Namespace) -> bool:
     return _mode(_base_config(getattr(args, "zenoh_config", None))) == "client"
 
 
+class EndpointError(SystemExit):
+    """An endpoint that is not one (exit_status 2: a usage error) or that did not answer (1);
+    the message is one line, what a service prints as it exits."""
+
+    def __init__(self, message: str, exit_status: int):
+        super().__init__(message)
+        self.exit_status = exit_status
+
+
+# <protocol>/<address>, as Zenoh reads an endpoint; the IP transports' address is HOST:PORT.
+ENDPOINT = re.compile(r"(?P<protocol>[a-z][a-z0-9-]*)/(?P<address>[^?#]+)([?#].*)?")
+HOST_PORT_PROTOCOLS = ("tcp", "udp", "tls", "quic", "ws")
+ENDPOINT_EXAMPLE = "e.g. tcp/127.0.0.1:7447 or unixsock-stream/<dir>/zenoh.sock"
+
+
+def check_endpoint(text: str, option: str) -> None:
+    """EndpointError naming `option` when `text` is not an endpoint Zenoh could try."""
+    form = ENDPOINT.fullmatch(text)
+    if form is None:
+        raise EndpointError(f"error: {option} {text!r}: not an endpoint; write <protocol>/<address>, "
+                            f"{ENDPOINT_EXAMPLE}", 2)
+    if form["protocol"] in HOST_PORT_PROTOCOLS:
+        host, sep, port = form["address"].rpartition(":")
+        if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+            raise EndpointError(f"error: {option} {text!r}: a {form['protocol']} endpoint's address is "
+                                f"HOST:PORT with a port 1-65535, e.g. {form['protocol']}/127.0.0.1:7447", 2)
+
+
+def nothing_at(endpoint: str) -> str | None:
+    """Why nothing can answer at `endpoint` (no such host or socket file, nothing listening),
+    found at once by hand; None when something listens there or it cannot be told."""
+    form = ENDPOINT.fullmatch(endpoint)
+    protocol, address = form["protocol"], form["address"]
+    if protocol == "unixsock-stream":
+        return None if os.path.exists(address) else "no such socket file"
+    if protocol not in ("tcp", "tls"):
+        return None
+    host, _, port = address.rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=1.0).close()
+    except socket.gaierror:
+        return f"no host {host}"
+    except ConnectionRefusedError:
+        return f"nothing listens on port {port} (connection refused)"
+    except OSError as exc:
+        return f"no answer ({exc.strerror or type(exc).__name__})"
+    return None
+
+
+def why_unreachable(endpoint: str) -> str:
+    """What is at an endpoint that Zenoh gave up on, for the one line that names it."""
+    reason = nothing_at(endpoint)
+    if reason:
+        return reason
+    if endpoint.startswith("tls/"):
+        return ("something listens there, but the TLS handshake failed: its certificate, or this session's "
+                "credentials (NAV_ZENOH_CONFIG), were refused")
+    return "something listens there, but no Zenoh session was opened with it (a TLS-only router, or not Zenoh)"
+
+
 def open_session(args: argparse.Namespace) -> zenoh.Session:
-    """A session from parsed bus options; raises SystemExit naming a bad endpoint or file."""
+    """A session from parsed bus options; raises SystemExit (EndpointError) naming a bad
+    endpoint or file."""
     file = getattr(args, "zenoh_config", None)
+    for name, values, env in (("connect", args.connect, "NAV_CONNECT"), ("listen", args.listen, "NAV_LISTEN")):
+        for endpoint in endpoints(values, env):
+            check_endpoint(endpoint, f"--{name}" if values is not None else env)
     conf = zenoh_config(endpoints(args.connect, "NAV_CONNECT"), endpoints(args.listen, "NAV_LISTEN"), args.scout, file)
     connect, listen = _listed(conf, "connect/endpoints"), _listed(conf, "listen/endpoints")
     try:
         return zenoh.open(conf)
     except Exception as exc:
         if connect and "Unable to connect" in str(exc):
-            raise SystemExit(f"error: --connect: cannot reach {', '.join(connect)} within "
-                             f"{CONNECT_TIMEOUT_MS / 1000:g} s (each endpoint must answer"
-                             + (f"; and accept the credentials of {file})" if file else ")")) from None
+            tried = "; ".join(f"{e}: {why_unreachable(e)}" for e in connect)
+            option = "--connect" if args.connect is not None else "NAV_CONNECT"
+            raise EndpointError(f"error: {option}: cannot reach the stack within {CONNECT_TIMEOUT_MS / 1000:g} s "
+                                f"(tried {tried}" + (f"; credentials of {file})" if file else ")"), 1) from None
         raise SystemExit(f"error: cannot open a Zenoh session (connect {connect or 'none'}, "
                          f"listen {listen or 'none'}{', config ' + file if file else ''}): {exc}") from None
 
