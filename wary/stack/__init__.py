@@ -17,14 +17,14 @@ another command's arguments.
   (credentials issued for the run under run_dir/secure/). A service ends with its launcher even when the launcher is
   SIGKILLed (Linux's parent-death signal).
 - `run(config, run_dir)`: one run to the sim's --duration: check, start, watch, stop, the
-  summary in run_dir/summary.json (with every seed in force). `RunResult` says how it went.
+  summary in run_dir/summary.json (with every seed in force, and whether a signal cut it short). `RunResult` says how it went.
 """
 # The package: config.py (StackConfig, plan_services, check), processes.py (the rendezvous,
 # Stack), launch.py (run, one_run, RunResult). Its users import from here.
 from wary.stack.config import RECORDING, REPEATABLE, LaunchError, StackConfig, check, option_value, plan_services, with_options
-from wary.stack.launch import RunResult, one_run, run
+from wary.stack.launch import RunResult, interruption_record, one_run, run
 from wary.stack.processes import READY_TIMEOUT_S, Stack, interrupt_on_signals, open_rendezvous, service_line, start_secure_router
 
 __all__ = ["RECORDING", "READY_TIMEOUT_S", "REPEATABLE", "LaunchError", "RunResult", "Stack", "StackConfig", "check",
-           "interrupt_on_signals", "one_run", "open_rendezvous", "option_value", "plan_services", "run",
+           "interrupt_on_signals", "interruption_record", "one_run", "open_rendezvous", "option_value", "plan_services", "run",
            "service_line", "start_secure_router", "with_options"]

@@ -52,14 +52,16 @@ class StackConfig:
 
 
 def _service_options(config: StackConfig, service: str, run_dir: Path | None) -> list[str]:
-    """The config's options for one service, as command-line text."""
+    """The config's options for one service, as command-line text. Paths are absolute: the
+    services run in the project's folder, not in the caller's."""
     c = config
+    run_dir = run_dir.absolute() if run_dir is not None else None
     out: dict[str, list[str]] = {
         "sim": ([f"--world={c.world}"] if c.world else []) + ([f"--spawn={c.spawn}"] if c.spawn else [])
                + [f"--seed={c.seed}"] + ([f"--duration={c.duration:g}"] if c.duration else [])
                + (["--lockstep"] if c.lockstep else []),
         "policy": [f"--seed={c.seed}"] + ([f"--samples={c.samples}"] if c.samples is not None else [])
-                  + ([f"--model={c.model}"] if c.model else []),
+                  + ([f"--model={Path(c.model).absolute()}"] if c.model else []),
         "arbiter": ([f"--mode={c.mode}"] if c.mode else [])
                    + ([f"--deadline={LOCKSTEP_ARBITER_DEADLINE_S}"] if c.lockstep else []),
         "recorder": ([f"--out={run_dir}"] + ([] if service in c.replace else [f"--name={RECORDING.stem}"])

@@ -23,7 +23,7 @@ from pathlib import Path
 from common import keys
 from common.contract import DEFAULT_WORLD
 from wary.stack.config import LaunchError, StackConfig, _units, check, option_value, plan_services, with_options
-from wary.stack.launch import RunResult, _stops_verdict, watch
+from wary.stack.launch import RunResult, _stops_verdict, interruption_record, watch
 from wary.stack.processes import Stack, interrupt_on_signals
 
 FLEET_ROBOT = "fleet"                  # the shared services' status and liveliness go under nav/fleet/
@@ -106,7 +106,7 @@ def plan_fleet(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path
                         "duration": float(option_value(command, "--duration"))})
     sim_command = _same([without(p["sim"].command, OWN_SIM_OPTIONS) for p in plans], "sim")
     sim = replace(plans[0]["sim"], command=with_options(
-        sim_command, [f"--fleet={fleet_dir / 'fleet.json'}", f"--robot={FLEET_ROBOT}"]))
+        sim_command, [f"--fleet={(fleet_dir / 'fleet.json').absolute()}", f"--robot={FLEET_ROBOT}"]))
     return services, sim, entries, configs
 
 
@@ -127,7 +127,7 @@ def fleet_run(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path,
             {**asdict(c), "compose": str(c.compose), "seeds": c.seeds(), "fleet": str(fleet_dir),
              "services": commands}, indent=2, default=str))
     for spec, d in zip([s for s in services if s.name.startswith("recorder.")], run_dirs):
-        spec.command.append(f"--run-config={d / 'config.json'}")   # kept in run.mcap's metadata
+        spec.command.append(f"--run-config={(d / 'config.json').absolute()}")   # kept in run.mcap's metadata
     summaries = {c.robot: RunSummary(measure_latency=False) for c in configs}
     failure = None
     t0 = time.monotonic()
@@ -166,6 +166,6 @@ def fleet_run(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path,
         why = failure or _stops_verdict(figures)
         (d / "summary.json").write_text(json.dumps(
             {"figures": figures, "exit_codes": stack.codes, "failure": why, "seeds": c.seeds(),
-             "services": commands, "fleet": str(fleet_dir)}, indent=2))
-        results.append(RunResult(d, figures, stack.codes, why, summaries[c.robot], wall))
+             "services": commands, "fleet": str(fleet_dir), **interruption_record(interrupted)}, indent=2))
+        results.append(RunResult(d, figures, stack.codes, why, summaries[c.robot], wall, interrupted.signum))
     return results

@@ -6,13 +6,15 @@ from __future__ import annotations
 import json
 import math
 import shutil
+import signal
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from wary.errors import Interrupted
 from wary.stack.config import RECORDING, LaunchError, StackConfig, check, plan_services
-from wary.stack.processes import Stack, interrupt_on_signals
+from wary.stack.processes import Interruption, Stack, interrupt_on_signals
 
 if TYPE_CHECKING:
     from wary.summary import RunSummary
@@ -30,6 +32,7 @@ class RunResult:
     failure: str | None        # why the run failed (a service, a start-up, most ticks stops), else None
     summary: "RunSummary"      # what the run did, from its messages (its .table() is what wary up prints)
     wall_s: float
+    interrupted: int | None = None   # the signal (SIGINT, SIGTERM) that cut the run short, else None
 
     @property
     def ok(self) -> bool:
@@ -102,7 +105,7 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
          "services": [s.command for s in specs]}, indent=2, default=str))
     for spec in specs:
         if spec.name == "recorder" and spec.name not in config.replace:
-            spec.command.append(f"--run-config={config_file}")   # kept in run.mcap's metadata
+            spec.command.append(f"--run-config={config_file.absolute()}")   # kept in run.mcap's metadata
     shout = say or (lambda name, line: None)
     live = _LiveView(config.rerun, run_dir, shout, config.rerun_bind) if config.rerun else None
     fox = None
@@ -157,13 +160,20 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     failure = failure or _stops_verdict(figures)
     (run_dir / "summary.json").write_text(json.dumps(
         {"figures": figures, "exit_codes": stack.codes, "failure": failure, "seeds": config.seeds(),
-         "services": [s.command for s in specs]}, indent=2))
-    result = RunResult(run_dir, figures, stack.codes, failure, summary, time.monotonic() - t0)
+         "services": [s.command for s in specs], **interruption_record(interrupted)}, indent=2))
+    result = RunResult(run_dir, figures, stack.codes, failure, summary, time.monotonic() - t0, interrupted.signum)
     if live is not None:
         live.close()   # last: a viewer that hangs or fails cannot cost the summary or the files
     if fox is not None:
         fox.close()
     return result
+
+
+def interruption_record(interrupted: Interruption) -> dict:
+    """What a run's summary.json says of a signal that cut it short (CONTRACT: "interrupted")."""
+    if not interrupted.is_set():
+        return {"interrupted": False}
+    return {"interrupted": True, "signal": signal.Signals(interrupted.signum).name}
 
 
 def watch(stack: Stack, take, interrupted, ends: float = math.inf, each=None) -> str | None:
@@ -187,12 +197,15 @@ def watch(stack: Stack, take, interrupted, ends: float = math.inf, each=None) ->
 
 def one_run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     """`run` into a folder of its own that is replaced whole (collect, dagger, reproduce);
-    RuntimeError naming the logs when the run did not complete."""
+    RuntimeError naming the logs when the run did not complete, Interrupted when a signal
+    cut it short (its files closed, its summary.json saying so)."""
     shutil.rmtree(run_dir, ignore_errors=True)
     try:
         result = run(config, run_dir, say, status)
     except LaunchError as exc:
         raise RuntimeError(str(exc)) from None
+    if result.interrupted:
+        raise Interrupted(result.interrupted, f"the run in {run_dir} was cut short: its recording is partial")
     if not result.ok or not result.recording.exists():
         raise RuntimeError(f"the stack's run failed ({result.failure or result.exit_codes}); "
                            f"its logs are in {run_dir}")

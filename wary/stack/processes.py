@@ -282,13 +282,23 @@ class Stack:
         return codes
 
 
+class Interruption(threading.Event):
+    """Set by the first SIGINT or SIGTERM; `signum` says which (None while unset)."""
+    signum: int | None = None
+
+    def on_signal(self, signum: int, frame) -> None:
+        if not self.is_set():
+            self.signum = signum
+        self.set()
+
+
 @contextlib.contextmanager
 def interrupt_on_signals():
-    """An Event set by SIGINT or SIGTERM while the block runs; the caller's handlers after it."""
-    interrupted = threading.Event()
+    """An Interruption set by SIGINT or SIGTERM while the block runs; the caller's handlers after it."""
+    interrupted = Interruption()
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     for s in handlers:
-        signal.signal(s, lambda *_: interrupted.set())
+        signal.signal(s, interrupted.on_signal)
     try:
         yield interrupted
     finally:
