@@ -187,3 +187,30 @@ def _maybe_json(value: str):
         return json.loads(value)
     except ValueError:
         return value
+
+
+# The summary the stack launcher writes beside a run's recording (wary/stack/launch.py).
+RUN_SUMMARY = "summary.json"
+
+
+def cut_short(path: str | os.PathLike) -> str | None:
+    """What cut short the run that recorded `path`, as the summary.json beside it says
+    (`"interrupted": true`, written when SIGINT or SIGTERM stopped the run): "SIGINT",
+    "SIGTERM"; None for a whole run, or a file with no run summary beside it."""
+    try:
+        with open(os.path.join(os.path.dirname(os.fspath(path)), RUN_SUMMARY)) as f:
+            summary = json.load(f)
+    except (OSError, ValueError):
+        return None
+    if not isinstance(summary, dict) or summary.get("interrupted") is not True:
+        return None
+    return str(summary.get("signal") or "a signal")
+
+
+def partial_note(path: str | os.PathLike) -> str | None:
+    """One line for a tool that reads `path` and should say that it is partial, or None."""
+    signal_name = cut_short(path)
+    if signal_name is None:
+        return None
+    return (f"{path} is partial: its run was cut short by {signal_name} "
+            f"({os.path.join(os.path.dirname(os.fspath(path)), RUN_SUMMARY)} says \"interrupted\": true)")

@@ -40,6 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
+from wary.places import check_output_place
+
 CORRUPTIONS = ("noise5", "dropped", "occluded", "stuck")
 # The training world driven differently: no new world, no corrupted sensor.
 NEAR_SHIFTS = ("clockwise",)
@@ -384,7 +386,7 @@ def run(args: argparse.Namespace) -> int:
     if args.generated < 0:
         print(f"wary calibrate: --generated must be 0 or more, got {args.generated}", file=sys.stderr)
         return 2
-    out = Path(args.out)
+    out = check_output_place(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
     print("wary calibrate: driving the expert for the state sets ...", file=sys.stderr, flush=True)

@@ -101,7 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     prog = f"wary {command}" if command else "wary"
     in_main_thread = threading.current_thread() is threading.main_thread()
     if in_main_thread:
-        previous = signal.signal(signal.SIGTERM, _terminated)
+        # SIGINT too: a command started in a script's background job inherits it ignored.
+        previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _terminated),
+                    signal.SIGINT: signal.signal(signal.SIGINT, signal.default_int_handler)}
     try:
         args = build_parser(command).parse_args(argv)
         return args._run(args) or 0
@@ -134,7 +136,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     finally:
         if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

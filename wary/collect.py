@@ -21,13 +21,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from common.bus import add_robot_arg
 from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, WORLDS
 from common.progress import Progress
 from services.expert.service import STYLES
+from wary.errors import CommandError, Interrupted, UsageError, signal_of
+from wary.places import RUN_BYTES_PER_SIM_S, check_output_place, refuse_writing_over_inputs
 from wary.stack import StackConfig, one_run
 from wary.train import command_line
 
@@ -74,12 +75,14 @@ def collect(world: str, duration: float, plan: list[dict], out: Path, robot: str
             style: str = "scripted") -> dict:
     """Demonstration runs of `duration` s from each planned spawn (spawn_plan's entries) into
     out/run-NN; returns the record written to out/collect.json. RuntimeError (from the
-    launcher) or DatasetError when a run or its recording is unusable."""
+    launcher) or DatasetError when a run or its recording is unusable; Interrupted, after
+    out/collect.json says `"interrupted": true` and which runs are whole, on SIGINT/SIGTERM."""
     from navpolicy.dataset import extract
 
     out.mkdir(parents=True, exist_ok=True)
     runs = []
     progress = Progress("wary collect", len(plan) * duration, "simulated s")
+    record = {"world": world, "duration": duration, "style": style, "runs": runs, "command": command_line()}
     for k, planned in enumerate(plan):
         progress.print(f"wary collect: run {k + 1}/{len(plan)}, spawn {planned['spawn'] or 'the world default'}, "
                        f"sim seed {planned['sim_seed']}")
@@ -89,14 +92,20 @@ def collect(world: str, duration: float, plan: list[dict], out: Path, robot: str
                                                                    f"run {k + 1}/{len(plan)}"))
             progress.update((k + 1) * duration)
             data = extract(result.recording, cache=None)
+        except (Interrupted, KeyboardInterrupt) as exc:
+            progress.close()
+            signum = exc.signum if isinstance(exc, Interrupted) else signal_of(exc)
+            record.update(interrupted=True, samples=sum(r["samples"] for r in runs))
+            (out / "collect.json").write_text(json.dumps(record, indent=1))
+            raise Interrupted(signum, f"kept {len(runs)} whole run(s) of {len(plan)} and the cut run-{k:02d} "
+                                      f"in {out}; {out / 'collect.json'} says \"interrupted\": true") from None
         except BaseException:
             progress.close()
             raise
         runs.append({**planned, "recording": str(result.recording), "samples": len(data),
                      "extraction": data.report.as_dict(), "sha256": data.sources[0]["sha256"],
                      "collisions": result.figures.get("collisions"), "distance_m": result.figures.get("distance_m")})
-    record = {"world": world, "duration": duration, "style": style, "runs": runs,
-              "samples": sum(r["samples"] for r in runs), "command": command_line()}
+    record.update(interrupted=False, samples=sum(r["samples"] for r in runs))
     (out / "collect.json").write_text(json.dumps(record, indent=1))
     print(f"\nwary collect: {record['samples']} samples in {len(runs)} run(s) "
           f"({', '.join(str(r['samples']) for r in runs)}), collisions "
@@ -108,12 +117,14 @@ def run(args: argparse.Namespace) -> int:
     from navpolicy.dataset import DatasetError
 
     if args.spawns < 1 or not args.duration > 0:
-        print("wary collect: error: --spawns must be >= 1 and --duration > 0", file=sys.stderr)
-        return 2
+        raise UsageError("--spawns must be >= 1 and --duration > 0")
+    out = check_output_place(args.out, need_bytes=int(args.spawns * args.duration * RUN_BYTES_PER_SIM_S))
+    if Path(args.world).suffix:     # an MJCF file of the user's, not a shipped world's name
+        refuse_writing_over_inputs([args.world], [out / f"run-{k:02d}" for k in range(args.spawns)]
+                                   + [out / "collect.json"])
     try:
         collect(args.world, args.duration, spawn_plan(args.world, args.spawns, args.seed, args.spawn),
-                Path(args.out), args.robot, args.style)
+                out, args.robot, args.style)
     except (RuntimeError, DatasetError) as exc:
-        print(f"wary collect: error: {exc}", file=sys.stderr)
-        return 1
+        raise CommandError(str(exc)) from None
     return 0

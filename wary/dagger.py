@@ -33,8 +33,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import shutil
-import sys
 from pathlib import Path
 
 from common.bus import add_robot_arg
@@ -42,8 +42,10 @@ from common.contract import DEFAULT_WORLD, WORLDS
 from common.files import atomic_write
 from common.progress import Progress
 from wary.collect import spawn_plan
+from wary.errors import CommandError, Interrupted, UsageError, signal_of
+from wary.places import MODEL_BYTES, RUN_BYTES_PER_SIM_S, check_output_place, refuse_writing_over_inputs
 from wary.stack import StackConfig, one_run
-from wary.train import add_training_arguments, command_line, configs
+from wary.train import add_training_arguments, command_line, configs, note_partial_inputs
 
 GATES = ("uncertainty", "uniform", "all")
 ROUND_SEED_STRIDE = 1000   # round K's spawns and LiDAR noise use seed + 1000 K
@@ -105,22 +107,84 @@ def train_round(folder: Path, data, config, name: str, command: str) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    import numpy as np
-
     from navpolicy import dataset
 
+    out = check_places(args)
     try:
         config, options = configs(args)
         if args.rounds < 1 or args.budget < 1 or args.spawns < 1 or not args.duration > 0:
             raise ValueError("--rounds, --budget and --spawns must be >= 1 and --duration > 0")
         data = dataset.load(args.data, options, cache=args.cache or dataset.DEFAULT_CACHE)
     except (ValueError, dataset.DatasetError) as exc:
-        print(f"wary dagger: error: {exc}", file=sys.stderr)
-        return 2
-    out, command = Path(args.out), command_line()
+        raise UsageError(str(exc)) from None
+    command = command_line()
     out.mkdir(parents=True, exist_ok=True)
     print(f"wary dagger: initial data {len(data)} samples ({data.report.line()})")
-    record = {"command": command, "initial_samples": len(data), "rounds": []}
+    record = {"command": command, "initial_samples": len(data), "rounds": [], "interrupted": False}
+    try:
+        model = dagger_rounds(args, out, data, config, options, record)
+    except (Interrupted, KeyboardInterrupt) as exc:
+        signum = exc.signum if isinstance(exc, Interrupted) else signal_of(exc)
+        record["interrupted"] = True
+        (out / "dagger.json").write_text(json.dumps(record, indent=1))
+        raise Interrupted(signum, how_to_go_on(args, out, record)) from None
+    (out / "dagger.json").write_text(json.dumps(record, indent=1))
+    if args.final:
+        with open(model["path"], "rb") as src, atomic_write(args.final) as dst:
+            shutil.copyfileobj(src, dst)
+        print(f"wary dagger: wrote {args.final} (sha256 {model['sha256']})")
+    print(f"wary dagger: {args.rounds} round(s) in {out}; last model {model['path']}")
+    return 0
+
+
+def check_places(args: argparse.Namespace) -> Path:
+    """--out and --final checked before any work: writable, with room for the runs, and
+    never one of the inputs (--data's files, --model). The folder --out, as a Path."""
+    from navpolicy import dataset
+
+    try:
+        inputs = dataset.expand(args.data) + ([Path(args.model)] if args.model else [])
+    except dataset.DatasetError as exc:
+        raise UsageError(str(exc)) from None
+    out = Path(args.out)
+    refuse_writing_over_inputs(inputs, [out / f"round-{k}" for k in range(args.rounds + 1)] + [out / "dagger.json"])
+    if args.final:
+        refuse_writing_over_inputs(inputs, [args.final], "--final")
+    runs = args.rounds * args.spawns
+    check_output_place(out, need_bytes=int(runs * args.duration * RUN_BYTES_PER_SIM_S
+                                           + (args.rounds + 1) * MODEL_BYTES))
+    if args.final:
+        check_output_place(args.final, "--final", folder=False, need_bytes=MODEL_BYTES)
+    note_partial_inputs(inputs, "wary dagger")
+    return out
+
+
+def how_to_go_on(args: argparse.Namespace, out: Path, record: dict) -> str:
+    """What an interrupted dagger kept, and the command that goes on from its last whole round."""
+    done = record["rounds"]
+    if not done:
+        first = record.get("round_0")
+        again = f"the same command with --model {first['path']}" if first else "the same command"
+        return (f"no round was finished; kept what it wrote in {out} ({out / 'dagger.json'} says "
+                f"\"interrupted\": true); to go on: {again}")
+    last = done[-1]
+    labels = [r["labels_file"] for r in done]
+    rest = args.rounds - last["round"]
+    again = ["wary", "dagger", "--data", *args.data, *labels, "--model", last["model"]["path"],
+             "--rounds", str(rest), "--out", f"{out}-from-round-{last['round']}"]
+    return (f"kept {len(done)} whole round(s) of {args.rounds} in {out} ({out / 'dagger.json'} says "
+            f"\"interrupted\": true); to go on from round {last['round']}'s model and labels: "
+            f"{shlex.join(again)} (with the same other options)")
+
+
+def dagger_rounds(args: argparse.Namespace, out: Path, data, config, options, record: dict) -> dict:
+    """Round 0 (without --model) and every DAgger round, each written into its folder under
+    `out` and appended to `record`; the last round's model."""
+    import numpy as np
+
+    from navpolicy import dataset
+
+    command = record["command"]
     if args.model:
         model = {"path": str(Path(args.model).resolve())}
     else:
@@ -145,8 +209,10 @@ def run(args: argparse.Namespace) -> int:
                 visited.append(dataset.extract(result.recording, options, data.prep, cache=None))
             except (RuntimeError, dataset.DatasetError) as exc:
                 progress.close()
-                print(f"wary dagger: error: {exc}", file=sys.stderr)
-                return 1
+                raise CommandError(str(exc)) from None
+            except BaseException:
+                progress.close()
+                raise
             runs.append({**planned, "recording": str(result.recording), "visited": len(visited[-1]),
                          "figures": result.figures})
         seen = dataset.concat(visited)
@@ -176,10 +242,4 @@ def run(args: argparse.Namespace) -> int:
               f"{args.u_threshold}, {len(labels)} labels kept ({args.gate}), {len(data)} samples in all; "
               f"collisions {[r['figures'].get('collisions') for r in runs]}; test mse "
               f"{model['metrics']['test_mse']:.5f}", flush=True)
-    (out / "dagger.json").write_text(json.dumps(record, indent=1))
-    if args.final:
-        with open(model["path"], "rb") as src, atomic_write(args.final) as dst:
-            shutil.copyfileobj(src, dst)
-        print(f"wary dagger: wrote {args.final} (sha256 {model['sha256']})")
-    print(f"wary dagger: {args.rounds} round(s) in {out}; last model {model['path']}")
-    return 0
+    return model

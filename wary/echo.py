@@ -15,6 +15,7 @@ import json
 import queue
 import sys
 
+from wary.errors import Interrupted, UsageError, signal_of
 from wary.join import add_join_args, join
 
 
@@ -41,13 +42,11 @@ def run(args: argparse.Namespace) -> int:
     import zenoh
 
     if args.count < 0:
-        print("error: --count must be 0 (until Ctrl-C) or more", file=sys.stderr)
-        return 2
+        raise UsageError("--count must be 0 (until Ctrl-C) or more")
     try:
         expr = zenoh.KeyExpr(args.key)
     except zenoh.ZError as exc:
-        print(f"error: {args.key!r} is not a key expression: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(f"{args.key!r} is not a key expression: {exc}") from None
     name_key = any(c in args.key for c in "*$")
     inbox: queue.SimpleQueue = queue.SimpleQueue()
     printed = 0
@@ -59,8 +58,8 @@ def run(args: argparse.Namespace) -> int:
                 text, ok = line(*inbox.get(), name_key)
                 print(text, file=sys.stdout if ok else sys.stderr, flush=True)
                 printed += ok
-        except KeyboardInterrupt:
-            pass
+        except KeyboardInterrupt as exc:
+            raise Interrupted(signal_of(exc), f"{printed} message(s) printed") from None
         finally:
             sub.undeclare()
     return 0

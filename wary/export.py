@@ -317,7 +317,14 @@ class FoxgloveLive:
 
 
 def run(args: argparse.Namespace) -> int:
-    out = Path(args.foxglove)
+    from common.recording import partial_note
+    from wary.places import check_output_place, refuse_writing_over_inputs
+
+    out = check_output_place(args.foxglove, "--foxglove", folder=False)
+    refuse_writing_over_inputs([args.recording], [out], "--foxglove")
+    note = partial_note(args.recording)
+    if note:
+        print(f"wary export: note: {note}", file=sys.stderr)
     try:
         counts = export(Path(args.recording), out, args.overwrite)
     except ExportError as exc:

@@ -35,6 +35,8 @@ from pathlib import Path
 
 from common.bus import add_bus_args, endpoints
 from common.progress import Progress
+from wary.errors import CommandError, UsageError
+from wary.places import check_output_place
 from wary.viewer import GRPC_PORT, LOOPBACK, TIMELINE, WEB_PORT, ViewerError, open_logger, web_url
 
 
@@ -69,12 +71,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     path = Path(args.recording)
     if not path.is_file():
-        print(f"error: {path}: no such recording", file=sys.stderr)
-        return 2
+        raise UsageError(f"{path}: no such recording")
     if args.speed < 0:
-        print("error: --speed must be >= 0", file=sys.stderr)
-        return 2
-    from common.recording import RecordingError, TruncatedRecordingWarning
+        raise UsageError("--speed must be >= 0")
+    from common.recording import RecordingError, TruncatedRecordingWarning, partial_note
+    note = partial_note(path)
+    if note:
+        print(f"wary replay: note: {note}", file=sys.stderr)
     urls, zenoh_endpoints = _rerun_urls(args)
     warned: list[str] = []
 
@@ -92,11 +95,7 @@ def run(args: argparse.Namespace) -> int:
                 return into_stack(path, args, zenoh_endpoints)
             return to_rerun(path, args, urls, warned)
     except RecordingError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+        raise CommandError(str(exc)) from None
 
 
 def _rerun_urls(args) -> tuple[list[str], list[str]]:
@@ -112,26 +111,24 @@ def to_rerun(path: Path, args, urls: list[str], warned: list[str]) -> int:
     from common.recording import episodes, read_messages
     viewer = args.spawn or args.serve_web or bool(urls)
     save = args.save or (str(path.with_suffix(".rrd")) if args.save == "" or not viewer else None)
+    if save:
+        check_output_place(save, "--save", folder=False)
     if save and (Path(save).resolve() == path.resolve() or (Path(save).exists() and os.path.samefile(save, path))):
-        print(f"error: {save}: the output would overwrite the recording it replays; name another with "
-              f"--save OUT.rrd" + ("" if path.suffix == ".mcap" else f" (is {path} an .mcap recording?)"),
-              file=sys.stderr)
-        return 2
+        raise UsageError(f"{save}: the output would overwrite the recording it replays; name another with "
+                         f"--save OUT.rrd" + ("" if path.suffix == ".mcap" else f" (is {path} an .mcap recording?)"))
     total = sum(1 for _ in read_messages(path, args.keys, args.start, args.end))
     if total == 0:
         filtered = args.keys or args.start is not None or args.end is not None
         why = (" on --keys / between --start and --end" if filtered else
                ": it was cut before its first complete chunk of messages" if warned else "")
-        print(f"error: {path}: no messages to replay{why}", file=sys.stderr)
-        return 1
+        raise CommandError(f"{path}: no messages to replay{why}")
     first = episodes(path)[:1]
     partial = Path(save).with_name(f".{Path(save).name}.partial") if save else None
     try:
         logger = open_logger(path.stem, str(partial) if partial else None, args.spawn, args.serve_web, urls,
                              bind=args.bind)
     except ViewerError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(str(exc)) from None
     try:
         return _log_recording(path, args, logger, first, total, save, partial)
     finally:

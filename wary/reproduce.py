@@ -46,7 +46,6 @@ import json
 import os
 import pickle
 import shutil
-import sys
 import time
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -58,12 +57,17 @@ from common.contract import DEFAULT_WORLD as TB3
 from common.host import machine
 from common.progress import Progress
 from wary.campaign.pool import read_journal, run_tasks
+from wary.errors import CommandError, Interrupted, UsageError, signal_of
+from wary.places import check_output_place
 from wary.study import claims, seed
 from wary.study.phases import QUICK, REGIMES, STEPS, STEPS_FILE, Plan, Repetition, RepetitionTask, aggregate, load_series
 from wary.study.runner import logged
 
 SHIPPED_MODEL = Path(__file__).resolve().parent.parent / "models" / "default.pt"
 SYSTEM_SEED = 900        # spawns and LiDAR noise of the system runs
+# What a report folder of an earlier start holds (its journal from the first repetition on):
+# only such a folder is deleted to be written afresh.
+REPORT_MARKS = ("journal.jsonl", "metrics.json")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -114,14 +118,16 @@ def run(args: argparse.Namespace) -> int:
     plan = QUICK if args.quick else Plan()
     plan = replace(plan, **{k: v for k, v in (("repeats", args.repeats), ("workers", args.workers)) if v is not None})
     if plan.repeats < 1 or plan.workers < 1:
-        print("wary reproduce: error: --repeats and --workers must be >= 1", file=sys.stderr)
-        return 2
-    out = Path(args.out or f"reports/{plan.name}")
+        raise UsageError("--repeats and --workers must be >= 1")
+    out = check_output_place(args.out or f"reports/{plan.name}")
     if args.report_only:
         report.rewrite(out)
         print(f"wary reproduce: rewrote {out / 'report.md'}")
         return 0
     if out.exists() and not args.resume:
+        if any(out.iterdir()) and not any((out / name).exists() for name in REPORT_MARKS):
+            raise UsageError(f"--out {out} holds files that are no report of wary reproduce: they are not "
+                             f"deleted; give a new or empty folder")
         shutil.rmtree(out)     # a report is regenerated whole: no stale runs beside new ones
     out.mkdir(parents=True, exist_ok=True)
     import torch
@@ -168,11 +174,16 @@ def run(args: argparse.Namespace) -> int:
             m["system"], more = system(out, plan, args.robot, args.regimes[0])
             series.update(more)
             bar.update(bar.total, "system runs done")
-        except (RuntimeError, KeyboardInterrupt) as exc:
+        except RuntimeError as exc:
             bar.close()
-            print(f"wary reproduce: error: {exc}", file=sys.stderr)
             (out / "metrics.json").write_text(json.dumps(m, indent=1, default=float))
-            return 1
+            raise CommandError(str(exc)) from None
+        except KeyboardInterrupt as exc:
+            bar.close()
+            (out / "metrics.json").write_text(json.dumps({**m, "interrupted": True}, indent=1, default=float))
+            raise Interrupted(signal_of(exc), f"the finished repetitions are journaled in {out / 'journal.jsonl'} "
+                                              f"({out / 'metrics.json'} says \"interrupted\": true); to resume: "
+                                              f"the same command with --resume") from None
     claims.conclude(m)
     m["wall_s"] = round(time.monotonic() - t0, 1)
     m["machine"]["load_at_end"] = [round(x, 2) for x in os.getloadavg()]   # beside load_at_start: was it shared?

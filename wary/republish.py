@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 from common.progress import Progress
+from wary.errors import CommandError
 
 
 class Answers:
@@ -47,8 +48,7 @@ def into_stack(path: Path, args, zenoh_endpoints: list[str]) -> int:
     keys = args.keys or "nav/*/scan"
     records = list(read_messages(path, keys, args.start, args.end))
     if not records:
-        print(f"error: {path}: no messages on {keys}", file=sys.stderr)
-        return 1
+        raise CommandError(f"{path}: no messages on {keys}")
     answers, missed = Answers(), 0
     with open_session(args) as session:
         pubs = {}

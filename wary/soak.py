@@ -25,7 +25,9 @@ from common.bus import add_robot_arg
 from common.contract import WORLDS
 from common.progress import Progress
 from wary.compose import COMPOSE_FILE, ROOT
-from wary.stack import LaunchError, Stack, StackConfig, interrupt_on_signals, plan_services, service_line
+from wary.errors import Interrupted, UsageError
+from wary.places import MIB, add_runs_out_arg, check_output_place
+from wary.stack import LaunchError, Stack, StackConfig, interrupt_on_signals, interruption_record, plan_services, service_line
 
 # RSS is sampled this far into the first episode (imports done, buffers warm) and this far
 # before the end of the last one.
@@ -39,7 +41,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds per episode before the next world and spawn (default 120)")
     p.add_argument("--seed", type=int, default=0, help="seed of the spawns and the sims' noise (default 0)")
     add_robot_arg(p, "soak")
-    p.add_argument("--runs", default=str(ROOT / "runs"), help="where runs/<time>/ goes (default ./runs)")
+    add_runs_out_arg(p, str(ROOT / "runs"))
     p.add_argument("--compose", default=str(COMPOSE_FILE), help="the compose file to read (default compose.yaml)")
 
 
@@ -73,16 +75,15 @@ def run(args: argparse.Namespace) -> int:
 
     total = args.hours * 3600 + args.minutes * 60
     if not total > 0 or not args.episode > 0:
-        print("wary soak: error: give a positive --hours or --minutes, and --episode", file=sys.stderr)
-        return 2
-    run_dir = Path(args.runs) / time.strftime("%Y-%m-%dT%H-%M-%S")
+        raise UsageError("give a positive --hours or --minutes, and --episode")
+    # The soak writes no recording: its logs and soak.json.
+    run_dir = check_output_place(args.out, need_bytes=MIB) / time.strftime("%Y-%m-%dT%H-%M-%S")
     try:
         # The sim is started afresh for each episode, with that episode's options after these.
         specs = plan_services(StackConfig(robot=args.robot, duration=0, lockstep=True, compose=Path(args.compose)),
                               run_dir)
     except LaunchError as exc:
-        print(f"wary soak: error: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(str(exc)) from None
     sim_spec = next(s for s in specs if s.name == "sim")
     services = [s for s in specs if s.name != "sim"]
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -157,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
     rejected["sim"] = sum(r for r in sim_rejected if r is not None) if sim_rejected else None
     figures = {"simulated_s": total, "episodes": len(plan_of_episodes), "wall_s": round(time.monotonic() - t0, 1),
                **counts, "rejected": rejected, "rss_mib_start": rss_start, "rss_mib_end": rss_end,
-               "exit_codes": codes, "failure": failure}
+               "exit_codes": codes, "failure": failure, **interruption_record(interrupted)}
     (run_dir / "soak.json").write_text(json.dumps(figures, indent=2))
     print(f"\nwary soak: {total:g} simulated s in {figures['wall_s']:g} wall s ({run_dir})")
     print(f"  ticks {counts['ticks']}, commands ok {counts['ok']}, stale {counts['stale']}, "
@@ -167,5 +168,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {name:<9} {str(rejected.get(name)):>8} {str(rss_start.get(name)):>14} {str(rss_end.get(name)):>12}")
     if failure:
         print(f"wary soak: error: {failure}", file=sys.stderr)
+    if interrupted.is_set():
+        raise Interrupted(interrupted.signum, f"the stack was stopped after {counts['ticks']} ticks; kept its "
+                                              f"figures so far in {run_dir / 'soak.json'} (\"interrupted\": true)")
     errors = counts["stale"] + counts["invalid"] + counts["undecodable"] + sum(r or 0 for r in rejected.values())
     return 1 if failure or errors or any(code != 0 for code in codes.values()) else 0

@@ -10,8 +10,8 @@ no service answered or one is not ready.
 from __future__ import annotations
 
 import argparse
-import sys
 
+from wary.errors import CommandError
 from wary.join import add_join_args, join
 
 COUNTERS = ("received", "published", "rejected", "dropped", "pending", "last_seq")
@@ -34,8 +34,7 @@ def run(args: argparse.Namespace) -> int:
     with join(args) as session:
         found = query_statuses(session, "*", args.timeout)
     if not found:
-        print(f"no service answered a status query within {args.timeout:g} s", file=sys.stderr)
-        return 1
+        raise CommandError(f"no service answered a status query within {args.timeout:g} s")
     for (robot, service), status in found.items():
         print(status_line(robot, service, status))
     return 0 if all(s.get("ready") is True for s in found.values()) else 1

@@ -42,6 +42,8 @@ from common.contract import DEFAULT_WORLD, WORLDS
 from common.files import atomic_write
 from common.host import describe, machine
 from common.progress import Progress
+from wary.errors import CommandError, Interrupted, UsageError, signal_of
+from wary.places import check_output_place
 
 POLICIES = ("nearest", "straight", "swing", "reverse", "replay", "random", "model")
 CONTROL_PERIOD_S = 0.2
@@ -354,20 +356,15 @@ def run(args: argparse.Namespace) -> int:
     policies = [p for p in args.policies.split(",") if p]
     unknown = [p for p in policies if p not in POLICIES]
     if unknown or not policies:
-        print(f"wary stress: unknown policy {', '.join(unknown) or '(none given)'} "
-              f"(known: {', '.join(POLICIES)})", file=sys.stderr)
-        return 2
+        raise UsageError(f"unknown policy {', '.join(unknown) or '(none given)'} (known: {', '.join(POLICIES)})")
     if args.shield not in ("on", "off"):
-        print(f"wary stress: --shield must be on or off, got {args.shield!r}", file=sys.stderr)
-        return 2
+        raise UsageError(f"--shield must be on or off, got {args.shield!r}")
     for name, value in (("--seeds", args.seeds), ("--workers", args.workers)):
         if value < 1:
-            print(f"wary stress: {name} must be at least 1, got {value}", file=sys.stderr)
-            return 2
+            raise UsageError(f"{name} must be at least 1, got {value}")
     if not (math.isfinite(args.duration) and args.duration >= CONTROL_PERIOD_S):
-        print(f"wary stress: --duration must be at least {CONTROL_PERIOD_S} s, got {args.duration}", file=sys.stderr)
-        return 2
-    out = Path(args.out)
+        raise UsageError(f"--duration must be at least {CONTROL_PERIOD_S} s, got {args.duration}")
+    out = check_output_place(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.quick:
         worlds, seeds, duration = [DEFAULT_WORLD] + generated_worlds(1, out), 1, 20.0
@@ -378,8 +375,7 @@ def run(args: argparse.Namespace) -> int:
             for world in worlds:
                 resolve_world(world)
         except WorldError as exc:
-            print(f"wary stress: {exc}", file=sys.stderr)
-            return 2
+            raise UsageError(str(exc)) from None
         worlds += generated_worlds(args.generated, out)
         seeds, duration = args.seeds, args.duration
     runs = plan(worlds, policies, seeds, duration, args.shield == "on")
@@ -387,8 +383,10 @@ def run(args: argparse.Namespace) -> int:
     try:
         outcomes = execute(runs, min(args.workers, len(runs)), out / "journal.jsonl")
     except RuntimeError as exc:
-        print(f"wary stress: {exc}", file=sys.stderr)
-        return 2
+        raise CommandError(str(exc)) from None
+    except KeyboardInterrupt as exc:
+        raise Interrupted(signal_of(exc), f"the runs that finished are journaled in {out / 'journal.jsonl'}: "
+                                          f"the same command resumes") from None
     wall = time.monotonic() - t0
     write_csv(outcomes, out / "results.csv")
     by_policy = summary_rows(outcomes, lambda o: o.policy)

@@ -10,9 +10,9 @@ so); a key no live service claims shows `?` (a replacement, a test, a person).
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 
+from wary.errors import CommandError, UsageError
 from wary.join import add_join_args, join
 
 
@@ -37,8 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from common.health import query_statuses
 
     if not args.seconds > 0:
-        print("error: --seconds must be positive", file=sys.stderr)
-        return 2
+        raise UsageError("--seconds must be positive")
     counts: dict[str, int] = {}
 
     def seen(sample) -> None:     # only counts: nothing slow inside Zenoh's callback
@@ -51,8 +50,7 @@ def run(args: argparse.Namespace) -> int:
         sub.undeclare()
         declared = publishers(query_statuses(session, "*"))
     if not counts:
-        print(f"no message on nav/** within {args.seconds:g} s", file=sys.stderr)
-        return 1
+        raise CommandError(f"no message on nav/** within {args.seconds:g} s")
     width = max(len(k) for k in counts)
     print(f"{'key':<{width}}  {'messages':>8}  {'rate':>9}  publisher")
     for key in sorted(counts):

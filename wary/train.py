@@ -18,6 +18,9 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
+from wary.errors import Interrupted, UsageError, signal_of
+from wary.places import MODEL_BYTES, check_output_place, refuse_writing_over_inputs
+
 
 def command_line() -> str:
     """The command as typed, for model cards and records."""
@@ -89,13 +92,38 @@ def train_model(inputs: list, out: str | Path, config, options=None, name: str |
     return load_model(out).card
 
 
+def check_training_places(inputs: list, out: str, option: str = "--out") -> None:
+    """UsageError before any work when the model file cannot be written at `out` or would be
+    written over one of the inputs (a recording, a dataset, or a file in a folder given)."""
+    from navpolicy import dataset
+
+    try:
+        files = dataset.expand(inputs)
+    except dataset.DatasetError as exc:
+        raise UsageError(str(exc)) from None
+    refuse_writing_over_inputs(files, [out], option)
+    check_output_place(out, option, folder=False, need_bytes=MODEL_BYTES)
+    note_partial_inputs(files, "wary train")
+
+
+def note_partial_inputs(files: list, prog: str) -> None:
+    """One line on stderr for each recording whose run was cut short (wary train, wary dagger)."""
+    from common.recording import partial_note
+
+    for note in filter(None, map(partial_note, files)):
+        print(f"{prog}: note: {note}", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     from navpolicy import dataset
 
+    check_training_places(args.inputs, args.out)
     try:
         config, options = configs(args)
         train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble)
     except (ValueError, dataset.DatasetError) as exc:
-        print(f"wary train: error: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(str(exc)) from None
+    except KeyboardInterrupt as exc:
+        raise Interrupted(signal_of(exc), f"nothing written: {args.out} is written only once training "
+                                          f"ends") from None
     return 0

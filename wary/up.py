@@ -6,7 +6,8 @@ connected through a rendezvous of its own on a private unix socket in place of c
 Zenoh router; it prints that endpoint as NAV_CONNECT=... so that other tools can join the
 running stack. Each service's output is shown with its name in front; Ctrl-C stops them all
 cleanly (and if wary up itself is killed, its services end with it); at the end it prints a
-summary of the run and writes it to runs/<time>/summary.json.
+summary of the run and writes it to runs/<time>/summary.json (--out DIR in place of runs/),
+which says "interrupted": true, and the exit status is 130 (143), after Ctrl-C (SIGTERM).
 
 Everything that can be judged before a process starts is checked first (robot name,
 duration, world, spawn inside the world's walls and clear of obstacles, model file): a bad
@@ -63,7 +64,9 @@ from common.bus import add_robot_arg
 from common.contract import DEFAULT_WORLD, MODES
 from common.progress import LiveLine
 from wary.compose import COMPOSE_FILE, ROOT
+from wary.errors import Interrupted, UsageError
 from wary.export import DEFAULT_LISTEN as FOXGLOVE_LISTEN
+from wary.places import RUN_BYTES_PER_SIM_S, add_runs_out_arg, check_output_place
 from wary.stack import RECORDING, LaunchError, RunResult, StackConfig, option_value, plan_services, service_line
 from wary.stack import run as run_stack
 from wary.viewer import LOOPBACK
@@ -96,7 +99,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="run COMMAND in place of service NAME; it gets the same NAV_* environment, and "
                         "wary up's options for NAME except those COMMAND sets itself (default: none)")
     add_robot_arg(p)
-    p.add_argument("--runs", default=str(ROOT / "runs"), help="where runs/<time>/ goes (default ./runs)")
+    add_runs_out_arg(p, str(ROOT / "runs"))
     p.add_argument("--compose", default=str(COMPOSE_FILE), help="the compose file to read (default compose.yaml)")
     p.add_argument("--foxglove", nargs="?", const=FOXGLOVE_LISTEN, metavar="HOST:PORT",
                    help="serve the running stack on Foxglove's WebSocket protocol (default "
@@ -216,7 +219,8 @@ def what_ran(config: StackConfig, run_dir: Path, result: RunResult) -> list[tupl
 
 
 def run(args: argparse.Namespace) -> int:
-    run_dir = Path(args.runs) / time.strftime("%Y-%m-%dT%H-%M-%S")
+    out = check_output_place(args.out, need_bytes=int(args.duration * RUN_BYTES_PER_SIM_S))
+    run_dir = out / time.strftime("%Y-%m-%dT%H-%M-%S")
     console = LiveLine(sys.stdout)
 
     def say(name: str, line: str) -> None:
@@ -229,11 +233,14 @@ def run(args: argparse.Namespace) -> int:
         config = config_from(args)
         result = run_stack(config, run_dir, say, status)
     except LaunchError as exc:
-        print(f"wary up: error: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(str(exc)) from None
     finally:
         console.close()
     if result.failure:
         print(f"wary up: error: {result.failure}", file=sys.stderr)
     print(f"\nwary up: run summary ({run_dir})\n{result.summary.table(what_ran(config, run_dir, result))}")
+    if result.interrupted:
+        kept = f"{result.recording} and " if result.recording.exists() else ""
+        raise Interrupted(result.interrupted, f"the services were stopped; kept {kept}"
+                                              f"{run_dir / 'summary.json'} (\"interrupted\": true)")
     return 0 if result.ok else 1

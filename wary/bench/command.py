@@ -16,6 +16,7 @@ from wary.bench.plan import EXTRA_SECTIONS, FULL, QUICK, ROBOT, RUN_ORDER, SECTI
 from wary.bench.results import evaluate_targets, table, versions
 from wary.bench.stats import SectionProgress, expected_seconds
 from wary.compose import ROOT
+from wary.places import check_output_place
 
 # A section no earlier result of the plan has: its guessed wall seconds (quick, full).
 FALLBACK_SECTION_S = {True: 10.0, False: 60.0}
@@ -41,7 +42,8 @@ def run(args: argparse.Namespace) -> int:
     sections = [s for s in known if s in only]
     plan = QUICK if args.quick else FULL
     stamp = time.strftime("%Y-%m-%dT%H-%M-%S")
-    out = Path(args.out) if args.out else ROOT / "bench" / "results" / f"{stamp}{'-quick' if args.quick else ''}.json"
+    out = check_output_place(args.out or ROOT / "bench" / "results" / f"{stamp}{'-quick' if args.quick else ''}.json",
+                             folder=False)
     result = {"started": stamp, "quick": args.quick, "plan": vars(plan), "machine": machine(), "versions": versions(),
               "sections": {}}
     # The bench itself keeps about one core busy; more than that at start is someone else.

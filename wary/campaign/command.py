@@ -40,6 +40,8 @@ from common.contract import DEFAULT_ROBOT, MODES
 from common.files import atomic_write
 from common.progress import Progress
 from wary.campaign import matrix
+from wary.errors import Interrupted, UsageError, signal_of
+from wary.places import RUN_BYTES_PER_SIM_S, check_output_place
 
 COLUMNS = ("name", "world", "spawn", "spawn_pose", "driver", "mode", "seed", "duration_s",
            "sim_s", "wall_s", "ticks", "collisions", "distance_m", "mean_speed", "min_clearance_m",
@@ -230,8 +232,8 @@ def run(args: argparse.Namespace) -> int:
         workers = count_or_auto(args.workers, "--workers", "stacks at once")
         fleet = count_or_auto(args.fleet, "--fleet", "runs per stack")
     except matrix.MatrixError as exc:
-        print(f"wary campaign: error: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(str(exc)) from None
+    check_output_place(args.out, need_bytes=int(len(rows) * rows[0].duration * RUN_BYTES_PER_SIM_S))
     args.out.mkdir(parents=True, exist_ok=True)
     with atomic_write(args.out / "campaign.json", text=True) as f:
         json.dump({"matrix": spec, "runs": [asdict(r) | {"name": r.name} for r in rows]}, f, indent=1, default=str)
@@ -239,11 +241,10 @@ def run(args: argparse.Namespace) -> int:
     try:
         done = run_campaign(rows, args.out, workers, ray=args.ray, fleet=fleet)
     except (PoolError, ClusterError) as exc:
-        print(f"wary campaign: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("\nwary campaign: interrupted; what finished is journaled: the same command resumes", file=sys.stderr)
-        return 130
+        raise UsageError(str(exc)) from None
+    except KeyboardInterrupt as exc:
+        raise Interrupted(signal_of(exc), f"the runs that finished are journaled in {args.out}: the same "
+                                          f"command resumes") from None
     failed = {n: r["error"] for n, r in done.results.items() if "error" in r}
     kept = len(done.results) - len(done.fresh)
     print(f"wary campaign: {done.line()}" + (f" (+{kept} runs journaled by an earlier start)" if kept else ""))

@@ -1,0 +1,97 @@
+"""Where a command writes, checked before it does any work (docs/cli.md): every output place
+can be made and written, and nothing it writes is one of its inputs.
+
+    check_output_place(path, "--out", folder=True, need_bytes=...)   UsageError, exit 2
+    refuse_writing_over_inputs(inputs, writes, "--out")               UsageError, exit 2
+
+Nothing is created here: a refused run leaves no folder behind.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+from pathlib import Path
+from typing import Iterable
+
+from wary.errors import UsageError
+
+MIB = 1 << 20
+# What a lockstep run's folder takes per simulated second, run.mcap with its logs and summaries:
+# a collect run's (sim, expert, recorder) is 7.5 kB/s, the full stack's more; room to spare.
+RUN_BYTES_PER_SIM_S = 50_000
+# A model file: the shipped one is 1.4 MB, an ensemble of 3 4.4 MB.
+MODEL_BYTES = 2 * MIB
+
+
+def _existing_ancestor(path: Path) -> Path:
+    for place in (path, *path.parents):
+        if place.exists():
+            return place
+    return Path(path.anchor or ".")
+
+
+def check_output_place(path: str | os.PathLike, option: str = "--out", folder: bool = True,
+                       need_bytes: int = 0) -> Path:
+    """`path` as a Path, once it is known that the run can write there: a folder (`folder`)
+    or a file whose parent folders can be made, under no regular file, writable, on a file
+    system with about `need_bytes` free. UsageError naming `option` and the place otherwise."""
+    path = Path(path)
+    where = f"{option} {path}"
+    if path.exists() and folder and not path.is_dir():
+        raise UsageError(f"{where}: is a file, not a folder")
+    if path.is_dir() and not folder:
+        raise UsageError(f"{where}: is a folder, not a file")
+    # A file is written beside itself and renamed into place (common.files.atomic_write): its
+    # folder is what must take it.
+    base = _existing_ancestor(path.absolute() if folder else path.absolute().parent)
+    if base != path.absolute() and not base.is_dir():
+        raise UsageError(f"{where}: {base} is a file, so no folder can be made under it")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise UsageError(f"{where}: {base} is not writable")
+    free = shutil.disk_usage(base).free
+    if need_bytes and free < need_bytes:
+        raise UsageError(f"{where}: the run writes about {need_bytes / MIB:.0f} MiB, "
+                         f"{free / MIB:.0f} MiB are free there")
+    return path
+
+
+def _is_within(inner: Path, outer: Path) -> bool:
+    return inner == outer or outer in inner.parents
+
+
+def refuse_writing_over_inputs(inputs: Iterable[str | os.PathLike], writes: Iterable[str | os.PathLike],
+                               option: str = "--out") -> None:
+    """UsageError naming both when a file or folder the run writes (or replaces whole) is one
+    of its input files or holds one: the same path, the same file by its real path (a
+    symbolic link), or the same inode (a hard link)."""
+    writes = [Path(w) for w in writes]
+    for given in map(Path, inputs):
+        real = Path(os.path.realpath(given))
+        for target in writes:
+            same_inode = given.exists() and target.exists() and os.path.samefile(given, target)
+            if same_inode or _is_within(real, Path(os.path.realpath(target))):
+                what = "is" if same_inode or real == Path(os.path.realpath(target)) else "holds"
+                raise UsageError(f"{option} {target} {what} the input {given}: the run would write over "
+                                 f"it; give {option} another place")
+
+
+class _DeprecatedAlias(argparse.Action):
+    """An old name of an option that still works, with a warning naming the new one."""
+
+    def __init__(self, option_strings, dest, new_name: str, **kwargs):
+        super().__init__(option_strings, dest, **kwargs)
+        self.new_name = new_name
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"{parser.prog}: warning: {option_string} is deprecated, write {self.new_name}", file=sys.stderr)
+        setattr(namespace, self.dest, values)
+
+
+def add_runs_out_arg(p: argparse.ArgumentParser, default: str) -> None:
+    """--out DIR, the folder that a command's <time>/ run folders go in (wary up, wary soak),
+    and its old name --runs, which still works."""
+    p.add_argument("--out", default=default, metavar="DIR", help="where the <time>/ run folder goes (default ./runs)")
+    p.add_argument("--runs", dest="out", action=_DeprecatedAlias, new_name="--out", default=argparse.SUPPRESS,
+                   help=argparse.SUPPRESS)
