@@ -161,7 +161,7 @@ async def foxglove_client(url: str, wanted: set[str], timeout: float) -> tuple[s
 def test_wary_up_serves_the_running_stack_on_foxglove_websocket(tmp_path):
     port = free_port()
     proc = subprocess.Popen([sys.executable, "-m", "wary.cli", "up", "--duration", "30", "--skip", "trainer,expert",
-                             "--foxglove", f"127.0.0.1:{port}", "--runs", str(tmp_path)],
+                             "--foxglove", f"127.0.0.1:{port}", "--out", str(tmp_path)],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     seen = []
     try:
@@ -176,4 +176,4 @@ def test_wary_up_serves_the_running_stack_on_foxglove_websocket(tmp_path):
     finally:
         proc.send_signal(signal.SIGINT)
         proc.communicate(timeout=60)
-    assert proc.returncode == 0
+    assert proc.returncode == 130      # stopped by Ctrl-C, as the shell counts it (docs/cli.md)

@@ -23,7 +23,7 @@ def tool(*argv: str, env: dict | None = None, timeout: float = 60) -> subprocess
 
 
 def test_a_second_terminal_joins_the_running_stack_through_nav_connect(tmp_path):
-    up, seen, endpoint = start_up(["--runs", str(tmp_path), "--duration", "15"])
+    up, seen, endpoint = start_up(["--out", str(tmp_path), "--duration", "15"])
     assert endpoint and endpoint.startswith("unixsock-stream/"), seen
     try:
         join = {"NAV_CONNECT": endpoint}

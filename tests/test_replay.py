@@ -132,7 +132,7 @@ def test_a_recording_cut_before_its_first_chunk_is_an_error_and_leaves_no_file(t
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(run.read_bytes()[:1024])
     proc = wary(str(cut))
-    errors = [line for line in proc.stderr.splitlines() if line.startswith("error:")]
+    errors = [line for line in proc.stderr.splitlines() if line.startswith("wary replay: error:")]
     assert proc.returncode == 1 and len(errors) == 1 and "cut before its first complete chunk" in errors[0], proc.stderr
     assert proc.stderr.count("warning:") == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.mcap", "run.mcap"], "no .rrd, empty or not"

@@ -52,7 +52,7 @@ def test_every_service_refuses_a_wildcard_robot(service, tmp_path):
 def test_every_wary_command_refuses_a_wildcard_robot_before_it_starts(command, tmp_path):
     argv = [a.replace("OUT", str(tmp_path / "out")) for a in command]
     if command[0] in ("up", "soak"):
-        argv += ["--runs", str(tmp_path / "runs")]
+        argv += ["--out", str(tmp_path / "runs")]
     refused_in_one_line(run(["-m", "wary.cli", *argv, "--robot", "a/*"]), "a/*")
     assert not any(tmp_path.iterdir()), "nothing is written for a refused robot name"
 

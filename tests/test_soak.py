@@ -11,7 +11,7 @@ from tests.conftest import ROOT
 
 def test_soak_one_simulated_minute_through_the_three_worlds(tmp_path):
     done = subprocess.run([sys.executable, "-m", "wary.cli", "soak", "--minutes", "1", "--episode", "20",
-                           "--seed", "3", "--robot", "soaktest", "--runs", str(tmp_path)],
+                           "--seed", "3", "--robot", "soaktest", "--out", str(tmp_path)],
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
     [run] = [p for p in tmp_path.iterdir() if p.is_dir()]

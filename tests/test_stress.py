@@ -23,7 +23,7 @@ def test_the_adversary_through_the_real_stack_gets_the_in_process_commands(tmp_p
     seed, world = 4, "turtlebot3_world"
     x, y, yaw = random_spawn(world, np.random.default_rng(seed))
     done = subprocess.run(
-        [sys.executable, "-m", "wary.cli", "up", "--runs", str(tmp_path), "--lockstep", "--duration", "20",
+        [sys.executable, "-m", "wary.cli", "up", "--out", str(tmp_path), "--lockstep", "--duration", "20",
          "--robot", "adv", "--world", world, f"--spawn={x},{y},{yaw}", "--seed", str(seed),
          "--skip", "expert,trainer", "--replace", f"policy={sys.executable} -m wary.adversary --policy straight"],
         cwd=ROOT, capture_output=True, text=True, timeout=240)

@@ -63,7 +63,7 @@ class Terminal:
 def test_a_person_at_the_keyboard_drives_the_running_stack(tmp_path):
     config = tmp_path / "keys.yaml"
     config.write_text("sim: {drive: expert}\n")
-    up, seen, endpoint = start_up(["--runs", str(tmp_path / "runs"), "--robot", ROBOT, "--only", "sim,recorder",
+    up, seen, endpoint = start_up(["--out", str(tmp_path / "runs"), "--robot", ROBOT, "--only", "sim,recorder",
                                    "--config", str(config), "--duration", "30"])
     assert endpoint, seen
     keyboard = Terminal([sys.executable, "-m", "services.expert", "--teleop", "--robot", ROBOT],

@@ -42,7 +42,7 @@ def test_up_in_a_terminal_rewrites_its_status_line_in_place(tmp_path):
     config = tmp_path / "expert.yaml"
     config.write_text("sim: {drive: expert}\n")
     # In real time (not lockstep): a lockstep run of 3 s can end inside one status period.
-    code, out = in_terminal([sys.executable, "-m", "wary.cli", "up", "--runs", str(tmp_path / "runs"),
+    code, out = in_terminal([sys.executable, "-m", "wary.cli", "up", "--out", str(tmp_path / "runs"),
                              "--duration", "3", "--robot", "upterm", "--only", "expert,sim", "--config", str(config)],
                             timeout=180)
     assert code == 0 and "Traceback" not in out, out[-3000:]

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def wary_up(tmp_path, *args, timeout=240):
-    return subprocess.run([sys.executable, "-m", "wary.cli", "up", "--runs", str(tmp_path), *args],
+    return subprocess.run([sys.executable, "-m", "wary.cli", "up", "--out", str(tmp_path), *args],
                           cwd=ROOT, capture_output=True, text=True, timeout=timeout)
 
 
@@ -57,7 +57,7 @@ def test_expert_drives_when_it_replaces_the_loop(tmp_path):
 
 def two_services_up(tmp_path, robot: str) -> tuple[subprocess.Popen, str]:
     """`wary up` of safety and expert until both are ready: the process and what it printed."""
-    proc = subprocess.Popen([sys.executable, "-m", "wary.cli", "up", "--runs", str(tmp_path), "--duration", "0",
+    proc = subprocess.Popen([sys.executable, "-m", "wary.cli", "up", "--out", str(tmp_path), "--duration", "0",
                              "--only", "safety,expert", "--robot", robot],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     deadline = time.time() + 60
@@ -72,9 +72,9 @@ def test_ctrl_c_stops_every_service_cleanly(tmp_path):
     proc, seen = two_services_up(tmp_path, "upint")
     proc.send_signal(signal.SIGINT)
     out, _ = proc.communicate(timeout=30)
-    assert proc.returncode == 0, seen + out
+    assert proc.returncode == 130, seen + out       # as every POSIX tool after Ctrl-C (issue 29)
     summary = json.loads((only_run(tmp_path) / "summary.json").read_text())
-    assert summary["exit_codes"] == {"expert": 0, "safety": 0}
+    assert summary["exit_codes"] == {"expert": 0, "safety": 0} and summary["interrupted"] is True
 
 
 def test_bad_options_fail_before_anything_starts(tmp_path):
