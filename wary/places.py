@@ -21,7 +21,7 @@ MIB = 1 << 20
 # What a lockstep run's folder takes per simulated second, run.mcap with its logs and summaries:
 # a collect run's (sim, expert, recorder) is 7.5 kB/s, the full stack's more; room to spare.
 RUN_BYTES_PER_SIM_S = 50_000
-# A model file: the shipped one is 1.4 MB, an ensemble of 3 4.4 MB.
+# A model file, per member of an ensemble: the shipped one is 1.4 MB, its ensemble of 5 4.4 MB.
 MODEL_BYTES = 2 * MIB
 
 

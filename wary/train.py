@@ -92,17 +92,18 @@ def train_model(inputs: list, out: str | Path, config, options=None, name: str |
     return load_model(out).card
 
 
-def check_training_places(inputs: list, out: str, option: str = "--out") -> None:
-    """UsageError before any work when the model file cannot be written at `out` or would be
-    written over one of the inputs (a recording, a dataset, or a file in a folder given)."""
+def check_training_places(inputs: list, out: str, ensemble: int = 1) -> None:
+    """UsageError before any work when the model file (of `ensemble` members) cannot be
+    written at `out` or would be written over one of the inputs (a recording, a dataset, or
+    a file in a folder given)."""
     from navpolicy import dataset
 
     try:
         files = dataset.expand(inputs)
     except dataset.DatasetError as exc:
         raise UsageError(str(exc)) from None
-    refuse_writing_over_inputs(files, [out], option)
-    check_output_place(out, option, folder=False, need_bytes=MODEL_BYTES)
+    refuse_writing_over_inputs(files, [out])
+    check_output_place(out, folder=False, need_bytes=MODEL_BYTES * max(ensemble, 1))
     note_partial_inputs(files, "wary train")
 
 
@@ -117,7 +118,7 @@ def note_partial_inputs(files: list, prog: str) -> None:
 def run(args: argparse.Namespace) -> int:
     from navpolicy import dataset
 
-    check_training_places(args.inputs, args.out)
+    check_training_places(args.inputs, args.out, args.ensemble)
     try:
         config, options = configs(args)
         train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble)
