@@ -62,7 +62,7 @@ def test_wary_up_ros2_drives_the_robot_and_records_both_worlds(tmp_path):
         proc.wait(timeout=60)
         peer.close()
         router.close()
-    assert proc.returncode == 0, "".join(out[-40:])
+    assert proc.returncode == 130, "".join(out[-40:])     # Ctrl-C, as the shell counts it (docs/cli.md)
 
     [run_dir] = list((tmp_path / "runs").iterdir())
     with open(run_dir / "run.mcap", "rb") as f:
