@@ -153,3 +153,14 @@ def test_ctrl_c_of_soak_records_it_as_interrupted(tmp_path):
     assert code == 130 and last.startswith("wary soak: interrupted (SIGINT)"), last
     [soak] = out.glob("*/soak.json")
     assert json.loads(soak.read_text())["interrupted"] is True and str(soak) in last
+
+
+def test_sigterm_of_campaign_stops_its_pool_and_says_the_same_command_resumes(tmp_path):
+    out = tmp_path / "campaign"
+    proc, _, err = start(tmp_path, "campaign", "--worlds", "turtlebot3_world", "--policy", "straight",
+                         "--seeds", "0-1", "--duration", LONG_S, "--spawns", "1", "--workers", "1", "--out", out)
+    wait_for(proc, lambda: any(recording_grew(p)() for p in out.rglob("run.mcap")), "a run's recorded messages")
+    code, last = interrupt(proc, signal.SIGTERM, err)
+    assert code == 143 and last.startswith("wary campaign: interrupted (SIGTERM)"), last
+    assert "the same command resumes" in last
+    assert not (out / "results.csv").exists()
