@@ -116,15 +116,15 @@ def note_partial_inputs(files: list, prog: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from navpolicy import dataset
+    try:     # from the first import on: Ctrl-C at any moment leaves no model file behind
+        from navpolicy import dataset
 
-    check_training_places(args.inputs, args.out, args.ensemble)
-    try:
+        check_training_places(args.inputs, args.out, args.ensemble)
         config, options = configs(args)
         train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble)
-    except (ValueError, dataset.DatasetError) as exc:
-        raise UsageError(str(exc)) from None
     except KeyboardInterrupt as exc:
         raise Interrupted(signal_of(exc), f"nothing written: {args.out} is written only once training "
                                           f"ends") from None
+    except (ValueError, dataset.DatasetError) as exc:
+        raise UsageError(str(exc)) from None
     return 0
