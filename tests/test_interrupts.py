@@ -164,3 +164,16 @@ def test_sigterm_of_campaign_stops_its_pool_and_says_the_same_command_resumes(tm
     assert code == 143 and last.startswith("wary campaign: interrupted (SIGTERM)"), last
     assert "the same command resumes" in last
     assert not (out / "results.csv").exists()
+
+
+def test_an_interrupted_dagger_names_the_command_that_goes_on_from_its_last_whole_round(tmp_path):
+    import argparse
+
+    from wary.dagger import how_to_go_on
+
+    args = argparse.Namespace(data=["data/phase1"], rounds=3)
+    record = {"rounds": [{"round": 1, "labels_file": "out/round-1/labels.npz",
+                          "model": {"path": "out/round-1/model.pt"}}]}
+    said = how_to_go_on(args, Path("out"), record)
+    assert "1 whole round(s) of 3" in said
+    assert "--data data/phase1 out/round-1/labels.npz --model out/round-1/model.pt --rounds 2" in said

@@ -19,7 +19,8 @@ from wary.errors import UsageError
 
 MIB = 1 << 20
 # What a lockstep run's folder takes per simulated second, run.mcap with its logs and summaries:
-# a collect run's (sim, expert, recorder) is 7.5 kB/s, the full stack's more; room to spare.
+# measured here, 7.5 kB/s for a collect run (sim, expert, recorder), 9 kB/s for the full stack's;
+# five times that, for room to spare.
 RUN_BYTES_PER_SIM_S = 50_000
 # A model file, per member of an ensemble: the shipped one is 1.4 MB, its ensemble of 5 4.4 MB.
 MODEL_BYTES = 2 * MIB
