@@ -381,9 +381,16 @@ class FoxgloveLive:
 
 
 def run(args: argparse.Namespace) -> int:
+    from common.recording import partial_note
     from wary import export_rosbag2
+    from wary.places import check_output_place, refuse_writing_over_inputs
 
-    out = Path(args.foxglove or args.rosbag2)
+    option = "--foxglove" if args.foxglove else "--rosbag2"
+    out = check_output_place(args.foxglove or args.rosbag2, option, folder=not args.foxglove)
+    refuse_writing_over_inputs([args.recording], [out], option)
+    note = partial_note(args.recording)
+    if note:
+        print(f"wary export: note: {note}", file=sys.stderr)
     try:
         if args.rosbag2:
             counts, bad = export_rosbag2.export(Path(args.recording), out, args.overwrite)
