@@ -2,7 +2,7 @@
 
     python -m services.safety [--risk-profile NAME] [--fleet] [bus options]
 
-The maths is in risk.py; this file declares the keys, calls it and publishes. With --fleet
+The options are config.py's, the maths is in risk.py; this file declares the keys, calls it and publishes. With --fleet
 it serves every robot: nav/*/scan in, each robot's nav/<robot>/risk out (a scan's risk
 depends on that scan alone, so a robot's risks are those it would get from a safety of its
 own).
@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import argparse
 
+from common import options
 from common.bus import add_bus_args, open_session
 from common.messages import RISK, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, RobotPublishers, ServiceRuntime
-from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
+from services.safety.config import SafetyConfig
+from services.safety.risk import PROFILES, risk_from_scan
 
 # A risk for an old scan is of no use (the arbiter has stopped the robot for that seq
 # already), so the scan input is a ring: if the worker ever lags, the oldest scans go. Deep
@@ -32,37 +34,29 @@ NODE = Node("safety",
             outputs={"risk": Output("nav/{robot}/risk", RISK)})
 
 
-def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="python -m services.safety",
-                                     description="LiDAR collision risk for every scan.")
-    known = ", ".join(f"{name} ({p.summary})" for name, p in PROFILES.items())
-    parser.add_argument("--risk-profile", default=DEFAULT_PROFILE, metavar="NAME",
-                        help=f"risk profile: {known}; default {DEFAULT_PROFILE}")
-    parser.add_argument("--fleet", action="store_true",
-                        help="serve every robot: nav/*/scan in, each robot's nav/<robot>/risk out; "
-                             "status and liveliness stay under --robot")
+def parse_args(argv: list[str] | None) -> tuple[SafetyConfig, argparse.Namespace]:
+    """The service's config and the bus options."""
+    parser = options.parser_for(SafetyConfig, prog="python -m services.safety",
+                                description="LiDAR collision risk for every scan.")
     add_bus_args(parser)
-    args = parser.parse_args(argv)
-    if args.risk_profile not in PROFILES:
-        parser.exit(2, f"error: unknown risk profile {args.risk_profile!r} (known: {', '.join(PROFILES)})\n")
-    return args
+    return options.parse(SafetyConfig, parser, argv)
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parse_args(argv)
-    profile = PROFILES[args.risk_profile]
+    config, args = parse_args(argv)
+    profile = PROFILES[config.risk_profile]
     faults = 0
     risks: RobotPublishers | None = None
 
     def status_extra() -> dict:
-        return {"profile": profile.name, "sensor_faults": faults, "fleet": args.fleet,
+        return {"profile": profile.name, "sensor_faults": faults, "fleet": config.fleet,
                 "robots": len(risks.by_robot) if risks else 0}
 
     with open_session(args) as session, \
-            ServiceRuntime(NODE.only("fleet_scans" if args.fleet else "scan"), args.robot, session,
+            ServiceRuntime(NODE.only("fleet_scans" if config.fleet else "scan"), args.robot, session,
                            status_extra) as rt:
         risks = RobotPublishers(rt, "risk")
-        if not args.fleet:
+        if not config.fleet:
             risks.for_robot(args.robot)   # declared before the token, as every output
         rt.set_ready()
         for sample in rt.samples():

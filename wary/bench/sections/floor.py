@@ -51,7 +51,7 @@ class Robots:
         from services.arbiter.decision import DecisionMatrix
         from services.policy.service import Policy
         from services.policy.service import parse_args as policy_args
-        from services.safety.service import DEFAULT_PROFILE, PROFILES
+        from services.safety.risk import DEFAULT_PROFILE, PROFILES
 
         torch.set_num_threads(1)   # as the stack's policy runs (services/policy --threads default)
         self.policy = Policy(policy_args(["--seed=0", f"--uncertainty={COMPOSE_ESTIMATOR}"]), load_model(str(DEFAULT_MODEL)),

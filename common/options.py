@@ -1,0 +1,167 @@
+"""A service's options from its config dataclass: one definition of each option's name, type,
+default and meaning, from which the command line, `--config FILE` and the docs' table come.
+
+    @dataclass(frozen=True)
+    class SafetyConfig:
+        risk_profile: str = option("footprint", "risk profile", metavar="NAME")
+
+        def __post_init__(self):           # checks: a ValueError is the one-line error
+            ...
+
+    parser = options.parser_for(SafetyConfig, prog="python -m services.safety", description="...")
+    add_bus_args(parser)                   # the contract's common options stay common/bus.py's
+    config, args = options.parse(SafetyConfig, parser, argv)
+
+A field `risk_profile` is the option `--risk-profile`. Types: str, int, float, `X | None`
+(no default), bool (a flag, off by default) and tuple[str, ...] (a repeatable option).
+`--config FILE` reads a YAML map of field names to values; the command line overrides the
+file; a key the config does not have is refused in one line naming it. A check in
+`__post_init__` runs for a config from the command line, a file or code alike.
+
+    python -m common.options services/NAME/README.md...   # rewrite each README's options table
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib
+import re
+import sys
+import types
+import typing
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+def option(default: Any, doc: str, *, metavar: str | None = None) -> Any:
+    """A config field: its default and the one line of help that says what it is."""
+    return dataclasses.field(default=default, metadata={"doc": doc, "metavar": metavar})
+
+
+def flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _base_type(hint: Any) -> Any:
+    """`float` for `float | None`; the type itself otherwise."""
+    if isinstance(hint, types.UnionType):
+        return next(t for t in typing.get_args(hint) if t is not type(None))
+    return hint
+
+
+def _fields(cls: type) -> list[tuple[dataclasses.Field, Any]]:
+    hints = typing.get_type_hints(cls)
+    return [(f, hints[f.name]) for f in dataclasses.fields(cls)]
+
+
+def parser_for(cls: type, prog: str, description: str, epilog: str | None = None) -> argparse.ArgumentParser:
+    """An ArgumentParser with one option per field of `cls`, and --config FILE."""
+    parser = argparse.ArgumentParser(prog=prog, description=description, epilog=epilog,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    for f, hint in _fields(cls):
+        doc, metavar = f.metadata["doc"], f.metadata["metavar"]
+        if f.default not in (None, False, ()):
+            doc += f" (default {f.default})"
+        base = _base_type(hint)
+        if base is bool:
+            parser.add_argument(flag(f.name), action="store_true", default=None, help=doc)
+        elif typing.get_origin(base) is tuple:
+            parser.add_argument(flag(f.name), action="append", default=None, metavar=metavar, help=doc)
+        else:
+            parser.add_argument(flag(f.name), type=base, default=None, metavar=metavar, help=doc)
+    parser.add_argument("--config", metavar="FILE",
+                        help="a YAML map of these options (field names, e.g. risk_profile: paper); "
+                             "the command line overrides it")
+    return parser
+
+
+def _file_values(cls: type, path: str) -> dict[str, Any]:
+    """The config file's values by field name; ValueError naming what is wrong in it."""
+    try:
+        values = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"--config {path}: cannot be read ({str(exc).splitlines()[0]})") from None
+    if values is None:
+        return {}
+    if not isinstance(values, dict):
+        raise ValueError(f"--config {path}: must be a map of option names to values")
+    hints = dict((f.name, hint) for f, hint in _fields(cls))
+    for key, value in values.items():
+        if key not in hints:
+            raise ValueError(f"--config {path}: unknown key {key!r} (known: {', '.join(hints)})")
+        base = _base_type(hints[key])
+        if typing.get_origin(base) is tuple:
+            values[key] = value = tuple(value) if isinstance(value, list) else value
+            base = tuple
+        numeric = base is float and isinstance(value, int) and not isinstance(value, bool)
+        if not (isinstance(value, base) or numeric or (value is None and base is not hints[key])):
+            raise ValueError(f"--config {path}: {key} must be {getattr(base, '__name__', base)}, got {value!r}")
+        if numeric:
+            values[key] = float(value)
+    return values
+
+
+def parse(cls: type, parser: argparse.ArgumentParser, argv: list[str] | None) -> tuple[Any, argparse.Namespace]:
+    """The config the command line (over its --config file, over the defaults) gives, and
+    the namespace of the parser's other options. A bad option or file ends the program with
+    one line and status 2."""
+    args = parser.parse_args(argv)
+    try:
+        values = _file_values(cls, args.config) if args.config else {}
+        for f, _ in _fields(cls):
+            given = getattr(args, f.name)
+            delattr(args, f.name)
+            if given is not None:
+                values[f.name] = tuple(given) if isinstance(given, list) else given
+        config = cls(**values)
+    except ValueError as exc:
+        parser.exit(2, f"error: {exc}\n")
+    return config, args
+
+
+def to_argv(config: Any) -> list[str]:
+    """The options that give `config` from its defaults: `--name=value` for each field not at
+    its default (`--name` for a flag, one `--name=v` per value of a repeatable one)."""
+    argv: list[str] = []
+    for f, _ in _fields(type(config)):
+        value = getattr(config, f.name)
+        if value == f.default:
+            continue
+        if isinstance(value, bool):
+            argv.append(flag(f.name))
+        elif isinstance(value, tuple):
+            argv += [f"{flag(f.name)}={v}" for v in value]
+        else:
+            argv.append(f"{flag(f.name)}={value}")
+    return argv
+
+
+def markdown_table(cls: type) -> str:
+    """The docs' table of a config's options: option, type, default, meaning."""
+    rows = ["| option | type | default | meaning |", "|---|---|---|---|"]
+    for f, hint in _fields(cls):
+        kind = getattr(_base_type(hint), "__name__", str(_base_type(hint)))
+        default = "off" if f.default is False else "none" if f.default in (None, ()) else f"`{f.default}`"
+        name = flag(f.name) + (f" {f.metadata['metavar']}" if f.metadata["metavar"] else "")
+        cells = [f"`{name}`", kind, default, f.metadata["doc"]]
+        rows.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")   # a | inside a cell is text
+    return "\n".join(rows)
+
+
+# A README's generated table sits between these lines; the first names the config class.
+TABLE = re.compile(r"(<!-- options: ([\w.]+) -->\n)(.*?)(<!-- /options -->)", re.S)
+
+
+def readme_tables(text: str) -> str:
+    """`text` with each marked options table regenerated from the class it names."""
+    def generated(m: re.Match) -> str:
+        module, name = m.group(2).rsplit(".", 1)
+        return m.group(1) + markdown_table(getattr(importlib.import_module(module), name)) + "\n" + m.group(4)
+    return TABLE.sub(generated, text)
+
+
+if __name__ == "__main__":
+    for readme in map(Path, sys.argv[1:]):
+        readme.write_text(readme_tables(readme.read_text()))

@@ -1,0 +1,69 @@
+"""common/options.py: each converted service's command line, --config FILE and README table
+come from its config dataclass."""
+import dataclasses
+import subprocess
+import sys
+
+import pytest
+
+from common import options
+from common.options import readme_tables
+from services.arbiter.config import ArbiterConfig
+from services.arbiter.service import parse_args as arbiter_args
+from services.safety.config import SafetyConfig
+from services.safety.service import parse_args as safety_args
+from tests.conftest import ROOT
+
+# service -> (its config class, its parse_args)
+CONVERTED = {"safety": (SafetyConfig, safety_args), "arbiter": (ArbiterConfig, arbiter_args)}
+
+
+@pytest.mark.parametrize("name", CONVERTED)
+def test_every_field_has_a_type_a_default_and_a_doc_and_the_config_is_frozen(name):
+    cls, _ = CONVERTED[name]
+    config = cls()
+    for f in dataclasses.fields(cls):
+        assert f.default is not dataclasses.MISSING and f.metadata["doc"], f.name
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.fleet = True
+
+
+@pytest.mark.parametrize("name", CONVERTED)
+def test_the_readme_table_is_the_generated_one(name):
+    text = (ROOT / "services" / name / "README.md").read_text()
+    assert f"<!-- options: services.{name}.config." in text
+    assert readme_tables(text) == text, f"run python -m common.options services/{name}/README.md"
+
+
+def test_the_command_line_overrides_the_config_file_and_to_argv_gives_the_config_back(tmp_path):
+    path = tmp_path / "arbiter.yaml"
+    path.write_text("mode: safety\ndeadline: 1\nshield: 'off'\n")
+    config, matrix, args = arbiter_args(["--config", str(path), "--mode", "passthrough", "--robot", "r1"])
+    assert config == ArbiterConfig(mode="passthrough", deadline=1.0, shield="off")
+    assert args.robot == "r1" and not hasattr(args, "mode")
+    assert arbiter_args(options.to_argv(config))[0] == config
+    assert options.to_argv(ArbiterConfig()) == []
+    assert options.to_argv(SafetyConfig(fleet=True)) == ["--fleet"]
+
+
+@pytest.mark.parametrize("text, problem", [
+    ("mood: full\n", "unknown key 'mood' (known: deadline, mode, matrix, shield, fleet)"),
+    ("deadline: soon\n", "deadline must be float, got 'soon'"),
+    ("- full\n", "must be a map of option names to values"),
+    ("mode: yolo\n", "unknown --mode 'yolo'"),
+])
+def test_a_bad_config_file_is_one_line_naming_what_is_wrong_and_exit_2(tmp_path, text, problem):
+    path = tmp_path / "arbiter.yaml"
+    path.write_text(text)
+    done = subprocess.run([sys.executable, "-m", "services.arbiter", "--config", str(path)],
+                          capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert done.returncode == 2 and done.stdout == "", done
+    assert done.stderr.count("\n") == 1 and problem in done.stderr, done.stderr
+
+
+def test_the_help_shows_each_option_with_its_default():
+    done = subprocess.run([sys.executable, "-m", "services.safety", "--help"],
+                          capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert done.returncode == 0
+    assert "--risk-profile NAME" in done.stdout and "(default footprint)" in done.stdout
+    assert "--config FILE" in done.stdout and "--robot" in done.stdout
