@@ -34,9 +34,12 @@ from typing import Any
 
 import yaml
 
+# The default of an option that must be given, on the command line or in the --config file.
+REQUIRED = dataclasses.MISSING
+
 
 def option(default: Any, doc: str, *, metavar: str | None = None) -> Any:
-    """A config field: its default and the one line of help that says what it is."""
+    """A config field: its default (or REQUIRED) and the one line of help that says what it is."""
     return dataclasses.field(default=default, metadata={"doc": doc, "metavar": metavar})
 
 
@@ -62,8 +65,8 @@ def parser_for(cls: type, prog: str, description: str, epilog: str | None = None
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     for f, hint in _fields(cls):
         doc, metavar = f.metadata["doc"], f.metadata["metavar"]
-        if f.default not in (None, False, ()):
-            doc += f" (default {f.default})"
+        if f.default not in (None, False, (), REQUIRED):
+            doc += f" (default {', '.join(f.default) if isinstance(f.default, tuple) else f.default})"
         base = _base_type(hint)
         if base is bool:
             parser.add_argument(flag(f.name), action="store_true", default=None, help=doc)
@@ -115,6 +118,9 @@ def parse(cls: type, parser: argparse.ArgumentParser, argv: list[str] | None) ->
             delattr(args, f.name)
             if given is not None:
                 values[f.name] = tuple(given) if isinstance(given, list) else given
+        missing = [flag(f.name) for f, _ in _fields(cls) if f.default is REQUIRED and f.name not in values]
+        if missing:
+            raise ValueError(f"the following arguments are required: {', '.join(missing)}")
         config = cls(**values)
     except ValueError as exc:
         parser.exit(2, f"error: {exc}\n")
@@ -142,8 +148,11 @@ def markdown_table(cls: type) -> str:
     """The docs' table of a config's options: option, type, default, meaning."""
     rows = ["| option | type | default | meaning |", "|---|---|---|---|"]
     for f, hint in _fields(cls):
-        kind = getattr(_base_type(hint), "__name__", str(_base_type(hint)))
-        default = "off" if f.default is False else "none" if f.default in (None, ()) else f"`{f.default}`"
+        base = _base_type(hint)
+        kind = "str, repeatable" if typing.get_origin(base) is tuple else base.__name__
+        default = ("required" if f.default is REQUIRED else "off" if f.default is False
+                   else "none" if f.default is None else ", ".join(f"`{v}`" for v in f.default)
+                   if isinstance(f.default, tuple) else f"`{f.default}`")
         name = flag(f.name) + (f" {f.metadata['metavar']}" if f.metadata["metavar"] else "")
         cells = [f"`{name}`", kind, default, f.metadata["doc"]]
         rows.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")   # a | inside a cell is text

@@ -3,6 +3,7 @@ come from its config dataclass."""
 import dataclasses
 import subprocess
 import sys
+import typing
 
 import pytest
 
@@ -10,22 +11,21 @@ from common import options
 from common.options import readme_tables
 from services.arbiter.config import ArbiterConfig
 from services.arbiter.service import parse_args as arbiter_args
+from services.recorder.config import RecorderConfig
 from services.safety.config import SafetyConfig
-from services.safety.service import parse_args as safety_args
 from tests.conftest import ROOT
 
-# service -> (its config class, its parse_args)
-CONVERTED = {"safety": (SafetyConfig, safety_args), "arbiter": (ArbiterConfig, arbiter_args)}
+# service -> its config class
+CONVERTED = {"safety": SafetyConfig, "arbiter": ArbiterConfig, "recorder": RecorderConfig}
 
 
 @pytest.mark.parametrize("name", CONVERTED)
 def test_every_field_has_a_type_a_default_and_a_doc_and_the_config_is_frozen(name):
-    cls, _ = CONVERTED[name]
-    config = cls()
+    cls = CONVERTED[name]
+    assert cls.__dataclass_params__.frozen
+    hints = typing.get_type_hints(cls)
     for f in dataclasses.fields(cls):
-        assert f.default is not dataclasses.MISSING and f.metadata["doc"], f.name
-    with pytest.raises(dataclasses.FrozenInstanceError):
-        config.fleet = True
+        assert hints[f.name] and f.metadata["doc"], f.name
 
 
 @pytest.mark.parametrize("name", CONVERTED)
@@ -44,6 +44,19 @@ def test_the_command_line_overrides_the_config_file_and_to_argv_gives_the_config
     assert arbiter_args(options.to_argv(config))[0] == config
     assert options.to_argv(ArbiterConfig()) == []
     assert options.to_argv(SafetyConfig(fleet=True)) == ["--fleet"]
+    assert options.to_argv(RecorderConfig(out="runs", keys=("nav/**", "0/**"))) == ["--out=runs", "--keys=nav/**",
+                                                                                   "--keys=0/**"]
+
+
+def test_a_required_option_may_come_from_the_file_and_is_named_when_missing(tmp_path):
+    from services.recorder.__main__ import parse_args as recorder_args
+
+    path = tmp_path / "recorder.yaml"
+    path.write_text("out: runs\nkeys: [nav/**, 0/**]\n")
+    assert recorder_args(["--config", str(path)])[0] == RecorderConfig(out="runs", keys=("nav/**", "0/**"))
+    done = subprocess.run([sys.executable, "-m", "services.recorder"], capture_output=True, text=True,
+                          timeout=60, cwd=ROOT)
+    assert done.returncode == 2 and done.stderr == "error: the following arguments are required: --out\n"
 
 
 @pytest.mark.parametrize("text, problem", [

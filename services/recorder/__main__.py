@@ -21,10 +21,11 @@ from dataclasses import replace
 import msgpack
 import zenoh
 
-from common import keys
+from common import keys, options
 from common.bus import add_bus_args, open_session
 from common.runtime import FIFO, Input, Node, ServiceRuntime, setup_logging
-from services.recorder.recorder import META_CONFIG, Recorder
+from services.recorder.config import DEFAULT_KEYS, RecorderConfig
+from services.recorder.recorder import Recorder
 
 # Samples the recorder may hold before Zenoh is made to wait: about 25 MB of scans.
 CAPACITY = 16384
@@ -33,38 +34,14 @@ DRAIN_S = 0.7
 QUERY_TIMEOUT_S = 0.5
 
 # Every payload kept as it came, valid or not: the input is raw, and --keys moves it.
-NODE = Node("recorder", inputs={"bus": Input("nav/**", None, capacity=CAPACITY, overflow=FIFO)})
+NODE = Node("recorder", inputs={"bus": Input(DEFAULT_KEYS, None, capacity=CAPACITY, overflow=FIFO)})
 
 
-def parse_args(argv=None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(prog="python -m services.recorder", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="folder for the recordings (created if missing); one file per run, "
-                        "named by its start time, e.g. 2026-12-12T20-45-00.mcap")
-    p.add_argument("--keys", action="append", metavar="EXPR",
-                   help=f"Zenoh key expression to record; repeat it to record several, e.g. "
-                        f"--keys 'nav/**' --keys '0/**' for the stack and ROS 2 domain 0 "
-                        f"(default {NODE.inputs['bus'].key})")
-    p.add_argument("--name", metavar="STEM",
-                   help="name the file STEM.mcap instead of by its start time (rotated files: "
-                        "STEM_002.mcap, ...); wary up names its run's file run.mcap")
-    p.add_argument("--run-config", metavar="FILE.json",
-                   help="a JSON map of the run's configuration, stored in each file's metadata as "
-                        f"{META_CONFIG!r} (wary up gives its run folder's config.json)")
-    p.add_argument("--rotate-per-episode", action="store_true",
-                   help="start a new file at each episode start event")
-    p.add_argument("--flush-interval", type=float, default=0.5, metavar="S",
-                   help="seconds between writes of the chunk in progress: the most a SIGKILL "
-                        "loses (default 0.5)")
-    add_bus_args(p)
-    args = p.parse_args(argv)
-    if args.flush_interval <= 0:
-        p.error("--flush-interval must be > 0")
-    args.keys = args.keys or [NODE.inputs["bus"].key]
-    if args.name is not None and (not args.name or os.sep in args.name or args.name.startswith(".")):
-        p.error(f"--name {args.name!r}: a file name stem, without a folder or a leading dot")
-    return args
+def parse_args(argv=None) -> tuple[RecorderConfig, argparse.Namespace]:
+    """The service's config and the bus options."""
+    parser = options.parser_for(RecorderConfig, prog="python -m services.recorder", description=__doc__)
+    add_bus_args(parser)
+    return options.parse(RecorderConfig, parser, argv)
 
 
 def node_for(key_exprs: list[str]) -> Node:
@@ -127,16 +104,16 @@ class StatusQuerier:
 
 
 def main(argv=None) -> int:
-    args = parse_args(argv)
+    config, args = parse_args(argv)
     log = setup_logging("recorder")
-    rec = Recorder(args.out, ", ".join(args.keys), args.robot, args.rotate_per_episode, args.name,
-                   run_config(args.run_config))
+    rec = Recorder(config.out, ", ".join(config.keys), args.robot, config.rotate_per_episode, config.name,
+                   run_config(config.run_config))
     try:
         rec.open()
     except OSError as exc:
-        print(f"error: cannot write recordings to {args.out}: {exc.strerror or exc}", file=sys.stderr)
+        print(f"error: cannot write recordings to {config.out}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    log.info("recording %s into %s", ", ".join(args.keys), rec.file.path)
+    log.info("recording %s into %s", ", ".join(config.keys), rec.file.path)
     try:
         session = open_session(args)
     except SystemExit:
@@ -147,12 +124,12 @@ def main(argv=None) -> int:
         raise
     try:
         with session, \
-                ServiceRuntime(node_for(args.keys), args.robot, session,
+                ServiceRuntime(node_for(config.keys), args.robot, session,
                                status_extra=rec.status) as rt:
             querier = StatusQuerier(session, log)
             querier.ask(args.robot, "start")
             rt.set_ready()
-            run(rt, rec, querier, args.flush_interval)
+            run(rt, rec, querier, config.flush_interval)
             end = time.monotonic() + DRAIN_S
             while time.monotonic() < end:
                 sample = rt.next_sample(0, after_stop=True)
@@ -166,7 +143,7 @@ def main(argv=None) -> int:
                 log.warning("stopped with %d samples still queued: not recorded", left)
             rec.close()
     except OSError as exc:
-        log.error("cannot write %s: %s", rec.file.path if rec.file else args.out, exc)
+        log.error("cannot write %s: %s", rec.file.path if rec.file else config.out, exc)
         return 1
     log.info("wrote %d messages into %s", rec.written, ", ".join(rec.files))
     return 0
