@@ -13,10 +13,12 @@ from services.arbiter.config import ArbiterConfig
 from services.arbiter.service import parse_args as arbiter_args
 from services.recorder.config import RecorderConfig
 from services.safety.config import SafetyConfig
+from services.trainer.config import TrainerConfig
 from tests.conftest import ROOT
 
 # service -> its config class
-CONVERTED = {"safety": SafetyConfig, "arbiter": ArbiterConfig, "recorder": RecorderConfig}
+CONVERTED = {"safety": SafetyConfig, "arbiter": ArbiterConfig, "recorder": RecorderConfig,
+             "trainer": TrainerConfig}
 
 
 @pytest.mark.parametrize("name", CONVERTED)

@@ -32,16 +32,16 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from common import keys
+from common import keys, options
 from common.bus import add_bus_args, open_session
 from common.messages import MODEL, MessageError, unpack_map
 from common.runtime import Node, Output, ServiceRuntime
 from navpolicy import dataset
 from navpolicy.modelfile import save_model
 from navpolicy.training import Cancelled, Epoch, TrainConfig, model_card, train
+from services.trainer.config import TrainerConfig
 
 REQUEST_FIELDS = ("recordings", "datasets", "name", "options")
-DEFAULT_DATA_ROOTS = ("data", "runs")
 OPTION_FIELDS = tuple(TrainConfig.__dataclass_fields__) + tuple(dataset.ExtractOptions.__dataclass_fields__)
 NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 KEEP_JOBS = 20        # finished jobs listed in status
@@ -139,12 +139,11 @@ def parse_request(payload: bytes, key: str, cache, roots: tuple[Path, ...]) -> t
 
 
 class Trainer:
-    def __init__(self, args: argparse.Namespace):
-        self.args = args
-        self.key = keys.train(args.robot)
-        self.out = Path(args.out).resolve()
-        self.roots = tuple(Path(r).resolve() for r in (args.data or DEFAULT_DATA_ROOTS))
-        self.cache = Path(args.cache).resolve() if args.cache else self.out / "cache"
+    def __init__(self, config: TrainerConfig, robot: str):
+        self.key = keys.train(robot)
+        self.out = Path(config.out).resolve()
+        self.roots = tuple(Path(r).resolve() for r in config.data)
+        self.cache = Path(config.cache).resolve() if config.cache else self.out / "cache"
         self.jobs: dict[str, Job] = {}
         self.pending: queue.Queue[Job] = queue.Queue()
         self.current: Job | None = None
@@ -202,29 +201,23 @@ class Trainer:
             job.data = None
 
 
-def parse_args(argv=None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(prog="python -m services.trainer", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", required=True, help="folder the models are written into (created)")
-    ap.add_argument("--data", action="append", default=None, metavar="DIR",
-                    help="a folder requests may read recordings and datasets from; repeatable "
-                         f"(default: {' and '.join(DEFAULT_DATA_ROOTS)}, under the working folder). "
-                         "Anything else is refused")
-    ap.add_argument("--cache", default=None, help="extraction cache, inside --out (default OUT/cache)")
-    add_bus_args(ap)
-    return ap.parse_args(argv)
+def parse_args(argv=None) -> tuple[TrainerConfig, argparse.Namespace]:
+    """The service's config and the bus options."""
+    parser = options.parser_for(TrainerConfig, prog="python -m services.trainer", description=__doc__)
+    add_bus_args(parser)
+    return options.parse(TrainerConfig, parser, argv)
 
 
 def main(argv=None) -> None:
-    args = parse_args(argv)
-    trainer = Trainer(args)
+    config, args = parse_args(argv)
+    trainer = Trainer(config, args.robot)
     if not trainer.cache.is_relative_to(trainer.out):
-        raise SystemExit(f"error: --cache {args.cache}: the trainer writes only under --out {args.out}; "
-                         f"put the cache inside it (default {args.out}/cache)")
+        raise SystemExit(f"error: --cache {config.cache}: the trainer writes only under --out {config.out}; "
+                         f"put the cache inside it (default {config.out}/cache)")
     try:
         trainer.out.mkdir(parents=True, exist_ok=True)   # before Zenoh: a bad --out is a plain error
     except OSError as exc:
-        raise SystemExit(f"error: --out {args.out}: {exc.strerror}") from None
+        raise SystemExit(f"error: --out {config.out}: {exc.strerror}") from None
     with open_session(args) as session, \
             ServiceRuntime(NODE, args.robot, session, trainer.status_extra) as rt:
         announce = rt.publisher("model")
