@@ -11,6 +11,7 @@ from common import options
 from common.options import readme_tables
 from services.arbiter.config import ArbiterConfig
 from services.arbiter.service import parse_args as arbiter_args
+from services.expert.config import ExpertConfig
 from services.recorder.config import RecorderConfig
 from services.safety.config import SafetyConfig
 from services.trainer.config import TrainerConfig
@@ -18,7 +19,7 @@ from tests.conftest import ROOT
 
 # service -> its config class
 CONVERTED = {"safety": SafetyConfig, "arbiter": ArbiterConfig, "recorder": RecorderConfig,
-             "trainer": TrainerConfig}
+             "trainer": TrainerConfig, "expert": ExpertConfig}
 
 
 @pytest.mark.parametrize("name", CONVERTED)

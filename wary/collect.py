@@ -27,7 +27,7 @@ from pathlib import Path
 from common.bus import add_robot_arg
 from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, WORLDS
 from common.progress import Progress
-from services.expert.service import STYLES
+from services.expert.config import STYLES
 from wary.stack import StackConfig, one_run
 from wary.train import command_line
 

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import argparse
 
+from common import options
 from common.bus import add_bus_args, open_session
 from common.messages import EXPERT, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, ServiceRuntime
+from services.expert.config import ExpertConfig
 from services.expert.controller import ExpertParams, command_from_scan
 from services.expert.person import PersonLikeExpert
 from services.expert.teleop import BANNER, BANNER_EVERY, QUIT_KEYS, Keyboard, TeleopCommand, apply_key, say
@@ -28,46 +30,34 @@ NODE = Node("expert",
             outputs={"expert": Output("nav/{robot}/expert", EXPERT)})
 # How long the teleop loop waits for a scan before it looks at the keyboard again.
 TELEOP_POLL_S = 0.02
-STYLES = ("scripted", "teleop-like")
 
 
-def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="python -m services.expert",
+def parse_args(argv: list[str] | None) -> tuple[ExpertConfig, argparse.Namespace]:
+    """The service's config and the bus options."""
+    parser = options.parser_for(
+        ExpertConfig, prog="python -m services.expert",
         description="The demonstrator: a scripted reactive expert (default) or keyboard teleop, "
                     "answering every scan on nav/<robot>/expert.")
-    parser.add_argument("--teleop", action="store_true",
-                        help="drive from the keyboard with TurtleBot3 teleop_key bindings "
-                             "(w/x linear +-0.01, a/d angular +-0.1, space or s stop); needs a TTY")
-    parser.add_argument("--style", choices=STYLES, default="scripted",
-                        help="scripted: the smooth reactive expert (controller.py); teleop-like: that expert's "
-                             "judgement through a simulated person at the teleop keyboard (0.01 m/s and 0.1 rad/s "
-                             "steps, held commands, 0.4 s reaction delay, over-correction, slow cruise; person.py)")
-    parser.add_argument("--seed", type=int, default=0,
-                        help="seed of the teleop-like person's over-corrections (default 0)")
     add_bus_args(parser)
-    args = parser.parse_args(argv)
-    if args.teleop and args.style != "scripted":
-        parser.error("--teleop is a real person at the keyboard; it takes no --style")
-    return args
+    return options.parse(ExpertConfig, parser, argv)
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parse_args(argv)
-    if args.teleop:
+    config, args = parse_args(argv)
+    if config.teleop:
         with Keyboard() as keyboard:
-            return serve(args, keyboard)
-    return serve(args, None)
+            return serve(config, args, keyboard)
+    return serve(config, args, None)
 
 
-def serve(args: argparse.Namespace, keyboard: Keyboard | None) -> int:
+def serve(config: ExpertConfig, args: argparse.Namespace, keyboard: Keyboard | None) -> int:
     params = ExpertParams()
-    person = PersonLikeExpert(seed=args.seed) if args.style == "teleop-like" else None
+    person = PersonLikeExpert(seed=config.seed) if config.style == "teleop-like" else None
     teleop = TeleopCommand()
     lines = 0
 
     def status_extra() -> dict:
-        return {"mode": "teleop" if keyboard else args.style}
+        return {"mode": "teleop" if keyboard else config.style}
 
     with open_session(args) as session, \
             ServiceRuntime(NODE, args.robot, session, status_extra) as rt:
