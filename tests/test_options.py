@@ -13,13 +13,15 @@ from services.arbiter.config import ArbiterConfig
 from services.arbiter.service import parse_args as arbiter_args
 from services.expert.config import ExpertConfig
 from services.recorder.config import RecorderConfig
+from services.ros2.config import Ros2Config
 from services.safety.config import SafetyConfig
 from services.trainer.config import TrainerConfig
 from tests.conftest import ROOT
 
 # service -> its config class
 CONVERTED = {"safety": SafetyConfig, "arbiter": ArbiterConfig, "recorder": RecorderConfig,
-             "trainer": TrainerConfig, "expert": ExpertConfig}
+             "trainer": TrainerConfig, "expert": ExpertConfig,
+             "ros2": Ros2Config}
 
 
 @pytest.mark.parametrize("name", CONVERTED)

@@ -10,24 +10,23 @@ the inputs and outputs and the node's liveliness tokens, and moves messages.
 from __future__ import annotations
 
 import argparse
-import math
-import re
 import time
 
 import zenoh
 
+from common import options
 from common import rmw_zenoh as rmw
 from common.bus import add_bus_args, open_session
 from common.messages import CMD_VEL, ODOM, SCAN, MessageError
 from common.runtime import Input, Node, Output, ServiceRuntime
 from services.ros2 import convert
+from services.ros2.config import Ros2Config
 
 # A scan for an old tick is of no use to the arbiter; the robot's driver runs at 5-10 Hz.
 RING = 16
 # Commands for seqs that have not been answered yet, newest kept: a bound against a flood.
 PENDING = 64
 NODE_NAME = "wary_bridge"
-DEFAULT_MAX_AGE_S = 0.25
 
 NODE = Node("ros2",
             inputs={"ros_scan": Input(rmw.topic_key(0, "/scan", convert.LASER_SCAN), None, capacity=RING),
@@ -37,80 +36,50 @@ NODE = Node("ros2",
                      "odom": Output("nav/{robot}/odom", ODOM)})
 
 
-# An absolute ROS topic name: segments of letters, digits and _, none starting with a digit.
-TOPIC_NAME = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")
-
-
-def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="python -m services.ros2",
+def parse_args(argv: list[str] | None) -> tuple[Ros2Config, argparse.Namespace]:
+    """The service's config and the bus options."""
+    parser = options.parser_for(
+        Ros2Config, prog="python -m services.ros2",
         description="Bridges a ROS 2 robot on rmw_zenoh to the stack, with no ROS installation: "
                     "its LaserScan becomes nav/<r>/scan (360 beams, resampled by angle), its "
                     "Odometry nav/<r>/odom, and each nav/<r>/cmd_vel of the arbiter one Twist on "
                     "its cmd_vel topic. Connect it to the robot's Zenoh router (rmw_zenohd, "
                     "e.g. --connect tcp/192.168.1.20:7447).")
-    parser.add_argument("--domain", type=int, default=0, metavar="N",
-                        help="the robot's ROS_DOMAIN_ID (default 0)")
-    parser.add_argument("--scan-topic", default="/scan", metavar="TOPIC",
-                        help="sensor_msgs/msg/LaserScan topic (default /scan)")
-    parser.add_argument("--odom-topic", default="/odom", metavar="TOPIC",
-                        help="nav_msgs/msg/Odometry topic (default /odom)")
-    parser.add_argument("--cmd-topic", default="/cmd_vel", metavar="TOPIC",
-                        help="the velocity command topic (default /cmd_vel)")
-    parser.add_argument("--cmd-type", default="Twist", metavar="Twist|TwistStamped",
-                        help="geometry_msgs type of the command: Twist (Humble-era drivers, "
-                             "turtlebot3_node) or TwistStamped (ros2_control's diff_drive_controller "
-                             "from Jazzy on); default Twist")
-    parser.add_argument("--max-age", type=float, default=DEFAULT_MAX_AGE_S, metavar="S",
-                        help="a cmd_vel that comes more than S wall seconds after its scan went out "
-                             f"is stale and not sent: the robot's driver timeout stops it (default {DEFAULT_MAX_AGE_S})")
     add_bus_args(parser)
-    args = parser.parse_args(argv)
-    for option in ("scan_topic", "odom_topic", "cmd_topic"):
-        if not TOPIC_NAME.fullmatch(getattr(args, option)):
-            parser.exit(2, f"error: --{option.replace('_', '-')}: {getattr(args, option)!r} is not an absolute "
-                           "ROS topic name such as /scan (segments of letters, digits and _, none "
-                           "starting with a digit)\n")
-    if args.cmd_type not in convert.CMD_TYPES:
-        parser.exit(2, f"error: --cmd-type must be Twist or TwistStamped, got {args.cmd_type!r}\n")
-    if not 0 <= args.domain <= 232:
-        parser.exit(2, f"error: --domain must be a ROS_DOMAIN_ID from 0 to 232, got {args.domain}\n")
-    if not (math.isfinite(args.max_age) and args.max_age > 0):
-        parser.exit(2, f"error: --max-age must be a positive number of seconds, got {args.max_age}\n")
-    return args
+    return options.parse(Ros2Config, parser, argv)
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parse_args(argv)
-    cmd_type = convert.CMD_TYPES[args.cmd_type]
-    node = (NODE.with_key("ros_scan", rmw.topic_key(args.domain, args.scan_topic, convert.LASER_SCAN))
-                .with_key("ros_odom", rmw.topic_key(args.domain, args.odom_topic, convert.ODOMETRY)))
-    cmd_key = rmw.topic_key(args.domain, args.cmd_topic, cmd_type)
+    config, args = parse_args(argv)
+    cmd_type = convert.CMD_TYPES[config.cmd_type]
+    node = (NODE.with_key("ros_scan", rmw.topic_key(config.domain, config.scan_topic, convert.LASER_SCAN))
+                .with_key("ros_odom", rmw.topic_key(config.domain, config.odom_topic, convert.ODOMETRY)))
+    cmd_key = rmw.topic_key(config.domain, config.cmd_topic, cmd_type)
     counts = {"scans": 0, "odoms": 0, "commands_sent": 0, "stale": 0, "unmatched": 0, "scans_without_odom": 0}
     sent_at: dict[int, float] = {}     # seq -> monotonic time its scan went out, until answered
     pose: convert.Pose | None = None
     seq = 0
 
     def status_extra() -> dict:
-        return {"domain": args.domain, "scan_key": node.inputs["ros_scan"].key,
+        return {"domain": config.domain, "scan_key": node.inputs["ros_scan"].key,
                 "odom_key": node.inputs["ros_odom"].key, "cmd_key": cmd_key, **counts}
 
     with open_session(args) as session, \
             ServiceRuntime(node, args.robot, session, status_extra) as rt:
-        ros_node = rmw.NodeName(args.domain, str(session.info.zid()), 0, NODE_NAME)
-        cmd_token = rmw.token(ros_node, rmw.PUBLISHER, 3, args.cmd_topic, cmd_type, rmw.DEFAULT_QOS)
+        ros_node = rmw.NodeName(config.domain, str(session.info.zid()), 0, NODE_NAME)
+        cmd_token = rmw.token(ros_node, rmw.PUBLISHER, 3, config.cmd_topic, cmd_type, rmw.DEFAULT_QOS)
         cmd_gid = rmw.gid(cmd_token)
         tokens = [rmw.token(ros_node, rmw.NODE, 0),
-                  rmw.token(ros_node, rmw.SUBSCRIPTION, 1, args.scan_topic, convert.LASER_SCAN, rmw.SENSOR_QOS),
-                  rmw.token(ros_node, rmw.SUBSCRIPTION, 2, args.odom_topic, convert.ODOMETRY, rmw.DEFAULT_QOS),
+                  rmw.token(ros_node, rmw.SUBSCRIPTION, 1, config.scan_topic, convert.LASER_SCAN, rmw.SENSOR_QOS),
+                  rmw.token(ros_node, rmw.SUBSCRIPTION, 2, config.odom_topic, convert.ODOMETRY, rmw.DEFAULT_QOS),
                   cmd_token]
         declared = [session.liveliness().declare_token(t) for t in tokens]
         cmd_publisher = session.declare_publisher(cmd_key, congestion_control=zenoh.CongestionControl.BLOCK,
                                                   express=True)
         scan_out, odom_out = rt.publisher("scan"), rt.publisher("odom")
         rt.set_ready()
-        rt.log.info("ROS 2 domain %d: %s -> scan, %s -> odom, cmd_vel -> %s (%s)", args.domain,
-                    args.scan_topic, args.odom_topic, args.cmd_topic, args.cmd_type)
+        rt.log.info("ROS 2 domain %d: %s -> scan, %s -> odom, cmd_vel -> %s (%s)", config.domain,
+                    config.scan_topic, config.odom_topic, config.cmd_topic, config.cmd_type)
         try:
             for sample in rt.samples():
                 try:
@@ -138,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
                         went_out = sent_at.pop(cmd["seq"], None)
                         if went_out is None:
                             counts["unmatched"] += 1      # not a scan of ours, or answered already
-                        elif sample.t_recv - went_out > args.max_age:
+                        elif sample.t_recv - went_out > config.max_age:
                             counts["stale"] += 1
                         else:
                             # The arbiter's own stop (reason stale or invalid, v = w = 0) is a
