@@ -151,7 +151,7 @@ def markdown_table(cls: type) -> str:
         base = _base_type(hint)
         kind = "str, repeatable" if typing.get_origin(base) is tuple else base.__name__
         default = ("required" if f.default is REQUIRED else "off" if f.default is False
-                   else "none" if f.default is None else ", ".join(f"`{v}`" for v in f.default)
+                   else "none" if f.default in (None, ()) else ", ".join(f"`{v}`" for v in f.default)
                    if isinstance(f.default, tuple) else f"`{f.default}`")
         name = flag(f.name) + (f" {f.metadata['metavar']}" if f.metadata["metavar"] else "")
         cells = [f"`{name}`", kind, default, f.metadata["doc"]]

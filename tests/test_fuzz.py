@@ -153,10 +153,10 @@ class _Runtime:
 @pytest.fixture(scope="module")
 def policy():
     from navpolicy.modelfile import DEFAULT_MODEL, load_model
-    from services.policy.service import Policy, parse_args
+    from services.policy.config import PolicyConfig
+    from services.policy.service import Policy
     # The stack's estimator, so the novelty and sensor paths are fuzzed too.
-    args = parse_args(["--samples", "4", "--seed", "0", "--uncertainty", "combined"])
-    return Policy(args, load_model(str(DEFAULT_MODEL)), None)
+    return Policy(PolicyConfig(samples=4, seed=0, uncertainty="combined"), load_model(str(DEFAULT_MODEL)), None)
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=SLOW_OK)

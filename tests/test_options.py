@@ -12,6 +12,7 @@ from common.options import readme_tables
 from services.arbiter.config import ArbiterConfig
 from services.arbiter.service import parse_args as arbiter_args
 from services.expert.config import ExpertConfig
+from services.policy.config import PolicyConfig
 from services.recorder.config import RecorderConfig
 from services.ros2.config import Ros2Config
 from services.safety.config import SafetyConfig
@@ -21,7 +22,7 @@ from tests.conftest import ROOT
 # service -> its config class
 CONVERTED = {"safety": SafetyConfig, "arbiter": ArbiterConfig, "recorder": RecorderConfig,
              "trainer": TrainerConfig, "expert": ExpertConfig,
-             "ros2": Ros2Config}
+             "ros2": Ros2Config, "policy": PolicyConfig}
 
 
 @pytest.mark.parametrize("name", CONVERTED)

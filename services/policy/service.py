@@ -35,9 +35,8 @@ import time
 import numpy as np
 import torch
 
-from common import keys
+from common import keys, options
 from common.bus import add_bus_args, open_session
-from common.keys import check_robot
 from common.messages import MODEL, POLICY, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, RobotPublishers, Sample, ServiceRuntime, setup_logging
 from navpolicy.ensemble import ensemble_forward_batch
@@ -45,7 +44,8 @@ from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
 from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
-from navpolicy.uncertainty import ESTIMATORS, collapsed_states, publish_u, raise_collapsed, scan_cells
+from navpolicy.uncertainty import collapsed_states, publish_u, raise_collapsed, scan_cells
+from services.policy.config import PolicyConfig
 
 # A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
 # burst (the contract checker sends 6 malformed payloads at once) at 1-2 ms each.
@@ -67,51 +67,11 @@ NODE = Node("policy",
             outputs={"policy": Output("nav/{robot}/policy", POLICY)})
 
 
-def parse_args(argv=None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(prog="python -m services.policy", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--model", default=str(DEFAULT_MODEL),
-                    help=f"model file (default: the shipped {DEFAULT_MODEL.relative_to(DEFAULT_MODEL.parents[1])})")
-    ap.add_argument("--samples", type=int, default=20, metavar="T", help="MC-dropout passes per scan (default 20)")
-    ap.add_argument("--deterministic", action="store_true",
-                    help="dropout off at inference: one pass, u published as nil")
-    ap.add_argument("--seed", type=int, default=None, help="seed of the dropout masks (default: random)")
-    ap.add_argument("--fleet", action="store_true",
-                    help="serve every robot: nav/*/scan in, each robot's nav/<robot>/policy out, the scans "
-                         "waiting at once in one batched pass; status and liveliness stay under --robot")
-    ap.add_argument("--robot-seed", action="append", default=[], metavar="NAME=SEED", dest="robot_seed",
-                    help="--fleet: robot NAME's dropout masks are those of a policy of its own with --seed SEED "
-                         "(repeat for each robot; the others' come from --seed and their name) (default none)")
-    ap.add_argument("--threads", type=int, default=1, metavar="N",
-                    help="torch threads (default 1: the stack's services share the machine and one "
-                         "scan is too small to split; a --fleet server's batches gain from more)")
-    ap.add_argument("--uncertainty", choices=ESTIMATORS, default="mc",
-                    help="what u is: mc (the seed's MC-dropout spread, the contract's definition), novelty "
-                         "(distance to the training scans) or combined (the largest of MC spread, novelty and "
-                         "the sensor's score, each on the card's calibrated scale; what compose.yaml runs) "
-                         "or ensemble (the spread of the members of a `wary train --ensemble N` file, on its "
-                         "calibrated scale; the command is their mean) (default mc)")
-    add_bus_args(ap)
-    args = ap.parse_args(argv)
-    if args.threads < 1:
-        ap.error("--threads must be at least 1")
-    if args.samples < 1:
-        ap.error("--samples must be at least 1")
-    if args.seed is not None and args.seed < 0:
-        ap.error("--seed must be 0 or more")
-    args.robot_seeds = {}
-    for text in args.robot_seed:
-        name, _, seed = text.partition("=")
-        try:
-            check_robot(name)
-            args.robot_seeds[name] = int(seed)
-            if args.robot_seeds[name] < 0:
-                raise ValueError(f"seed {seed} is below 0")
-        except ValueError as exc:
-            ap.error(f"--robot-seed wants NAME=SEED (a robot name, a seed of 0 or more), got {text!r}: {exc}")
-    if args.robot_seeds and not args.fleet:
-        ap.error("--robot-seed is for --fleet; a policy of one robot takes --seed")
-    return args
+def parse_args(argv=None) -> tuple[PolicyConfig, argparse.Namespace]:
+    """The service's config and the bus options."""
+    parser = options.parser_for(PolicyConfig, prog="python -m services.policy", description=__doc__)
+    add_bus_args(parser)
+    return options.parse(PolicyConfig, parser, argv)
 
 
 def _signature(path: str):
@@ -157,12 +117,13 @@ def estimator_for(requested: str, model: Model) -> str:
 
 
 class Policy:
-    def __init__(self, args: argparse.Namespace, model: Model, log):
-        self.args, self.model, self.log = args, model, log
-        self.estimator = estimator_for(args.uncertainty, model)
+    def __init__(self, config: PolicyConfig, model: Model, log):
+        self.config, self.model, self.log = config, model, log
+        self.estimator = estimator_for(config.uncertainty, model)
+        self.robot_seeds = config.robot_seeds()
         self.collapsed = 0
-        self.samples = 1 if args.deterministic else args.samples
-        self.seed = args.seed if args.seed is not None else secrets.randbits(63)
+        self.samples = 1 if config.deterministic else config.samples
+        self.seed = config.seed if config.seed is not None else secrets.randbits(63)
         self.rng = mask_rng(self.seed)
         self.streams: dict[str, np.random.Generator] = {}   # --fleet: robot -> its own masks
         self.swaps = self.model_rejected = 0
@@ -177,9 +138,9 @@ class Policy:
         m = self.model
         return {"model": m.name, "sha256": m.sha256, "model_path": m.path, "samples": self.samples,
                 "uncertainty": self.estimator, "collapsed": self.collapsed,
-                "deterministic": self.args.deterministic, "swaps": self.swaps,
+                "deterministic": self.config.deterministic, "swaps": self.swaps,
                 "model_rejected": self.model_rejected, "last_model_error": self.last_model_error,
-                "fleet": self.args.fleet, "robots": len(self.outs.by_robot) if self.outs else 0, "batches": self.batches,
+                "fleet": self.config.fleet, "robots": len(self.outs.by_robot) if self.outs else 0, "batches": self.batches,
                 "largest_batch": self.largest_batch, "superseded": self.superseded}
 
     # -- model swaps (worker thread, between scans) --------------------------------------
@@ -202,7 +163,7 @@ class Policy:
                 self.log.warning("kept model %s, rejected new one (%s): %s", self.model.name, reason, result)
             elif result.sha256 != self.model.sha256:
                 try:
-                    estimator = estimator_for(self.args.uncertainty, result)
+                    estimator = estimator_for(self.config.uncertainty, result)
                 except ModelError as exc:
                     self.model_rejected += 1
                     self.last_model_error = str(exc)
@@ -245,7 +206,7 @@ class Policy:
         x = torch.from_numpy(preprocess(np.stack([r for _, (_, r) in checked]),
                                         [scan["range_min"] for _, (scan, _) in checked], net.prep))
         extra = [{}] * len(checked)
-        if self.args.deterministic:
+        if self.config.deterministic:
             results = [(float(v), float(w), 0.0, 0.0, None) for v, w in deterministic_forward(net, x).tolist()]
         elif self.estimator == "ensemble":
             results = summarize(ensemble_forward_batch(self.model.members, x))
@@ -274,12 +235,12 @@ class Policy:
         robot, so that a robot's commands and u are the same whichever robots share its
         batches, bit for bit: mask_rng(SEED) for a --robot-seed NAME=SEED (the stream a
         policy of its own with --seed SEED draws), else robot_stream(--seed, name)."""
-        if not self.args.fleet:
+        if not self.config.fleet:
             return self.rng
         robots = [keys.robot_of(key) for key, _ in checked]
         for robot in robots:
             if robot not in self.streams:
-                seed = self.args.robot_seeds.get(robot)
+                seed = self.robot_seeds.get(robot)
                 self.streams[robot] = robot_stream(self.seed, robot) if seed is None else mask_rng(seed)
         return [self.streams[robot] for robot in robots]
 
@@ -323,21 +284,21 @@ class Policy:
 
 
 def main(argv=None) -> None:
-    args = parse_args(argv)
+    config, args = parse_args(argv)
     log = setup_logging("policy")
-    torch.set_num_threads(args.threads)
+    torch.set_num_threads(config.threads)
     try:
-        model = load_model(args.model)   # before Zenoh opens: a bad file is a plain error
-        policy = Policy(args, model, log)
+        model = load_model(config.model or str(DEFAULT_MODEL))   # before Zenoh opens: a bad file is a plain error
+        policy = Policy(config, model, log)
     except ModelError as exc:
         raise SystemExit(f"error: {exc}") from None
     log.info("model %s (%s, sha256 %s), %s", model.name, model.path, model.sha256[:12],
-             "deterministic" if args.deterministic else f"MC dropout T={policy.samples}, u {policy.estimator}")
+             "deterministic" if config.deterministic else f"MC dropout T={policy.samples}, u {policy.estimator}")
     with open_session(args) as session, \
-            ServiceRuntime(NODE.only("fleet_scans" if args.fleet else "scan", "model"),
+            ServiceRuntime(NODE.only("fleet_scans" if config.fleet else "scan", "model"),
                            args.robot, session, policy.status_extra) as rt:
         policy.outs = RobotPublishers(rt, "policy")
-        if not args.fleet:
+        if not config.fleet:
             policy.outs.for_robot(args.robot)   # declared before the token, as every output
         rt.set_ready()
         for sample in rt.samples(timeout=POLL_S):
@@ -348,13 +309,13 @@ def main(argv=None) -> None:
                 policy.on_announcement(sample.msg)
                 continue
             batch = [sample]
-            while args.fleet and (more := rt.next_sample(0, after_stop=True)) is not None:
+            while config.fleet and (more := rt.next_sample(0, after_stop=True)) is not None:
                 if more.input == "model":
                     policy.on_announcement(more.msg)
                 else:
                     batch.append(more)
             checked = policy.usable([s for s in batch if rt.admit(s.key) is not None], rt)
-            if args.fleet:
+            if config.fleet:
                 checked = policy.newest_per_robot(checked)
             for key, msg in policy.answer(checked, rt):
                 policy.publish(key, msg, rt)

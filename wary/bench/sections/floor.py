@@ -49,12 +49,12 @@ class Robots:
         from navpolicy.modelfile import DEFAULT_MODEL, load_model
         from navsim.core import Simulation
         from services.arbiter.decision import DecisionMatrix
+        from services.policy.config import PolicyConfig
         from services.policy.service import Policy
-        from services.policy.service import parse_args as policy_args
         from services.safety.risk import DEFAULT_PROFILE, PROFILES
 
         torch.set_num_threads(1)   # as the stack's policy runs (services/policy --threads default)
-        self.policy = Policy(policy_args(["--seed=0", f"--uncertainty={COMPOSE_ESTIMATOR}"]), load_model(str(DEFAULT_MODEL)),
+        self.policy = Policy(PolicyConfig(seed=0, uncertainty=COMPOSE_ESTIMATOR), load_model(str(DEFAULT_MODEL)),
                              logging.getLogger("bench.floor"))
         self.sims = [Simulation(WORLD, seed=i) for i in range(n)]
         self.commands = [(0.0, 0.0)] * n
