@@ -16,13 +16,15 @@ from services.policy.config import PolicyConfig
 from services.recorder.config import RecorderConfig
 from services.ros2.config import Ros2Config
 from services.safety.config import SafetyConfig
+from services.sim.config import SimConfig
 from services.trainer.config import TrainerConfig
 from tests.conftest import ROOT
 
 # service -> its config class
 CONVERTED = {"safety": SafetyConfig, "arbiter": ArbiterConfig, "recorder": RecorderConfig,
              "trainer": TrainerConfig, "expert": ExpertConfig,
-             "ros2": Ros2Config, "policy": PolicyConfig}
+             "ros2": Ros2Config, "policy": PolicyConfig,
+             "sim": SimConfig}
 
 
 @pytest.mark.parametrize("name", CONVERTED)

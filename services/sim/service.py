@@ -23,15 +23,15 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from common import keys
+from common import keys, options
 from common import robot as tb3
 from common.bus import add_bus_args, await_live_services, is_client, open_session
-from common.contract import DEFAULT_WORLD
 from common.keys import check_robot
 from common.messages import CMD_VEL, COLLISION, EPISODE, EXPERT, ODOM, SCAN, pack_ranges
 from common.runtime import Input, Node, Output, ServiceRuntime
 from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, SpawnError
-from navsim.world import WORLDS, WorldError
+from navsim.world import WorldError
+from services.sim.config import SimConfig, parse_spawn
 
 # Commands queue up only if the worker stalls; the newest ones are the ones that matter.
 DRIVE_RING = 16
@@ -53,71 +53,13 @@ NODE = Node("sim",
 SETTLE_S = 3.0
 
 
-def _parse_spawn(text: str) -> tuple[float, float, float]:
-    parts = text.split(",")
-    try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        values = ()
-    if len(values) != 3 or not all(math.isfinite(v) for v in values):
-        raise ValueError(f"--spawn wants X,Y,YAW (three numbers, metres and radians), got {text!r}")
-    return values
-
-
-def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="python -m services.sim",
-        description="A TurtleBot3 Burger with a 360-beam LiDAR in a MuJoCo world.")
-    parser.add_argument("--world", default=None, metavar="NAME-or-PATH",
-                        help=f"one of {', '.join(sorted(WORLDS))}, or an MJCF file of static "
-                             f"obstacles into which the robot is placed (default {DEFAULT_WORLD})")
-    parser.add_argument("--spawn", metavar="X,Y,YAW",
-                        help="start pose in metres and radians; write it with '=' "
-                             "(--spawn=-2.0,-0.5,0) because a leading minus otherwise reads as "
-                             "an option (default: the world's own spawn)")
-    parser.add_argument("--seed", type=int, default=None, help="LiDAR noise seed (default 0)")
-    parser.add_argument("--lockstep", action="store_true",
-                        help="wait for the drive command of each scan before stepping")
-    parser.add_argument("--deadline", type=float, default=1.0, metavar="S",
-                        help="lockstep: wall seconds to wait for a scan's command before "
-                             "stepping with zero velocity (default 1.0)")
-    parser.add_argument("--fleet", metavar="FILE",
-                        help="several robots in one process, each in a simulation of its own: a JSON "
-                             "list of {robot, world, spawn ([x, y, yaw] or null), seed, duration}, "
-                             "one entry a robot; needs --lockstep; takes the place of --world, --spawn, "
-                             "--seed and --duration")
-    parser.add_argument("--drive", choices=("cmd_vel", "expert"), default="cmd_vel",
-                        help="key the drive commands come on (default cmd_vel)")
-    parser.add_argument("--rate", type=float, default=tb3.CONTROL_RATE, metavar="HZ",
-                        help=f"control periods per simulated second (default {tb3.CONTROL_RATE:g})")
-    parser.add_argument("--duration", type=float, default=None, metavar="S",
-                        help="end the episode after this many simulated seconds and exit 0 "
-                             "(default: run until stopped)")
-    parser.add_argument("--cmd-timeout", type=float, default=0.5, metavar="S",
-                        help="wall-clock mode: stop the robot when no command came for this "
-                             "long (default 0.5)")
+def parse_args(argv: list[str] | None) -> tuple[SimConfig, argparse.Namespace]:
+    """The service's config (for one robot: world and seed filled in) and the bus options."""
+    parser = options.parser_for(SimConfig, prog="python -m services.sim",
+                                description="A TurtleBot3 Burger with a 360-beam LiDAR in a MuJoCo world.")
     add_bus_args(parser)
-    args = parser.parse_args(argv)
-    for name in ("deadline", "rate", "cmd_timeout", "duration"):
-        value = getattr(args, name)
-        if value is not None and not (math.isfinite(value) and value > 0):
-            parser.exit(2, f"error: --{name.replace('_', '-')} must be a positive number, got {value}\n")
-    if args.fleet is not None:
-        given = [name for name in ("world", "spawn", "seed", "duration") if getattr(args, name) is not None]
-        if given:
-            parser.exit(2, f"error: --fleet gives each robot its own {', '.join(given)}: leave out "
-                           f"--{' --'.join(given)}\n")
-        if not args.lockstep:
-            parser.exit(2, "error: --fleet steps its robots in lockstep: add --lockstep\n")
-        return args
-    args.world = DEFAULT_WORLD if args.world is None else args.world
-    args.seed = 0 if args.seed is None else args.seed
-    if args.spawn is not None:
-        try:
-            args.spawn = _parse_spawn(args.spawn)
-        except ValueError as exc:
-            parser.exit(2, f"error: {exc}\n")
-    return args
+    config, args = options.parse(SimConfig, parser, argv)
+    return (config if config.fleet is not None else config.single()), args
 
 
 @dataclass(frozen=True)
@@ -157,7 +99,7 @@ def read_fleet(path: str) -> list[FleetRobot]:
             try:
                 if not isinstance(spawn, list):
                     raise ValueError(spawn)
-                spawn = _parse_spawn(",".join(str(v) for v in spawn))
+                spawn = parse_spawn(",".join(str(v) for v in spawn))
             except ValueError:
                 raise ValueError(f"{where}: spawn is [x, y, yaw] (three numbers, metres and radians) or null, "
                                  f"got {spawn!r}") from None
@@ -220,17 +162,17 @@ class RobotSim:
 class SimService:
     """One episode of the simulation on the bus."""
 
-    def __init__(self, sim: Simulation, rt: ServiceRuntime, args: argparse.Namespace):
-        self.rt, self.args = rt, args
-        self.robot = RobotSim(sim, rt, args.robot, args.world, args.seed, args.duration)
+    def __init__(self, sim: Simulation, rt: ServiceRuntime, config: SimConfig, args: argparse.Namespace):
+        self.rt, self.config, self.args = rt, config, args
+        self.robot = RobotSim(sim, rt, args.robot, config.world, config.seed, config.duration)
         self.sim = sim
         self.commands = 0          # drive commands applied
         self.missed = 0            # lockstep periods with no command in time
         self.ignored = 0           # valid commands for a seq other than the one awaited
 
     def status(self) -> dict:
-        return {"world": self.args.world, "seed": self.args.seed, "lockstep": self.args.lockstep,
-                "drive": self.args.drive, "stamp": self.sim.stamp, "commands": self.commands,
+        return {"world": self.config.world, "seed": self.config.seed, "lockstep": self.config.lockstep,
+                "drive": self.config.drive, "stamp": self.sim.stamp, "commands": self.commands,
                 "missed": self.missed, "ignored": self.ignored, "collisions": self.robot.collisions}
 
     def settle(self) -> None:
@@ -251,14 +193,14 @@ class SimService:
             if self.robot.over:
                 reason = "duration"
                 break
-            if self.args.lockstep:
+            if self.config.lockstep:
                 v, w = self._command_for(self.sim.seq)
             else:
                 next_tick = max(next_tick + self.sim.period, time.monotonic())
                 newest = self._newest_until(next_tick)
                 if newest is not None:
                     (v, w), last_command = newest
-                if time.monotonic() - last_command > self.args.cmd_timeout:
+                if time.monotonic() - last_command > self.config.cmd_timeout:
                     v = w = 0.0
             if not self.rt.running:
                 break
@@ -268,7 +210,7 @@ class SimService:
     # -- commands ----------------------------------------------------------------------
     def _command_for(self, seq: int) -> tuple[float, float]:
         """Lockstep: the command for scan `seq`, or a stop once the deadline passes."""
-        end = time.monotonic() + self.args.deadline
+        end = time.monotonic() + self.config.deadline
         while self.rt.running:
             left = end - time.monotonic()
             if left <= 0:
@@ -306,14 +248,14 @@ class FleetSim:
     a stop), then publishes its next scan: the robots do not wait for one another, so the
     policy and the arbiter work on some robots' scans while the sim steps others."""
 
-    def __init__(self, robots: list[RobotSim], rt: ServiceRuntime, args: argparse.Namespace):
-        self.robots, self.rt, self.args = robots, rt, args
+    def __init__(self, robots: list[RobotSim], rt: ServiceRuntime, config: SimConfig, args: argparse.Namespace):
+        self.robots, self.rt, self.config, self.args = robots, rt, config, args
         self.awaiting: dict[str, tuple[RobotSim, float]] = {}   # robot -> (it, when its wait ends)
         self.commands = self.missed = self.ignored = 0
 
     def status(self) -> dict:
         return {"fleet": True, "robots": len(self.robots), "running": len(self.awaiting),
-                "lockstep": True, "drive": self.args.drive, "commands": self.commands, "missed": self.missed,
+                "lockstep": True, "drive": self.config.drive, "commands": self.commands, "missed": self.missed,
                 "ignored": self.ignored, "collisions": sum(r.collisions for r in self.robots)}
 
     def run(self) -> None:
@@ -354,7 +296,7 @@ class FleetSim:
         if r.over:
             r.episode("end", "duration")
         else:
-            self.awaiting[r.robot] = (r, time.monotonic() + self.args.deadline)
+            self.awaiting[r.robot] = (r, time.monotonic() + self.config.deadline)
 
     def _step(self, r: RobotSim, v: float, w: float) -> None:
         if not self.rt.running:
@@ -376,30 +318,31 @@ def settle(rt: ServiceRuntime, scan_keys: list[str], robot: str, own_tokens: int
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parse_args(argv)
+    config, args = parse_args(argv)
     try:
-        if args.fleet is not None:
+        if config.fleet is not None:
             sims = []
-            for e in read_fleet(args.fleet):
+            for e in read_fleet(config.fleet):
                 try:
-                    sims.append((e, Simulation(e.world, spawn=e.spawn, seed=e.seed, rate=args.rate)))
+                    sims.append((e, Simulation(e.world, spawn=e.spawn, seed=e.seed, rate=config.rate)))
                 except (WorldError, SpawnError) as exc:
-                    raise ValueError(f"--fleet {args.fleet}: robot {e.robot}: {exc}") from None
+                    raise ValueError(f"--fleet {config.fleet}: robot {e.robot}: {exc}") from None
         else:
-            sim = Simulation(args.world, spawn=args.spawn, seed=args.seed, rate=args.rate)
+            sim = Simulation(config.world, spawn=parse_spawn(config.spawn) if config.spawn is not None else None,
+                             seed=config.seed, rate=config.rate)
     except (WorldError, SpawnError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    drive = ("fleet_" if args.fleet is not None else "") + args.drive
+    drive = ("fleet_" if config.fleet is not None else "") + config.drive
     with open_session(args) as session:
         service = None
         with ServiceRuntime(NODE.only(drive), args.robot, session,
                             lambda: service.status() if service else {}) as rt:
-            if args.fleet is not None:
+            if config.fleet is not None:
                 service = FleetSim([RobotSim(sim, rt, e.robot, e.world, e.seed, e.duration) for e, sim in sims],
-                                   rt, args)
+                                   rt, config, args)
             else:
-                service = SimService(sim, rt, args)
+                service = SimService(sim, rt, config, args)
             rt.set_ready()
             service.run()
     return 0

@@ -181,13 +181,13 @@ def check(config: StackConfig, specs: list[ServiceSpec]) -> None:
     if "sim" in by_name and "services.sim" in by_name["sim"].command:
         from navsim.core import Simulation, SpawnError
         from navsim.world import WorldError
-        from services.sim.service import _parse_spawn
+        from services.sim.config import parse_spawn
 
         command = by_name["sim"].command
         world = option_value(command, "--world") or DEFAULT_WORLD
         spawn = option_value(command, "--spawn")
         try:
-            Simulation(world, spawn=_parse_spawn(spawn) if spawn else None)
+            Simulation(world, spawn=parse_spawn(spawn) if spawn else None)
         except (WorldError, SpawnError, ValueError) as exc:
             raise LaunchError(f"sim: {exc}") from None
     for name in config.options:
