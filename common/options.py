@@ -106,25 +106,38 @@ def _file_values(cls: type, path: str) -> dict[str, Any]:
     return values
 
 
+def _config(cls: type, args: argparse.Namespace) -> Any:
+    """The config of parsed options (over their --config file, over the defaults), the
+    options taken out of `args`; ValueError naming what is wrong."""
+    values = _file_values(cls, args.config) if args.config else {}
+    del args.config
+    for f, _ in _fields(cls):
+        given = getattr(args, f.name)
+        delattr(args, f.name)
+        if given is not None:
+            values[f.name] = tuple(given) if isinstance(given, list) else given
+    missing = [flag(f.name) for f, _ in _fields(cls) if f.default is REQUIRED and f.name not in values]
+    if missing:
+        raise ValueError(f"the following arguments are required: {', '.join(missing)}")
+    return cls(**values)
+
+
 def parse(cls: type, parser: argparse.ArgumentParser, argv: list[str] | None) -> tuple[Any, argparse.Namespace]:
     """The config the command line (over its --config file, over the defaults) gives, and
     the namespace of the parser's other options. A bad option or file ends the program with
     one line and status 2."""
     args = parser.parse_args(argv)
     try:
-        values = _file_values(cls, args.config) if args.config else {}
-        for f, _ in _fields(cls):
-            given = getattr(args, f.name)
-            delattr(args, f.name)
-            if given is not None:
-                values[f.name] = tuple(given) if isinstance(given, list) else given
-        missing = [flag(f.name) for f, _ in _fields(cls) if f.default is REQUIRED and f.name not in values]
-        if missing:
-            raise ValueError(f"the following arguments are required: {', '.join(missing)}")
-        config = cls(**values)
+        return _config(cls, args), args
     except ValueError as exc:
         parser.exit(2, f"error: {exc}\n")
-    return config, args
+
+
+def from_argv(cls: type, argv: list[str]) -> tuple[Any, list[str]]:
+    """The config a service's command-line options give, and those options that are not the
+    config's (the bus's), as they were; ValueError naming a bad one."""
+    args, rest = parser_for(cls, prog=cls.__name__, description="").parse_known_args(argv)
+    return _config(cls, args), rest
 
 
 def to_argv(config: Any) -> list[str]:

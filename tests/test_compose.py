@@ -1,5 +1,7 @@
 """compose.yaml's structure and how `wary up` plans from it (tests/test_compose_up.py runs it in Docker)."""
 import argparse
+import dataclasses
+import subprocess
 import sys
 
 import pytest
@@ -7,6 +9,7 @@ import yaml
 
 from wary import stack, up
 from wary.compose import COMPOSE_FILE, ROOT, ComposeError, stack_services
+from wary.stack.config import service_config
 
 DOC = yaml.safe_load(COMPOSE_FILE.read_text())
 
@@ -123,3 +126,30 @@ def test_plan_only_skip_and_replace():
 def test_plan_errors_say_what_was_wrong(argv, problem):
     with pytest.raises(ComposeError, match=problem):
         _plan(*argv)
+
+
+def test_compose_and_wary_up_run_each_service_with_the_same_config_but_the_runs_own_options():
+    compose = {s.name: s for s in stack_services()}
+    planned = {s.name: s for s in _plan()}
+    assert set(planned) == set(compose)
+    # What `wary up` sets for a run of its own (its --seed 0 and --duration 60); the rest is compose's.
+    run_options = {"sim": {"seed": 0, "duration": 60.0}, "policy": {"seed": 0}}
+    for name, spec in compose.items():
+        ours, bus = service_config(planned[name])
+        theirs, _ = service_config(spec)
+        assert bus == [], name
+        assert ours == dataclasses.replace(theirs, **run_options.get(name, {})), name
+
+
+def test_print_config_shows_every_option_of_every_service_and_starts_nothing(tmp_path):
+    from services.sim.config import SimConfig
+
+    done = subprocess.run([sys.executable, "-m", "wary.cli", "up", "--print-config", "--mode", "safety", "--lockstep",
+                           "--runs", str(tmp_path)], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    shown = yaml.safe_load(done.stdout)
+    assert list(shown) == [s.name for s in _plan()]
+    assert (shown["arbiter"]["mode"], shown["arbiter"]["deadline"], shown["policy"]["uncertainty"]) == \
+        ("safety", 0.5, "combined")
+    assert list(shown["sim"]) == [f.name for f in dataclasses.fields(SimConfig)]
+    assert list(tmp_path.iterdir()) == [], "a run folder was made"

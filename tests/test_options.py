@@ -27,6 +27,14 @@ CONVERTED = {"safety": SafetyConfig, "arbiter": ArbiterConfig, "recorder": Recor
              "sim": SimConfig}
 
 
+def test_every_service_has_its_config_and_the_launcher_knows_it():
+    from wary.stack.config import CONFIG_CLASSES
+
+    folders = {p.parent.name for p in (ROOT / "services").glob("*/__main__.py")}
+    assert set(CONVERTED) == folders
+    assert {name: cls.__name__ for name, cls in CONVERTED.items()} == CONFIG_CLASSES
+
+
 @pytest.mark.parametrize("name", CONVERTED)
 def test_every_field_has_a_type_a_default_and_a_doc_and_the_config_is_frozen(name):
     cls = CONVERTED[name]

@@ -64,7 +64,7 @@ from common.contract import DEFAULT_WORLD, MODES
 from common.progress import LiveLine
 from wary.compose import COMPOSE_FILE, ROOT
 from wary.export import DEFAULT_LISTEN as FOXGLOVE_LISTEN
-from wary.stack import RECORDING, LaunchError, RunResult, StackConfig, option_value, plan_services, service_line
+from wary.stack import RECORDING, LaunchError, RunResult, StackConfig, check, effective_config, option_value, plan_services, service_line
 from wary.stack import run as run_stack
 from wary.viewer import LOOPBACK
 
@@ -88,6 +88,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", metavar="FILE.yaml",
                    help="services' options by service and option name (see above); checked before "
                         "anything starts (default: none)")
+    p.add_argument("--print-config", action="store_true",
+                   help="print the whole stack's effective configuration (every option of every service, "
+                        "defaults included, as YAML) and exit without starting anything")
     p.add_argument("--only", action="append", metavar="NAMES",
                    help="run only these services (comma-separated; default: all of compose's)")
     p.add_argument("--skip", action="append", metavar="NAMES",
@@ -215,6 +218,16 @@ def what_ran(config: StackConfig, run_dir: Path, result: RunResult) -> list[tupl
     return rows
 
 
+def print_config(config: StackConfig, run_dir: Path) -> int:
+    """--print-config: what each service would run with, checked as a run would be."""
+    import yaml
+
+    specs = plan_services(config, run_dir)
+    check(config, specs)
+    print(yaml.safe_dump(effective_config(specs), sort_keys=False), end="")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     run_dir = Path(args.runs) / time.strftime("%Y-%m-%dT%H-%M-%S")
     console = LiveLine(sys.stdout)
@@ -227,6 +240,8 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         config = config_from(args)
+        if args.print_config:
+            return print_config(config, run_dir)
         result = run_stack(config, run_dir, say, status)
     except LaunchError as exc:
         print(f"wary up: error: {exc}", file=sys.stderr)

@@ -7,6 +7,8 @@ another command's arguments.
 - `plan_services(config, run_dir)`: compose's services, in depends_on order, with the
   config's options appended to each service's command (argparse keeps the last value, so
   they override compose's defaults).
+- `effective_config(specs)`: each planned service's every option, from its config dataclass
+  (services/<name>/config.py), what `wary up --print-config` shows.
 - `check(config)`: every option that can be judged before a process starts (robot name,
   duration, world, spawn, model file); `LaunchError` with one line naming what is wrong.
 - `Stack`: a rendezvous (a router-mode Zenoh session on a private unix socket, the local
@@ -21,10 +23,21 @@ another command's arguments.
 """
 # The package: config.py (StackConfig, plan_services, check), processes.py (the rendezvous,
 # Stack), launch.py (run, one_run, RunResult). Its users import from here.
-from wary.stack.config import RECORDING, REPEATABLE, LaunchError, StackConfig, check, option_value, plan_services, with_options
+from wary.stack.config import (
+                               RECORDING,
+                               REPEATABLE,
+                               LaunchError,
+                               StackConfig,
+                               check,
+                               effective_config,
+                               option_value,
+                               plan_services,
+                               with_options,
+)
 from wary.stack.launch import RunResult, one_run, run
 from wary.stack.processes import READY_TIMEOUT_S, Stack, interrupt_on_signals, open_rendezvous, service_line, start_secure_router
 
 __all__ = ["RECORDING", "READY_TIMEOUT_S", "REPEATABLE", "LaunchError", "RunResult", "Stack", "StackConfig", "check",
+           "effective_config",
            "interrupt_on_signals", "one_run", "open_rendezvous", "option_value", "plan_services", "run",
            "service_line", "start_secure_router", "with_options"]

@@ -142,6 +142,46 @@ def ros2_services(specs: list[ServiceSpec]) -> list[ServiceSpec]:
     return [s for s in specs if s.name != "sim"] + [bridge]
 
 
+# Each project service's config dataclass, by compose's service name (services/<name>/config.py).
+CONFIG_CLASSES = {"sim": "SimConfig", "policy": "PolicyConfig", "safety": "SafetyConfig", "arbiter": "ArbiterConfig",
+                  "expert": "ExpertConfig", "recorder": "RecorderConfig", "trainer": "TrainerConfig",
+                  "ros2": "Ros2Config"}
+
+
+def service_config(spec: ServiceSpec):
+    """The config a project service's planned command runs it with (its defaults included),
+    and that command's other options (the bus's); None for a command that is not
+    `python -m services.<name>` of a service with a config."""
+    import importlib
+
+    from common import options
+
+    module = spec.command[2] if spec.command[1:2] == ["-m"] and len(spec.command) > 2 else ""
+    name = module.removeprefix("services.")
+    if module != f"services.{name}" or name not in CONFIG_CLASSES:
+        return None
+    cls = getattr(importlib.import_module(f"services.{name}.config"), CONFIG_CLASSES[name])
+    return options.from_argv(cls, spec.command[3:])
+
+
+def effective_config(specs: list[ServiceSpec]) -> dict[str, dict]:
+    """The whole stack's effective configuration, by service: each project service's every
+    option (from its config dataclass) and any bus options its command gives; a command of
+    another program as it is."""
+    import dataclasses
+
+    out: dict[str, dict] = {}
+    for spec in specs:
+        parsed = service_config(spec)
+        if parsed is None:
+            out[spec.name] = {"command": list(spec.command)}
+            continue
+        config, bus = parsed
+        fields = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(config).items()}
+        out[spec.name] = {**fields, **({"bus options": bus} if bus else {})}
+    return out
+
+
 def option_value(command: list[str], flag: str) -> str | None:
     """The last value of `flag` in a command line (`--flag V` or `--flag=V`), as argparse reads it."""
     value = None
