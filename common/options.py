@@ -13,7 +13,10 @@ default and meaning, from which the command line, `--config FILE` and the docs' 
     config, args = options.parse(SafetyConfig, parser, argv)
 
 A field `risk_profile` is the option `--risk-profile`. Types: str, int, float, `X | None`
-(no default), bool (a flag, off by default) and tuple[str, ...] (a repeatable option).
+(None: not given, the field's doc says what then), bool (a flag, off by default) and
+tuple[str, ...] (a repeatable option). `to_argv(config)` is the command line that gives a
+config back; `from_argv(cls, argv)` reads one out of a command (the launcher's
+`wary up --print-config`); `markdown_table(cls)` is the docs' table.
 `--config FILE` reads a YAML map of field names to values; the command line overrides the
 file; a key the config does not have is refused in one line naming it. A check in
 `__post_init__` runs for a config from the command line, a file or code alike.
@@ -65,7 +68,8 @@ def parser_for(cls: type, prog: str, description: str, epilog: str | None = None
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     for f, hint in _fields(cls):
         doc, metavar = f.metadata["doc"], f.metadata["metavar"]
-        if f.default not in (None, False, (), REQUIRED):
+        # None, off and () read as their docs say ("none: ..."); 0 is a default like any other.
+        if not (f.default is None or f.default is False or f.default == () or f.default is REQUIRED):
             doc += f" (default {', '.join(f.default) if isinstance(f.default, tuple) else f.default})"
         base = _base_type(hint)
         if base is bool:
@@ -74,8 +78,9 @@ def parser_for(cls: type, prog: str, description: str, epilog: str | None = None
             parser.add_argument(flag(f.name), action="append", default=None, metavar=metavar, help=doc)
         else:
             parser.add_argument(flag(f.name), type=base, default=None, metavar=metavar, help=doc)
+    first = dataclasses.fields(cls)[0].name
     parser.add_argument("--config", metavar="FILE",
-                        help="a YAML map of these options (field names, e.g. risk_profile: paper); "
+                        help=f"a YAML map of these options by field name (e.g. {first}: ... for {flag(first)}); "
                              "the command line overrides it")
     return parser
 

@@ -95,4 +95,8 @@ def test_the_help_shows_each_option_with_its_default():
                           capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert done.returncode == 0
     assert "--risk-profile NAME" in done.stdout and "(default footprint)" in done.stdout
-    assert "--config FILE" in done.stdout and "--robot" in done.stdout
+    assert "--config FILE" in done.stdout and "risk_profile: ... for --risk-profile" in done.stdout
+    assert "--robot" in done.stdout
+    done = subprocess.run([sys.executable, "-m", "services.ros2", "--help"], capture_output=True, text=True,
+                          timeout=60, cwd=ROOT)
+    assert "the robot's ROS_DOMAIN_ID (default 0)" in done.stdout, "a default of 0 is shown like any other"
