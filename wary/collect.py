@@ -26,7 +26,7 @@ from pathlib import Path
 from common.bus import add_robot_arg
 from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, WORLDS
 from common.progress import Progress
-from services.expert.service import STYLES
+from services.expert.config import STYLES
 from wary.errors import CommandError, Interrupted, UsageError, signal_of
 from wary.places import RUN_BYTES_PER_SIM_S, check_output_place, refuse_writing_over_inputs
 from wary.stack import StackConfig, one_run
