@@ -93,11 +93,26 @@ def parameter_count(net: nn.Module) -> int:
     return sum(p.numel() for p in net.parameters())
 
 
+# The fewest rows a layer is given where a row's result must not depend on its batch: MKL and
+# oneDNN take other kernels for one or two rows than for more (measured on an AMD EPYC: a
+# one-scan convolution and a two-row product differ from the same rows in a larger batch in
+# the last bit; from 8 rows on they agree), so a scan alone must not meet the one-row kernel.
+MIN_ROWS = 8
+
+
+def rows_alike(layer, x: torch.Tensor) -> torch.Tensor:
+    """layer(x), each row's result the same whatever batch it comes in: fewer than MIN_ROWS
+    rows are padded (with copies of the first) to MIN_ROWS and the padding dropped."""
+    if len(x) >= MIN_ROWS or len(x) == 0:
+        return layer(x)
+    return layer(torch.cat([x, x[:1].expand(MIN_ROWS - len(x), *x.shape[1:])]))[:len(x)]
+
+
 @torch.no_grad()
 def deterministic_forward(net: PolicyNet, x: torch.Tensor) -> torch.Tensor:
     """The network with dropout off (inverted dropout needs no rescaling here): (B, 2) for
-    one scan (beams,) (B = 1) or B scans (B, beams)."""
-    return net.head(net.hidden(net.block2(net.block1(x.reshape(-1, net.config.beams)))))
+    one scan (beams,) (B = 1) or B scans (B, beams), each row as it comes in any batch."""
+    return rows_alike(lambda h: net.head(net.hidden(net.block2(net.block1(h)))), x.reshape(-1, net.config.beams))
 
 
 def summarize(outs: torch.Tensor) -> list[tuple[float, float, float, float, float]]:

@@ -79,7 +79,7 @@ def test_the_walkthrough_train_from_a_bag_then_drive_back_through_the_bridge(run
     peer = RobotPeer(endpoint)
     proc = subprocess.Popen([sys.executable, "-m", "wary.cli", "up", "--ros2", "--connect", endpoint,
                              "--duration", "0", "--skip", "expert,trainer", "--robot", "walk",
-                             "--model", str(model), "--runs", str(tmp_path / "runs")],
+                             "--model", str(model), "--out", str(tmp_path / "runs")],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines: list[str] = []
     threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True).start()
@@ -101,7 +101,7 @@ def test_the_walkthrough_train_from_a_bag_then_drive_back_through_the_bridge(run
         proc.wait(timeout=60)
         peer.close()
         router.close()
-    assert proc.returncode == 0 and len(twists) >= 10, "".join(lines[-40:])
+    assert proc.returncode == 130 and len(twists) >= 10, "".join(lines[-40:])   # Ctrl-C (docs/cli.md)
     for payload, _ in twists:
         twist = TYPESTORE.deserialize_cdr(payload, TWIST)
         assert abs(twist.linear.x) <= 0.22 and abs(twist.angular.z) <= 2.84
