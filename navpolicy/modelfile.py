@@ -16,6 +16,10 @@ from the network itself, so they cannot disagree with the weights):
     ensemble       dict, optional: {"members": N, "seeds": [...], "weights_sha256": [...]};
                    the file then also holds "members", the state dicts of members 2..N (the
                    network above is member 1), all of the card's architecture
+    reference      dict, optional: {"scales": ReferenceScales, "corpus": ..., "training": ...}
+                   (navpolicy/reference.py, `wary reference`); the file then also holds
+                   "reference", the state dict of the reference network, of the card's
+                   architecture
 """
 from __future__ import annotations
 
@@ -32,6 +36,7 @@ import torch
 from common.files import atomic_write, file_sha256
 from navpolicy.network import NetConfig, PolicyNet, parameter_count
 from navpolicy.preprocess import Preprocessing
+from navpolicy.reference import ReferenceScales
 from navpolicy.uncertainty import Calibration, NoveltyIndex
 
 # The model `wary up` and the policy service load when given none (models/README.md).
@@ -53,6 +58,8 @@ class Model:
     novelty: NoveltyIndex | None = None         # with a card's uncertainty section only
     calibration: Calibration | None = None
     members: list[PolicyNet] = field(default_factory=list)   # net first; empty without an ensemble
+    reference: PolicyNet | None = None           # with a card's reference section only (`wary reference`)
+    reference_scales: ReferenceScales | None = None
 
     @property
     def name(self) -> str:
@@ -64,10 +71,14 @@ def _weights(net: PolicyNet) -> dict:
 
 
 def save_model(path: str | os.PathLike, net: PolicyNet, card: dict,
-               novelty_reference=None, members: list[PolicyNet] = ()) -> str:
-    """Write net and card (and the novelty reference cells its uncertainty section needs, and
-    an ensemble's other members) to `path` atomically (a watcher never sees half a file);
-    returns the file's sha256."""
+               novelty_reference=None, members: list[PolicyNet] = (), reference: PolicyNet | None = None) -> str:
+    """Write net and card (and the novelty reference cells its uncertainty section needs, an
+    ensemble's other members, and the reference network of a card's reference section) to
+    `path` atomically (a watcher never sees half a file); returns the file's sha256."""
+    if ("reference" in card) != (reference is not None):
+        raise ModelError("a card's reference section and the reference network go together")
+    if reference is not None and (reference.config != net.config or reference.prep != net.prep):
+        raise ModelError("the reference network must have the network's architecture and preprocessing")
     if ("uncertainty" in card) != (novelty_reference is not None):
         raise ModelError("a card's uncertainty section and the novelty reference go together")
     if ("ensemble" in card) != bool(members) or (members and card["ensemble"].get("members") != len(members) + 1):
@@ -83,6 +94,8 @@ def save_model(path: str | os.PathLike, net: PolicyNet, card: dict,
             "state_dict": _weights(net)}
     if members:
         blob["members"] = [_weights(m) for m in members]
+    if reference is not None:
+        blob["reference"] = _weights(reference)
     if novelty_reference is not None:
         blob["novelty_reference"] = torch.from_numpy(np.ascontiguousarray(novelty_reference, dtype=np.float32))
     with atomic_write(path) as f:
@@ -140,7 +153,8 @@ def load_model(path: str | os.PathLike, sha256: str | None = None) -> Model:
         raise ModelError(f"{where}: weights contain NaN or inf")
     net.eval()
     novelty, calibration = _uncertainty(blob, card, net, where)
-    return Model(net, card, str(path), digest, novelty, calibration, _members(blob, card, net, where))
+    return Model(net, card, str(path), digest, novelty, calibration, _members(blob, card, net, where),
+                 *_reference(blob, card, net, where))
 
 
 def _members(blob: dict, card: dict, net: PolicyNet, where: str) -> list[PolicyNet]:
@@ -166,6 +180,29 @@ def _members(blob: dict, card: dict, net: PolicyNet, where: str) -> list[PolicyN
     if card.get("uncertainty", {}).get("ensemble_at_quantile") is None:
         raise ModelError(f"{where}: an ensemble's card needs uncertainty.ensemble_at_quantile (its u's scale)")
     return members
+
+
+def _reference(blob: dict, card: dict, net: PolicyNet, where: str) -> tuple:
+    """The reference network and its scales of a card's reference section; (None, None) without one."""
+    if "reference" not in card:
+        return None, None
+    if "uncertainty" not in card:
+        raise ModelError(f"{where}: a reference needs the card's uncertainty section (its novelty reference)")
+    try:
+        scales = ReferenceScales.from_card(card["reference"]["scales"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ModelError(f"{where}: bad reference section in the card ({type(exc).__name__}: {exc})") from None
+    if not isinstance(blob.get("reference"), dict):
+        raise ModelError(f"{where}: the card has a reference section but the file holds no reference network")
+    reference = PolicyNet(net.config, net.prep)
+    try:
+        reference.load_state_dict(blob["reference"], strict=True)
+    except Exception as exc:
+        first = str(exc).replace("\n", " ").replace("\t", "")[:200]
+        raise ModelError(f"{where}: the reference network does not match the card's architecture ({first})") from None
+    if not all(torch.isfinite(p).all() for p in reference.parameters()):
+        raise ModelError(f"{where}: the reference network has NaN or inf weights")
+    return reference.eval(), scales
 
 
 def _uncertainty(blob: dict, card: dict, net: PolicyNet, where: str):

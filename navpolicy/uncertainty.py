@@ -11,6 +11,11 @@
 - `combined`: the largest of the two, each divided by its value at the calibration quantile
   (the 90th percentile over the held-out split of the training data), and of the sensor's
   score. Any one alone raises u.
+- `reference` (navpolicy/reference.py): a learned error estimate, the gap between the
+  policy's command and a reference network's trained on a broad expert corpus, with MC
+  spread, a novelty step and the sensor's score. It ranks the policy's own errors inside
+  unfamiliar worlds, where the others do not. Needs a model file that holds a reference
+  (`wary reference`).
 - `ensemble` (Lakshminarayanan et al. 2017): N networks trained alike from N seeds, dropout
   off; the command is their mean and u their spread hypot(sigma_v, sigma_w), divided by its
   value at the calibration quantile. Needs a model file that holds the members
@@ -47,8 +52,9 @@ import torch
 from common.contract import U_HIGH, U_MEDIUM  # the scale every estimator publishes on
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.network import PolicyNet, summarize
+from navpolicy.reference import ReferenceScales, reference_u
 
-ESTIMATORS = ("mc", "novelty", "combined", "ensemble")
+ESTIMATORS = ("mc", "novelty", "combined", "ensemble", "reference")
 # Chosen by `wary calibrate` (README, "Uncertainty"): what a model trained now records.
 DEFAULT_ESTIMATOR = "combined"
 # The least a calibration quantile may be: far below any real spread or distance.
@@ -209,9 +215,13 @@ def ensemble_quantile(spread_held: np.ndarray, config: NoveltyConfig = NoveltyCo
 
 
 def publish_u(estimator: str, spread: np.ndarray, novelty: np.ndarray | None, sensor: np.ndarray | None,
-              calibration: Calibration | None) -> np.ndarray:
+              calibration: Calibration | None, gap: np.ndarray | None = None,
+              scales: ReferenceScales | None = None) -> np.ndarray:
     """The u the arbiter's thresholds apply to, for each scan. `spread` is hypot(sigma_v,
-    sigma_w) of the estimator's own passes: MC dropout's, or the ensemble members'."""
+    sigma_w) of the estimator's own passes: MC dropout's, or the ensemble members'. `gap` and
+    `scales`: the policy's gap to its reference network and their scales (`reference` only)."""
+    if estimator == "reference":
+        return reference_u(gap, spread, novelty, sensor, scales)
     if estimator == "mc":
         return np.asarray(spread, dtype=np.float64)
     if estimator == "ensemble":

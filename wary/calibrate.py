@@ -114,7 +114,7 @@ def state_sets(quick: bool, generated: int) -> dict[str, tuple[np.ndarray, np.nd
 
 def estimators_of(model) -> tuple[str, ...]:
     from navpolicy.uncertainty import ESTIMATORS
-    return ESTIMATORS if model.members else tuple(e for e in ESTIMATORS if e != "ensemble")
+    return tuple(e for e in ESTIMATORS if (e != "ensemble" or model.members) and (e != "reference" or model.reference))
 
 
 def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
@@ -126,6 +126,7 @@ def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
     from navpolicy.mc_dropout import mask_rng, mc_forward_batch
     from navpolicy.network import summarize
     from navpolicy.preprocess import preprocess
+    from navpolicy.reference import reference_gap
     from navpolicy.uncertainty import collapsed_states, publish_u, raise_collapsed, scan_cells
     x = preprocess(scans, RANGE_MIN, model.net.prep)
     xt = torch.from_numpy(x)
@@ -134,6 +135,7 @@ def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
     sensor = model.calibration.sensor_score(x, np.isnan(scans).mean(axis=1))
     collapsed = collapsed_states(model.net, xt, out[:, 4], model.calibration)
     result = {"command": {}, "sigma": out[:, 2:4], "u_mc": out[:, 4], "novelty": novelty, "collapsed": collapsed}
+    gap = None if model.reference is None else reference_gap(model.reference, xt, out[:, :2])
     for name in estimators_of(model):
         if name == "ensemble":    # its own command, the members' mean; no collapse (services/policy)
             ens = np.array(summarize(ensemble_forward_batch(model.members, xt)))
@@ -141,7 +143,8 @@ def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
             result[name] = publish_u(name, ens[:, 4], novelty, sensor, model.calibration)
         else:
             result["command"][name] = out[:, :2]
-            result[name] = raise_collapsed(publish_u(name, out[:, 4], novelty, sensor, model.calibration), collapsed)
+            result[name] = raise_collapsed(publish_u(name, out[:, 4], novelty, sensor, model.calibration, gap,
+                                                     model.reference_scales), collapsed)
     return result
 
 
@@ -154,6 +157,7 @@ def cost_per_scan(model, scan: np.ndarray, repeats: int) -> dict[str, float]:
     from navpolicy.mc_dropout import mask_rng, mc_forward_batch
     from navpolicy.network import summarize
     from navpolicy.preprocess import preprocess
+    from navpolicy.reference import reference_gap
     from navpolicy.uncertainty import collapsed_states, scan_cells
     rng = mask_rng(0)
 
@@ -173,13 +177,21 @@ def cost_per_scan(model, scan: np.ndarray, repeats: int) -> dict[str, float]:
     def both():
         references(mc())
 
+    def reference():
+        x = prepared()
+        out = summarize(mc_forward_batch(model.net, x, 20, rng))
+        collapsed_states(model.net, x, [r[4] for r in out], model.calibration)
+        references(x)
+        reference_gap(model.reference, x, np.array([r[:2] for r in out]))
+
     def ensemble():
         x = prepared()
         summarize(ensemble_forward_batch(model.members, x))
         references(x)
 
     times = {}
-    for name, fn in (("mc", mc), ("novelty", both), ("combined", both), ("ensemble", ensemble)):
+    for name, fn in (("mc", mc), ("novelty", both), ("combined", both), ("ensemble", ensemble),
+                     ("reference", reference)):
         if name not in estimators_of(model):
             continue
         for _ in range(20):
@@ -237,6 +249,7 @@ def gaussian_calibration(sigma: np.ndarray, residual: np.ndarray) -> dict:
 
 def evaluate(sets: dict, model, seed: int) -> dict:
     per_set = {name: estimate(model, scans, seed) for name, (scans, _) in sets.items()}
+    worlds = [name for name in sets if name in WORLD_POOL or name.startswith("indoor_")]
     results = {}
     for est in estimators_of(model):
         errors = {name: np.abs(per_set[name]["command"][est] - labels).sum(axis=1)
@@ -250,6 +263,9 @@ def evaluate(sets: dict, model, seed: int) -> dict:
             "auroc": auroc_of,
             "spearman_pooled": spearman(pooled_u, pooled_error),
             "spearman_id": spearman(per_set["id"][est], errors["id"]),
+            "spearman_worlds": spearman(np.concatenate([per_set[n][est] for n in worlds]),
+                                        np.concatenate([errors[n] for n in worlds])),
+            "spearman_per_set": {name: spearman(per_set[name][est], errors[name]) for name in sets},
             "aurc": aurc(pooled_u, pooled_error),
             # against the oracle of the estimator's own command's errors (the ensemble's differ)
             "aurc_over_oracle": aurc(pooled_u, pooled_error) / aurc(pooled_error, pooled_error),
@@ -263,6 +279,11 @@ def evaluate(sets: dict, model, seed: int) -> dict:
     collapsed = {name: float(per_set[name]["collapsed"].mean()) for name in sets}
     return {"estimators": results, "states": sizes, "mean_error": results["mc"]["mean_error"],
             "collapsed_share": collapsed, "_per_set": per_set}
+
+
+# The issue's pool for "does u rank the policy's errors": the training world from unseen spawns,
+# its clockwise circuit, and every unfamiliar indoor world (no corrupted sensor, no empty floor).
+WORLD_POOL = ("id", "clockwise", "house")
 
 
 # -- report -------------------------------------------------------------------------------
@@ -284,6 +305,12 @@ def markdown(report: dict, command: str, machine: str) -> str:
         lines.append(f"| {name} | " + " | ".join(f"{r['auroc'][s]:.3f}" for s in shifted)
                      + f" | {r['spearman_pooled']:.3f} | {r['spearman_id']:.3f} | "
                        f"{r['aurc_over_oracle']:.2f} | {report['cost_ms'][name]:.2f} |")
+    sets = list(report["states"])
+    lines += ["", "Spearman(u, error) inside each set, and pooled over the worlds (id, clockwise, house, indoor_*):", "",
+              "| estimator | worlds pooled | " + " | ".join(sets) + " |", "|" + "---|" * (len(sets) + 2)]
+    for name, r in ests.items():
+        lines.append(f"| {name} | {r['spearman_worlds']:.3f} | "
+                     + " | ".join(f"{r['spearman_per_set'][s]:.3f}" for s in sets) + " |")
     g = ests["mc"]["gaussian"]
     lines += ["", f"MC dropout's (sigma_v, sigma_w) as a Gaussian predictive spread: NLL {g['nll']:.2f}, "
                   f"{g['within_1_sigma']:.1%} of errors within 1 sigma (0.683 if calibrated), "

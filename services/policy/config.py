@@ -31,7 +31,9 @@ class PolicyConfig:
                                     "(distance to the training scans) or combined (the largest of MC spread, novelty "
                                     "and the sensor's score, each on the card's calibrated scale; what compose.yaml "
                                     "runs) or ensemble (the spread of the members of a `wary train --ensemble N` "
-                                    "file, on its calibrated scale; the command is their mean)",
+                                    "file, on its calibrated scale; the command is their mean) or reference (the "
+                                    "learned error estimate: the command's gap to the file's reference network, MC "
+                                    "spread and a novelty step; `wary reference` adds one)",
                               metavar="|".join(ESTIMATORS))
 
     def __post_init__(self):

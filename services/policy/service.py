@@ -1,13 +1,15 @@
 """The policy service: one MC-dropout velocity command and its uncertainty per scan.
 
     python -m services.policy [--model PATH] [--samples T] [--deterministic] [--seed N] [--fleet]
-                              [--threads N] [--uncertainty mc|novelty|combined|ensemble]
+                              [--threads N] [--uncertainty mc|novelty|combined|ensemble|reference]
 
 u is the estimator's (navpolicy/uncertainty.py): by default `mc`, the contract's
 u = hypot(sigma_v, sigma_w); the stack (compose.yaml) runs `--uncertainty combined`, the
 estimator `wary calibrate` chose, which needs a model whose card has an uncertainty
 section; `ensemble` needs a file of several members (`wary train --ensemble N`), whose mean
-is then the command. Every message also carries `uncertainty` (the estimator), `novelty`
+is then the command; `reference` (the learned error estimate, navpolicy/reference.py) needs a
+file with a reference network (`wary reference`) and adds `reference_gap`.
+Every message also carries `uncertainty` (the estimator), `novelty`
 (distance to the training scans) and `sensor` (the scan's sensor score) when the model has a
 reference, and, except under `ensemble`, `u_mc` (the MC-dropout spread) and `collapsed` (all
 hidden units off, or MC u below the card's floor: u is then raised to the matrix's high
@@ -44,6 +46,7 @@ from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
 from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
+from navpolicy.reference import reference_gap
 from navpolicy.uncertainty import collapsed_states, publish_u, raise_collapsed, scan_cells
 from services.policy.config import PolicyConfig
 
@@ -110,6 +113,9 @@ def estimator_for(requested: str, model: Model) -> str:
     if requested != "mc" and model.calibration is None:
         raise ModelError(f"model {model.name} ({model.path}) has no novelty reference, which --uncertainty "
                          f"{requested} needs: retrain it with this version (wary train), or use --uncertainty mc")
+    if requested == "reference" and model.reference is None:
+        raise ModelError(f"model {model.name} ({model.path}) holds no reference network, which --uncertainty "
+                         f"reference needs: add one with `wary reference`, or use another --uncertainty")
     if requested == "ensemble" and not model.members:
         raise ModelError(f"model {model.name} ({model.path}) holds one network, --uncertainty ensemble needs "
                          f"several: train one with `wary train --ensemble 5`, or use another --uncertainty")
@@ -258,11 +264,16 @@ class Policy:
         if cal is not None:
             novelty = model.novelty.distance(scan_cells(x.numpy(), cal.config.cell))
             sensor = cal.sensor_score(x.numpy(), nan_share)
-        u = raise_collapsed(publish_u(self.estimator, spread, novelty, sensor, cal), collapsed)
+        gap = None
+        if self.estimator == "reference":
+            gap = reference_gap(model.reference, x, np.array([r[:2] for r in results]))
+        u = raise_collapsed(publish_u(self.estimator, spread, novelty, sensor, cal, gap, model.reference_scales),
+                            collapsed)
         out = [(v, w, sv, sw, float(ui)) for (v, w, sv, sw, _), ui in zip(results, u)]
         extra = [{"uncertainty": self.estimator,
                   **({} if ensemble else {"u_mc": float(spread[i]), "collapsed": bool(collapsed[i])}),
-                  **({"novelty": float(novelty[i]), "sensor": float(sensor[i])} if cal is not None else {})}
+                  **({"novelty": float(novelty[i]), "sensor": float(sensor[i])} if cal is not None else {}),
+                  **({} if gap is None else {"reference_gap": float(gap[i])})}
                  for i in range(len(spread))]
         return out, extra
 

@@ -1,0 +1,165 @@
+"""Does u rank the policy's own errors? Every estimator, and the reference estimate's variants,
+on expert-labelled states of worlds the reference never saw (issue 26; docs/uncertainty.md).
+
+    .venv/bin/python bench/uncertainty/reference_study.py --model M --out docs/results/uncertainty/reference_study.md
+
+M is a model file with a reference network (`wary reference`, whose corpus is turtlebot3_world
+and indoor_5... indoor_39). The pool, each set 4 runs of 250 expert-driven scans (seeds 100-103):
+  id          the training world from spawns no training run used
+  clockwise   id's spawns, the expert mirrored (the other way round the circuit)
+  house       the hand-made house (no generated world is like it)
+  near_K      the training world with three obstacles added (a box, a cylinder, a box; seeded K)
+  indoor_0-4  procedural indoor worlds held out of the reference's corpus
+Per estimator: Spearman(u, error) pooled and inside each set, AURC over the oracle's (keep the
+lowest u first), AUROC of each set against id. Error: |v - v_expert| + |w - w_expert| of the
+policy's MC mean. The variants rebuild u from the same terms, so the step's parameters and the
+combination can be compared; the shipped formula is navpolicy/reference.py's.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from common.contract import U_MEDIUM
+from wary.calibrate import aurc, auroc, estimate, spearman
+
+ROOT = Path(__file__).resolve().parents[2]
+
+UNFAMILIAR = ["house"] + [f"indoor_{k}" for k in range(5)]
+NEAR = ["near_0", "near_1", "near_2"]
+POOL = ["id", "clockwise"] + UNFAMILIAR + NEAR
+
+
+def near_shift(k: int, folder: Path) -> str:
+    """turtlebot3_world with three obstacles added, away from the pillars and the spawn."""
+    rng = np.random.default_rng(1000 + k)
+    geoms = []
+    for j in range(3):
+        while True:
+            x, y = rng.uniform(-2.2, 2.2, 2)
+            pillars = min(np.hypot(x - px, y - py) for px in (-1.1, 0, 1.1) for py in (-1.1, 0, 1.1))
+            if pillars > 0.45 and np.hypot(x + 2, y + 0.5) > 0.5:
+                break
+        shape = 'type="box" size="0.15 0.15 0.25"' if j % 2 == 0 else 'type="cylinder" size="0.12 0.25"'
+        geoms.append(f'<geom name="shift_{j}" {shape} pos="{x:.3f} {y:.3f} 0.25" rgba="0.8 0.3 0.2 1"/>')
+    text = (ROOT / "worlds" / "turtlebot3_world.xml").read_text()
+    text = text.replace("</worldbody>", "\n".join(geoms) + "\n</worldbody>", 1)
+    path = folder / f"near_{k}.xml"
+    path.write_text(text.replace('model="turtlebot3_world"', f'model="near_{k}"'))
+    return str(path)
+
+
+def state_sets(folder: Path) -> dict:
+    from wary.states import expert_drive
+    from worlds.generate import write_world
+
+    def drive(world, mirrored=False):
+        parts = [expert_drive(world, s, 250, mirrored=mirrored) for s in range(100, 104)]
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    worlds = {"id": "turtlebot3_world", "house": "house"}
+    worlds.update({f"indoor_{k}": str(write_world(k, folder / f"indoor_{k}.xml")) for k in range(5)})
+    worlds.update({f"near_{k}": near_shift(k, folder) for k in range(3)})
+    sets = {name: drive(world) for name, world in worlds.items()}
+    sets["clockwise"] = drive("turtlebot3_world", mirrored=True)
+    return sets
+
+
+def variants(terms: dict, scales) -> dict:
+    """u rebuilt from the terms, each on its scale (held-out training-world quantiles)."""
+    gap, mc, nov = terms["gap"] / scales.gap_at_quantile, terms["u_mc"] / scales.mc_at_quantile, \
+        terms["novelty"] / scales.novelty_at_quantile
+    e = np.maximum(gap, mc)
+    out = {"gap alone": gap, "max(gap, mc)": e, "max(gap, mc) * sqrt(novelty)": e * np.sqrt(nov),
+           "max(gap, mc, novelty) (a max, as combined)": np.maximum(e, nov)}
+    for height, start, width in ((1, 1.0, 0.5), (3, 0.8, 0.4), (4, 1.0, 0.3), (6, 0.9, 0.6)):
+        out[f"max(gap, mc) + {height} step({start}, {width})"] = \
+            e + height * np.clip((nov - start) / width, 0, 1)
+    return out
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--model", required=True, help="a model file with a reference network")
+    p.add_argument("--out", required=True, help="the markdown report to write")
+    args = p.parse_args()
+    from navpolicy.modelfile import load_model
+    from navpolicy.reference import reference_gap
+
+    model = load_model(args.model)
+    if model.reference is None:
+        p.error(f"{args.model} has no reference network: give one `wary reference` wrote")
+    t0 = time.monotonic()
+    with tempfile.TemporaryDirectory() as folder:
+        sets = state_sets(Path(folder))
+    print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
+
+    import torch
+
+    from common.robot import RANGE_MIN
+    from navpolicy.preprocess import preprocess
+    scores, errors = {}, {}
+    for name in POOL:
+        scans, labels = sets[name]
+        est = estimate(model, scans, seed=0)
+        command = est["command"]["mc"]
+        errors[name] = np.abs(command - labels).sum(axis=1)
+        x = torch.from_numpy(preprocess(scans, RANGE_MIN, model.net.prep))
+        terms = {"gap": reference_gap(model.reference, x, command), "u_mc": est["u_mc"], "novelty": est["novelty"]}
+        scores[name] = {e: est[e] for e in ("mc", "novelty", "combined", "reference")}
+        scores[name].update(variants(terms, model.reference_scales))
+
+    rows = []
+    for estimator in scores["id"]:
+        u = np.concatenate([scores[n][estimator] for n in POOL])
+        err = np.concatenate([errors[n] for n in POOL])
+        within = {n: spearman(scores[n][estimator], errors[n]) for n in POOL}
+        far = {n: auroc(scores[n][estimator], scores["id"][estimator]) for n in UNFAMILIAR + NEAR}
+        rows.append((estimator, spearman(u, err), aurc(u, err) / aurc(err, err), within, far))
+    world_mean = np.concatenate([np.full(len(errors[n]), errors[n].mean()) for n in POOL])
+    err = np.concatenate([errors[n] for n in POOL])
+
+    lines = ["# The reference estimate against the others: does u rank the policy's errors?", "",
+             f"`.venv/bin/python bench/uncertainty/reference_study.py --model {args.model} --out {args.out}` on "
+             f"{cpu_model()}, {platform.machine()}; model `{model.name}`, reference corpus "
+             f"{', '.join(model.card['reference']['corpus']['worlds'][:2])} ... "
+             f"{model.card['reference']['corpus']['worlds'][-1]} ({model.card['reference']['corpus']['samples']} scans).",
+             "", "Targets (issue 26): Spearman >= 0.6 pooled and >= 0.4 inside each unfamiliar world; AURC <= 1.5x "
+             "the oracle's; AUROC >= 0.95 far, >= 0.90 near.", "",
+             "| estimator | Spearman pooled | AURC / oracle | least Spearman inside an unfamiliar world | "
+             + " | ".join(f"Spearman {n}" for n in POOL) + " | least AUROC far | " + " | ".join(f"AUROC {n}" for n in NEAR) + " |",
+             "|" + "---|" * (len(POOL) + len(NEAR) + 5)]
+    for estimator, pooled, ratio, within, far in rows:
+        lines.append(f"| {estimator} | {pooled:.3f} | {ratio:.2f} | {min(within[n] for n in UNFAMILIAR):.3f} | "
+                     + " | ".join(f"{within[n]:.3f}" for n in POOL)
+                     + f" | {min(far[n] for n in UNFAMILIAR):.3f} | " + " | ".join(f"{far[n]:.3f}" for n in NEAR) + " |")
+    lines += ["", f"A score that knew each set's mean error exactly: Spearman {spearman(world_mean, err):.3f}, "
+                  f"AURC / oracle {aurc(world_mean, err) / aurc(err, err):.2f} (telling worlds apart alone).",
+              "Mean error per set: " + ", ".join(f"{n} {errors[n].mean():.3f}" for n in POOL) + ".",
+              f"`reference` is the shipped formula (U_MEDIUM = {U_MEDIUM} times max(gap, mc) + 3 step(0.8, 0.4), "
+              "or the sensor's score); its variants rank alike up to that scale."]
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return f"{line.split(':', 1)[1].strip()}, {os.cpu_count()} cores"
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,103 @@
+"""The learned error estimate: a reference model of the expert, and u from the policy's gap to it.
+
+MC dropout and the novelty distance tell *where* the policy is (measured: AUROC 0.99-1.00 for
+unfamiliar worlds), not *whether it is wrong* there: inside an unfamiliar house their rank
+correlation with the policy's error is 0.04 and -0.23 (docs/uncertainty.md). The error there
+is mostly a turn the expert makes and the policy does not (|w_expert| alone ranks it at 0.65).
+
+So the estimate learns the policy's mistakes directly, in the form of DEUP (Lahlou et al.
+2021, "direct epistemic uncertainty prediction"): a second network of the policy's own
+architecture, the *reference*, is trained by the same recipe to imitate the expert on a broad
+corpus (generated indoor worlds plus the training world, the scripted expert driving each),
+and the predicted error of a command is its distance to the reference's command,
+
+    gap = |v - v_ref| + |w - w_ref|
+
+Where the policy extrapolates and the reference has seen something alike, the gap is the
+policy's error; where both agree they are both right or wrong alike, and novelty says which.
+The reference never drives: a policy trained on the user's own demonstrations stays the
+policy, as in the seed, and the reference only judges it.
+
+The published score (estimator `reference`), on the matrix's scale, is
+
+    u = U_MEDIUM * max(e + step(novelty), sensor)
+    e = max(gap / gap_q, u_mc / mc_q)
+    step(n) = height * clip((n / novelty_q - start) / width, 0, 1)
+
+with gap_q, mc_q, novelty_q each term's 90th percentile over held-out runs of the training
+world (recorded in the card), so a held-out training-world state at the quantile gets
+u = U_MEDIUM as with every estimator. The novelty term is a step, not a ramp: past the
+training data, *how* far a scan is says nothing of the error (inside the house its rank
+correlation is negative), but *that* it is far should keep the robot cautious; the step lifts
+an unfamiliar world as a whole and leaves the ranking inside it to e. The step's defaults were
+chosen by `bench/uncertainty/reference_study.py` (docs/uncertainty.md has its table).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+
+from common.contract import U_MEDIUM
+from navpolicy.network import PolicyNet, deterministic_forward
+
+
+@dataclass(frozen=True)
+class ReferenceConfig:
+    step_height: float = 3.0    # novelty step: what full unfamiliarity adds to e (u = 0.4 at e = 1)
+    step_start: float = 0.8     # of the novelty quantile: where the step starts
+    step_width: float = 0.4     # of the novelty quantile: how far it takes to climb
+    quantile: float = 0.90      # of held-out training-world states: each term's scale
+
+
+@dataclass(frozen=True)
+class ReferenceScales:
+    """What the card records: each term's value at the quantile, and the step."""
+    gap_at_quantile: float
+    mc_at_quantile: float
+    novelty_at_quantile: float
+    config: ReferenceConfig = ReferenceConfig()
+
+    def as_card(self) -> dict:
+        return {"gap_at_quantile": self.gap_at_quantile, "mc_at_quantile": self.mc_at_quantile,
+                "novelty_at_quantile": self.novelty_at_quantile, "config": asdict(self.config)}
+
+    @classmethod
+    def from_card(cls, card: dict) -> "ReferenceScales":
+        scales = cls(float(card["gap_at_quantile"]), float(card["mc_at_quantile"]),
+                     float(card["novelty_at_quantile"]), ReferenceConfig(**card["config"]))
+        for name in ("gap_at_quantile", "mc_at_quantile", "novelty_at_quantile"):
+            value = getattr(scales, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value}")
+        if not scales.config.step_width > 0:
+            raise ValueError(f"step_width must be > 0, got {scales.config.step_width}")
+        return scales
+
+
+@torch.inference_mode()
+def reference_gap(reference: PolicyNet, x: torch.Tensor, command: np.ndarray) -> np.ndarray:
+    """(B,) |v - v_ref| + |w - w_ref| of commands (B, 2) for preprocessed scans x (B, beams);
+    a scan's gap is the same in any batch (a --fleet robot's u is the one it gets alone)."""
+    return np.abs(np.asarray(command, dtype=np.float64) - deterministic_forward(reference, x).numpy()).sum(axis=1)
+
+
+def novelty_step(novelty: np.ndarray, scales: ReferenceScales) -> np.ndarray:
+    c = scales.config
+    return c.step_height * np.clip((np.asarray(novelty) / scales.novelty_at_quantile - c.step_start)
+                                   / c.step_width, 0.0, 1.0)
+
+
+def reference_u(gap: np.ndarray, u_mc: np.ndarray, novelty: np.ndarray, sensor: np.ndarray,
+                scales: ReferenceScales) -> np.ndarray:
+    """The estimator's u for each scan (the formula in this module's docstring)."""
+    e = np.maximum(np.asarray(gap) / scales.gap_at_quantile, np.asarray(u_mc) / scales.mc_at_quantile)
+    return U_MEDIUM * np.maximum(e + novelty_step(novelty, scales), np.asarray(sensor))
+
+
+def fit_scales(gap: np.ndarray, u_mc: np.ndarray, novelty: np.ndarray,
+               config: ReferenceConfig = ReferenceConfig()) -> ReferenceScales:
+    """Each term's quantile over held-out training-world states (never below 1e-6)."""
+    q = [max(float(np.quantile(v, config.quantile)), 1e-6) for v in (gap, u_mc, novelty)]
+    return ReferenceScales(*q, config)
