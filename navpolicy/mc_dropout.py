@@ -12,7 +12,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from navpolicy.network import PolicyNet, pool2, rows_alike
+from navpolicy.network import MIN_ROWS_CONV, PolicyNet, pool2, rows_alike
 
 # Dropout masks come from 32-bit uniform integers, two from each 64-bit word of numpy's SFC64
 # generator, compared with round(p * 2**32): exact to 2**-32 in the rate (torch.rand's floats
@@ -83,7 +83,7 @@ def mc_forward_batch(net: PolicyNet, xs: torch.Tensor, samples: int,
     for start in range(0, len(xs), CHUNK_ROBOTS):
         chunk = xs[start:start + CHUNK_ROBOTS]
         b = len(chunk)
-        h1 = rows_alike(net.block1, chunk) * s                      # (b, filters, length)
+        h1 = rows_alike(net.block1, chunk, MIN_ROWS_CONV) * s       # (b, filters, length)
         rows = b * samples
         # One draw for the three layers (per scan, with a generator each), cut into
         # contiguous per-layer masks.

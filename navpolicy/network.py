@@ -95,17 +95,20 @@ def parameter_count(net: nn.Module) -> int:
 
 # The fewest rows a layer is given where a row's result must not depend on its batch: MKL and
 # oneDNN take other kernels for one or two rows than for more (measured on an AMD EPYC: a
-# one-scan convolution and a two-row product differ from the same rows in a larger batch in
-# the last bit; from 8 rows on they agree), so a scan alone must not meet the one-row kernel.
-MIN_ROWS = 8
+# one-scan convolution and a two-row product of the hidden layer differ from the same rows in
+# a larger batch in the last bit; the convolutions agree from 2 rows on, every layer from 8),
+# so a scan alone must not meet the one-row kernels. Padding the first block of a T = 20 pass
+# to 8 scans cost 0.3-0.6 ms a scan, to 2 nothing measurable: its later layers see 20 rows.
+MIN_ROWS = 8             # the whole network
+MIN_ROWS_CONV = 2        # the first block alone (the convolution)
 
 
-def rows_alike(layer, x: torch.Tensor) -> torch.Tensor:
-    """layer(x), each row's result the same whatever batch it comes in: fewer than MIN_ROWS
-    rows are padded (with copies of the first) to MIN_ROWS and the padding dropped."""
-    if len(x) >= MIN_ROWS or len(x) == 0:
+def rows_alike(layer, x: torch.Tensor, min_rows: int = MIN_ROWS) -> torch.Tensor:
+    """layer(x), each row's result the same whatever batch it comes in: fewer than min_rows
+    rows are padded (with copies of the first) to min_rows and the padding dropped."""
+    if len(x) >= min_rows or len(x) == 0:
         return layer(x)
-    return layer(torch.cat([x, x[:1].expand(MIN_ROWS - len(x), *x.shape[1:])]))[:len(x)]
+    return layer(torch.cat([x, x[:1].expand(min_rows - len(x), *x.shape[1:])]))[:len(x)]
 
 
 @torch.no_grad()

@@ -23,13 +23,17 @@ The published score (estimator `reference`), on the matrix's scale, is
     u = U_MEDIUM * max(e + step(novelty), sensor)
     e = max(gap / gap_q, u_mc / mc_q)
     step(n) = height * clip((n / novelty_q - start) / width, 0, 1)
+    sensor: the scan's sensor score where it is above 1 (rougher, more stuck or blinder than
+            every held-out training scan: a faulty LiDAR), else 0
 
 with gap_q, mc_q, novelty_q each term's 90th percentile over held-out runs of the training
 world (recorded in the card), so a held-out training-world state at the quantile gets
 u = U_MEDIUM as with every estimator. The novelty term is a step, not a ramp: past the
 training data, *how* far a scan is says nothing of the error (inside the house its rank
 correlation is negative), but *that* it is far should keep the robot cautious; the step lifts
-an unfamiliar world as a whole and leaves the ranking inside it to e. The step's defaults were
+an unfamiliar world as a whole and leaves the ranking inside it to e. The sensor's score counts
+only past 1: below, every scan is one the LiDAR gave in training, and its roughness says
+nothing of the error (letting it in cost 0.10 of Spearman inside the training world). The step's defaults were
 chosen by `bench/uncertainty/reference_study.py` (docs/uncertainty.md has its table).
 """
 from __future__ import annotations
@@ -93,7 +97,8 @@ def reference_u(gap: np.ndarray, u_mc: np.ndarray, novelty: np.ndarray, sensor: 
                 scales: ReferenceScales) -> np.ndarray:
     """The estimator's u for each scan (the formula in this module's docstring)."""
     e = np.maximum(np.asarray(gap) / scales.gap_at_quantile, np.asarray(u_mc) / scales.mc_at_quantile)
-    return U_MEDIUM * np.maximum(e + novelty_step(novelty, scales), np.asarray(sensor))
+    sensor = np.asarray(sensor, dtype=np.float64)
+    return U_MEDIUM * np.maximum(e + novelty_step(novelty, scales), np.where(sensor > 1.0, sensor, 0.0))
 
 
 def fit_scales(gap: np.ndarray, u_mc: np.ndarray, novelty: np.ndarray,

@@ -18,7 +18,7 @@ def test_quick_benchmark_writes_its_report_and_holds_the_readme_claims(tmp_path)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     report = json.loads((tmp_path / "calibrate.json").read_text())
     est = report["estimators"]
-    assert set(est) == {"mc", "novelty", "combined"}
+    assert set(est) == {"mc", "novelty", "combined", "reference"}       # the shipped file holds a reference
     assert set(report["states"]) == {"train", "id", "clockwise", "house", "empty", "indoor_0", "noise5", "dropped",
                                      "occluded", "stuck"}
     # The near shift: whole runs never trained on against the training runs' own states. The
@@ -31,6 +31,10 @@ def test_quick_benchmark_writes_its_report_and_holds_the_readme_claims(tmp_path)
         assert est["combined"]["auroc"][name] > 0.9
     # Unfamiliar worlds get the higher mean u under the stack's estimator.
     assert est["combined"]["mean_u"]["house"] > est["combined"]["mean_u"]["id"]
+    # docs/uncertainty.md: inside the unfamiliar house only the learned estimate ranks the
+    # policy's errors (reference 0.57, combined -0.22 on the full sets).
+    assert est["reference"]["spearman_per_set"]["house"] > 0.3
+    assert est["reference"]["spearman_per_set"]["house"] > est["combined"]["spearman_per_set"]["house"] + 0.3
     for png in ("roc.png", "risk_coverage.png", "reliability.png"):
         assert (tmp_path / png).stat().st_size > 10_000
     assert "| combined |" in (tmp_path / "report.md").read_text()

@@ -2,7 +2,8 @@
 
 Expected values from navpolicy/reference.py's docstring (docs/uncertainty.md): gap = |v - v_ref|
 + |w - w_ref|; e = max(gap / gap_q, u_mc / mc_q); step = 3 clip((novelty / novelty_q - 0.8) /
-0.4, 0, 1); u = 0.10 max(e + step, sensor), 0.10 the contract's medium threshold."""
+0.4, 0, 1); u = 0.10 max(e + step, the sensor's score where above 1), 0.10 the contract's medium
+threshold."""
 from __future__ import annotations
 
 import subprocess
@@ -29,6 +30,9 @@ def test_the_formula_at_hand_computed_points():
     # and a broken sensor: max(0 + 3, 10) -> 1.0; 3: novelty below the step: e = 3 -> 0.3;
     # 4: MC alone, e = 2, at the step's start (1.6 / 2 = 0.8): step 0 -> 0.2.
     assert reference_u(gap, u_mc, novelty, sensor, SCALES) == pytest.approx([0.25, 1.0, 0.3, 0.2])
+    # A training-like sensor score (<= 1) never ranks a scan; a faulty one (> 1) sets u alone.
+    assert reference_u(np.zeros(2), np.zeros(2), np.ones(2), np.array([0.99, 1.5]), SCALES) == \
+        pytest.approx([0.0, 0.15])
 
 
 def test_an_unfamiliar_scan_is_flagged_even_when_policy_and_reference_agree_confidently_and_wrongly():
@@ -106,7 +110,8 @@ def test_the_policy_service_publishes_the_reference_u_and_its_gap(bus, robot, st
     assert m["reference_gap"] == pytest.approx(abs(m["v"] - v_ref) + abs(m["w"] - w_ref), abs=1e-6)
     step = 3 * min(max((m["novelty"] / 2.0 - 0.8) / 0.4, 0), 1)
     e = max(m["reference_gap"] / 0.1, m["u_mc"] / 0.05)
-    assert m["u"] == pytest.approx(max(0.10 * max(e + step, m["sensor"]), 0.15 if m["collapsed"] else 0), rel=1e-6)
+    sensor = m["sensor"] if m["sensor"] > 1 else 0
+    assert m["u"] == pytest.approx(max(0.10 * max(e + step, sensor), 0.15 if m["collapsed"] else 0), rel=1e-6)
     assert svc.stop() == 0
 
 

@@ -105,6 +105,7 @@ def main() -> int:
 
     from common.robot import RANGE_MIN
     from navpolicy.preprocess import preprocess
+    from navpolicy.uncertainty import scan_cells
     scores, errors = {}, {}
     for name in POOL:
         scans, labels = sets[name]
@@ -112,7 +113,9 @@ def main() -> int:
         command = est["command"]["mc"]
         errors[name] = np.abs(command - labels).sum(axis=1)
         x = torch.from_numpy(preprocess(scans, RANGE_MIN, model.net.prep))
-        terms = {"gap": reference_gap(model.reference, x, command), "u_mc": est["u_mc"], "novelty": est["novelty"]}
+        # est["novelty"] is the novelty estimator's u; the term is the distance itself.
+        novelty = model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell))
+        terms = {"gap": reference_gap(model.reference, x, command), "u_mc": est["u_mc"], "novelty": novelty}
         scores[name] = {e: est[e] for e in ("mc", "novelty", "combined", "reference")}
         scores[name].update(variants(terms, model.reference_scales))
 
@@ -144,7 +147,8 @@ def main() -> int:
                   f"AURC / oracle {aurc(world_mean, err) / aurc(err, err):.2f} (telling worlds apart alone).",
               "Mean error per set: " + ", ".join(f"{n} {errors[n].mean():.3f}" for n in POOL) + ".",
               f"`reference` is the shipped formula (U_MEDIUM = {U_MEDIUM} times max(gap, mc) + 3 step(0.8, 0.4), "
-              "or the sensor's score); its variants rank alike up to that scale."]
+              "or the sensor's score where above 1, and collapsed states raised); the variants leave out the "
+              "sensor and the collapse."]
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
