@@ -32,6 +32,7 @@ from wary.places import check_output_place, refuse_writing_over_inputs
 # Spawn and LiDAR seeds of the held-out runs the scales are measured on: none of the
 # collection's (0...), calibrate's (100...) or the corpus's (100... in other worlds).
 HELD_OUT_SEEDS = range(200, 204)
+HELD_OUT_TICKS = 250
 MODEL_BYTES = 4 << 20
 
 
@@ -102,11 +103,11 @@ def attach(args) -> str:
         reference, section = reused_reference(args.reference_from, model)
     else:
         reference, section = trained_reference(args, model)
-    scales = fit_scales(*held_out_terms(model, reference, 250))
+    scales = fit_scales(*held_out_terms(model, reference, HELD_OUT_TICKS))
     card = {**model.card, "reference": {
         **section, "scales": scales.as_card(),
         "scales_fitted_on": f"the training world's held-out runs, seeds {HELD_OUT_SEEDS.start}-"
-                            f"{HELD_OUT_SEEDS.stop - 1} (250 scans each): each term's 90th percentile"}}
+                            f"{HELD_OUT_SEEDS.stop - 1} ({HELD_OUT_TICKS} scans each): each term's 90th percentile"}}
     return save_model(args.out, model.net, card, model.novelty.reference, model.members[1:], reference)
 
 
