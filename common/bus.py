@@ -143,17 +143,19 @@ HOST_PORT_PROTOCOLS = ("tcp", "udp", "tls", "quic", "ws")
 ENDPOINT_EXAMPLE = "e.g. tcp/127.0.0.1:7447 or unixsock-stream/<dir>/zenoh.sock"
 
 
-def check_endpoint(text: str, option: str) -> None:
-    """EndpointError naming `option` when `text` is not an endpoint Zenoh could try."""
+def check_endpoint(text: str, option: str, listen: bool = False) -> None:
+    """EndpointError naming `option` when `text` is not an endpoint Zenoh could try. A listen
+    endpoint may give port 0 (any free port: compose's health checks listen so)."""
     form = ENDPOINT.fullmatch(text)
     if form is None:
         raise EndpointError(f"error: {option} {text!r}: not an endpoint; write <protocol>/<address>, "
                             f"{ENDPOINT_EXAMPLE}", 2)
     if form["protocol"] in HOST_PORT_PROTOCOLS:
         host, sep, port = form["address"].rpartition(":")
-        if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        least = 0 if listen else 1
+        if not sep or not host or not port.isdigit() or not least <= int(port) < 65536:
             raise EndpointError(f"error: {option} {text!r}: a {form['protocol']} endpoint's address is "
-                                f"HOST:PORT with a port 1-65535, e.g. {form['protocol']}/127.0.0.1:7447", 2)
+                                f"HOST:PORT with a port {least}-65535, e.g. {form['protocol']}/127.0.0.1:7447", 2)
 
 
 def nothing_at(endpoint: str) -> str | None:
@@ -194,7 +196,7 @@ def open_session(args: argparse.Namespace) -> zenoh.Session:
     file = getattr(args, "zenoh_config", None)
     for name, values, env in (("connect", args.connect, "NAV_CONNECT"), ("listen", args.listen, "NAV_LISTEN")):
         for endpoint in endpoints(values, env):
-            check_endpoint(endpoint, f"--{name}" if values is not None else env)
+            check_endpoint(endpoint, f"--{name}" if values is not None else env, listen=name == "listen")
     conf = zenoh_config(endpoints(args.connect, "NAV_CONNECT"), endpoints(args.listen, "NAV_LISTEN"), args.scout, file)
     connect, listen = _listed(conf, "connect/endpoints"), _listed(conf, "listen/endpoints")
     try:

@@ -236,3 +236,10 @@ def test_a_refused_tls_handshake_is_one_line_within_a_few_seconds():
     line = one_error_line(lines, "status")
     assert code == FAILURE and endpoint in line and "TLS handshake" in line, line
     assert seconds < 15, seconds
+
+
+def test_a_listen_endpoint_may_ask_for_any_free_port_a_connect_endpoint_may_not():
+    from common.bus import check_endpoint
+    check_endpoint("tcp/127.0.0.1:0", "--listen", listen=True)      # compose's health checks listen so
+    with pytest.raises(SystemExit, match="port 1-65535"):
+        check_endpoint("tcp/127.0.0.1:0", "--connect")

@@ -115,8 +115,17 @@ def test_the_policy_service_publishes_the_reference_u_and_its_gap(bus, robot, st
     assert svc.stop() == 0
 
 
+def plain_file(path) -> str:
+    """A calibrated model file without a reference network, as `wary train` writes one."""
+    [net] = nets(0)
+    rng = np.random.default_rng(1)
+    cells, cal = fit(net, rng.random((60, 360), np.float32), rng.random((30, 360), np.float32), seed=0)
+    save_model(path, net, {**CARD, "uncertainty": cal.as_card("combined")}, cells)
+    return str(path)
+
+
 def test_a_model_without_a_reference_is_refused_for_the_reference_u_in_one_line(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "services.policy", "--model", str(ROOT / "models" / "ensemble.pt"),
+    done = subprocess.run([sys.executable, "-m", "services.policy", "--model", plain_file(tmp_path / "p.pt"),
                            "--uncertainty", "reference"], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert done.returncode != 0
     [line] = done.stderr.strip().splitlines()
@@ -164,6 +173,6 @@ def test_wary_reference_on_a_tiny_corpus_writes_a_model_the_policy_can_serve(tmp
     x = torch.rand(3, 360)
     assert torch.equal(deterministic_forward(reused.reference, x), deterministic_forward(model.reference, x))
     assert len(reused.members) == 5 and reused.card["reference"]["taken_from"].startswith(str(out))
-    done = wary("reference", "--model", str(out), "--reference-from", str(ROOT / "models" / "ensemble.pt"),
+    done = wary("reference", "--model", str(out), "--reference-from", plain_file(tmp_path / "p.pt"),
                 "--out", str(tmp_path / "z.pt"))
     assert done.returncode == 2 and "holds no reference network" in done.stderr.strip().splitlines()[-1]
