@@ -2,11 +2,12 @@
 import json
 
 import numpy as np
+from test_trainer import toy
 
 from navpolicy.dataset import load
-from navpolicy.modelfile import load_model
+from navpolicy.modelfile import DEFAULT_MODEL, load_model
 from wary import cli
-from wary.dagger import gate
+from wary.dagger import compose_estimator, gate
 
 
 def test_gates_keep_uncertain_states_a_same_size_random_subset_or_all_capped_by_the_budget():
@@ -43,3 +44,22 @@ def test_one_round_end_to_end(tmp_path, monkeypatch):
     model = load_model(tmp_path / "final.pt", r["model"]["sha256"])
     assert model.card["data"]["samples"] == 21 and model.card["command"].startswith("wary dagger")
     assert load_model(out / "round-0" / "model.pt").card["data"]["samples"] == 16
+    # Every round's model carries the shipped model's reference network (no --model to take one from).
+    shipped = load_model(DEFAULT_MODEL)
+    for path in (out / "round-0" / "model.pt", tmp_path / "final.pt"):
+        reference = load_model(path).card["reference"]
+        assert reference["taken_from"] == f"{DEFAULT_MODEL} (sha256 {shipped.sha256})", path
+        assert reference["training"] == shipped.card["reference"]["training"]
+    assert r["uncertainty"] == compose_estimator()
+
+
+def test_a_learner_that_runs_the_reference_u_needs_a_reference_and_says_so_before_any_run(tmp_path, capsys):
+    argv = ["dagger", "--data", str(tmp_path / "toy.npz"), "--out", str(tmp_path / "d"), "--no-reference",
+            "--uncertainty", "reference"]
+    toy().save(tmp_path / "toy.npz")
+    assert cli.main(argv) == 2
+    [line] = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("wary dagger: error:") and "needs a model with a reference network" in line
+    assert "--reference-from" in line and not (tmp_path / "d" / "round-0").exists()
+    assert cli.main([*argv[:-1], "oracle"]) == 2
+    assert "--uncertainty must be one of" in capsys.readouterr().err

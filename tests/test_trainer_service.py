@@ -10,7 +10,7 @@ from test_trainer import toy
 
 from common.files import file_sha256
 from common.messages import MODEL
-from navpolicy.modelfile import load_model, save_model
+from navpolicy.modelfile import DEFAULT_MODEL, load_model, save_model
 from navpolicy.training import TrainConfig, model_card, train
 
 
@@ -65,7 +65,10 @@ def test_requests_good_and_bad(bus, robot, start_service, tmp_path):
     assert note is not None, svc.output()
     MODEL.validate(note)
     assert note["path"] == str(tmp_path / "models" / "toy.pt") and file_sha256(note["path"]) == note["sha256"]
-    card = load_model(note["path"], note["sha256"]).card
+    model = load_model(note["path"], note["sha256"])
+    card = model.card
+    # It carries the shipped model's reference network, so the policy can serve it under u `reference`.
+    assert model.reference is not None and card["reference"]["taken_from"].startswith(str(DEFAULT_MODEL))
     assert card["training"]["seed"] == 3 and card["command"].startswith(f"nav/{robot}/trainer/train request")
     status = bus.query(f"nav/{robot}/trainer/status")
     job = next(j for j in status["jobs"] if j["id"] == answer["id"])

@@ -20,6 +20,12 @@ trains the first model on --data alone.
     OUT/round-K/round.json          u of every visited state, which were uncertain, kept, the card
     OUT/dagger.json                 all rounds, the command line
 
+Every model written carries a reference network (u `reference`, navpolicy/reference.py): by
+default the one of --model (else the shipped model's), --reference-from FILE another's,
+--no-reference none; its scales are fitted for each round's model on its held-out split.
+--uncertainty picks the estimator the learner's policy runs, whose u the gate reads (default:
+compose.yaml's).
+
 Round K's runs start like `wary collect`'s with seed `--seed + 1000 K` (run 0 at --spawn or the
 world's own spawn). Same arguments, same rounds, on the same machine: the stack runs in
 lockstep and every random choice is seeded (a command the arbiter gives up on as stale
@@ -45,7 +51,15 @@ from wary.collect import spawn_plan
 from wary.errors import CommandError, Interrupted, UsageError, signal_of
 from wary.places import MODEL_BYTES, RUN_BYTES_PER_SIM_S, check_output_place, refuse_writing_over_inputs
 from wary.stack import StackConfig, one_run
-from wary.train import add_training_arguments, command_line, configs, note_partial_inputs
+from wary.train import (
+    add_reference_arguments,
+    add_training_arguments,
+    command_line,
+    configs,
+    note_partial_inputs,
+    reference_for,
+    reference_line,
+)
 
 GATES = ("uncertainty", "uniform", "all")
 ROUND_SEED_STRIDE = 1000   # round K's spawns and LiDAR noise use seed + 1000 K
@@ -66,7 +80,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="folder of the rounds (created)")
     p.add_argument("--final", help="also write the last round's model here (e.g. models/default.pt)")
     p.add_argument("--name", default="dagger", help="model names: NAME-rK (default dagger)")
+    p.add_argument("--uncertainty", metavar="ESTIMATOR",
+                   help="the estimator the learner's policy runs and the gate reads: mc, novelty, combined, "
+                        "ensemble or reference (default: compose.yaml's)")
     add_robot_arg(p)
+    add_reference_arguments(p, "--model's, else models/default.pt's")
     add_training_arguments(p)
 
 
@@ -93,28 +111,35 @@ def learner_run(world: str, duration: float, planned: dict, model: str, robot: s
                        only=("sim", "policy", "safety", "arbiter", "expert", "recorder"), options=options or {})
 
 
-def train_round(folder: Path, data, config, name: str, command: str) -> dict:
+def train_round(folder: Path, data, config, name: str, command: str, source=None) -> dict:
+    """Train round `name`'s model on `data` into folder/model.pt, carrying `source`'s reference
+    network (a navpolicy.reference.ReferenceSource, or None)."""
     from navpolicy.modelfile import save_model
+    from navpolicy.reference import carry
     from navpolicy.training import ConsoleProgress, model_card, summary_line, train
 
     print(f"\nwary dagger: training {name} on {len(data)} samples", flush=True)
     result = train(data, config, on_epoch=ConsoleProgress(config.epochs, label=name))
-    card = model_card(result, data, config, name, command)
-    sha = save_model(folder / "model.pt", result.net, card, result.novelty_reference)
-    print(f"wary dagger: {summary_line(result)}", flush=True)
+    card, judge = carry(source, result, data, config, model_card(result, data, config, name, command))
+    sha = save_model(folder / "model.pt", result.net, card, result.novelty_reference, (), judge)
+    print(f"wary dagger: {summary_line(result)}; {reference_line(card)}", flush=True)
     return {"path": str(folder / "model.pt"), "sha256": sha, "name": name, "metrics": card["metrics"],
             "wall_s": card["training"]["wall_s"], "weights_sha256": result.weights_sha256}
 
 
 def run(args: argparse.Namespace) -> int:
     from navpolicy import dataset
+    from navpolicy.uncertainty import ESTIMATORS
 
     out = check_places(args)
     try:
         config, options = configs(args)
         if args.rounds < 1 or args.budget < 1 or args.spawns < 1 or not args.duration > 0:
             raise ValueError("--rounds, --budget and --spawns must be >= 1 and --duration > 0")
+        if args.uncertainty is not None and args.uncertainty not in ESTIMATORS:
+            raise ValueError(f"--uncertainty must be one of {', '.join(ESTIMATORS)}, not {args.uncertainty!r}")
         data = dataset.load(args.data, options, cache=args.cache or dataset.DEFAULT_CACHE)
+        source = reference_of_rounds(args, data.prep)
     except (ValueError, dataset.DatasetError) as exc:
         raise UsageError(str(exc)) from None
     command = command_line()
@@ -122,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"wary dagger: initial data {len(data)} samples ({data.report.line()})")
     record = {"command": command, "initial_samples": len(data), "rounds": [], "interrupted": False}
     try:
-        model = dagger_rounds(args, out, data, config, options, record)
+        model = dagger_rounds(args, out, data, config, options, record, source)
     except (Interrupted, KeyboardInterrupt) as exc:
         signum = exc.signum if isinstance(exc, Interrupted) else signal_of(exc)
         record["interrupted"] = True
@@ -177,9 +202,43 @@ def how_to_go_on(args: argparse.Namespace, out: Path, record: dict) -> str:
             f"{shlex.join(again)} (with the same other options)")
 
 
-def dagger_rounds(args: argparse.Namespace, out: Path, data, config, options, record: dict) -> dict:
+def compose_estimator(compose: Path | None = None) -> str:
+    """The --uncertainty compose.yaml's policy runs (the policy's own default, mc, when none)."""
+    from wary.compose import COMPOSE_FILE, stack_services
+
+    command = next(spec.command for spec in stack_services(compose or COMPOSE_FILE) if spec.name == "policy")
+    for i, arg in enumerate(command):
+        if arg.startswith("--uncertainty="):
+            return arg.split("=", 1)[1]
+        if arg == "--uncertainty" and i + 1 < len(command):
+            return command[i + 1]
+    return "mc"
+
+
+def reference_of_rounds(args: argparse.Namespace, prep):
+    """The reference network every round's model carries (navpolicy.reference.ReferenceSource,
+    or None): --reference-from's, none with --no-reference, else --model's where it holds one,
+    else the shipped model's. ValueError when the learner's estimator needs one and it has none."""
+    from navpolicy.modelfile import DEFAULT_MODEL, ModelError, load_model
+
+    default = DEFAULT_MODEL
+    if args.model and not args.reference_from and not args.no_reference:
+        try:
+            default = args.model if load_model(args.model).reference is not None else DEFAULT_MODEL
+        except ModelError as exc:
+            raise ValueError(str(exc)) from None
+    source = reference_for(args, prep, default, "wary dagger")
+    estimator = args.uncertainty or compose_estimator()
+    if source is None and estimator == "reference":
+        raise ValueError("the learner's policy runs --uncertainty reference, which needs a model with a reference "
+                         "network: drop --no-reference, give --reference-from FILE, or choose another --uncertainty")
+    return source
+
+
+def dagger_rounds(args: argparse.Namespace, out: Path, data, config, options, record: dict, source=None) -> dict:
     """Round 0 (without --model) and every DAgger round, each written into its folder under
-    `out` and appended to `record`; the last round's model."""
+    `out` and appended to `record`; the last round's model. Every model carries `source`'s
+    reference network (navpolicy.reference.ReferenceSource, or None)."""
     import numpy as np
 
     from navpolicy import dataset
@@ -189,53 +248,24 @@ def dagger_rounds(args: argparse.Namespace, out: Path, data, config, options, re
         model = {"path": str(Path(args.model).resolve())}
     else:
         (out / "round-0").mkdir(exist_ok=True)
-        model = train_round(out / "round-0", data, config, f"{args.name}-r0", command)
+        model = train_round(out / "round-0", data, config, f"{args.name}-r0", command, source)
         record["round_0"] = model
     rng = np.random.default_rng(args.seed)
     for k in range(1, args.rounds + 1):
         folder = out / f"round-{k}"
         folder.mkdir(exist_ok=True)
-        seed = args.seed + ROUND_SEED_STRIDE * k
-        visited = []
-        runs = []
-        for j, planned in enumerate(spawn_plan(args.world, args.spawns, seed, args.spawn)):
-            print(f"\nwary dagger: round {k}/{args.rounds}, run {j + 1}/{args.spawns}: {model['path']} drives, "
-                  f"spawn {planned['spawn'] or 'the world default'}", flush=True)
-            progress = Progress(f"wary dagger: round {k}, run {j + 1}", args.duration, "simulated s")
-            try:
-                result = one_run(learner_run(args.world, args.duration, planned, model["path"], args.robot),
-                                 folder / f"run-{j:02d}", status=lambda summary: progress.update(summary.sim_time_s))
-                progress.update(args.duration)
-                visited.append(dataset.extract(result.recording, options, data.prep, cache=None))
-            except (RuntimeError, dataset.DatasetError) as exc:
-                progress.close()
-                raise CommandError(str(exc)) from None
-            except BaseException:
-                progress.close()
-                raise
-            runs.append({**planned, "recording": str(result.recording), "visited": len(visited[-1]),
-                         "figures": result.figures})
-        seen = dataset.concat(visited)
+        runs, seen = round_runs(args, k, folder, model["path"], options, data.prep)
         keep, uncertain = gate(seen.u, args.gate, args.u_threshold, args.budget, rng)
         labels = seen.subset(keep)
         labels_sha = labels.save(folder / "labels.npz")
         data = dataset.concat([data, labels])
-        model = train_round(folder, data, config, f"{args.name}-r{k}", command)
-        u = seen.u[np.isfinite(seen.u)]
-        kept = set(keep.tolist())
-        summary = {
-            "round": k, "gate": args.gate, "u_threshold": args.u_threshold, "budget": args.budget,
-            "runs": runs, "visited": len(seen), "extraction": seen.report.as_dict(),
-            "u": {"median": float(np.median(u)), "p90": float(np.quantile(u, 0.9)), "max": float(u.max()),
-                  "above_threshold": len(uncertain)} if len(u) else None,
-            "labels": len(labels), "labels_file": str(folder / "labels.npz"), "labels_sha256": labels_sha,
-            "aggregate_samples": len(data), "model": model,
-            "states": {"columns": ["run", "seq", "stamp", "u", "uncertain", "kept"],
-                       "rows": [[int(seen.origin[i]), int(seen.seq[i]), float(seen.stamp[i]),
-                                 None if np.isnan(seen.u[i]) else float(seen.u[i]),
-                                 bool(seen.u[i] > args.u_threshold), i in kept]
-                                for i in range(len(seen))]},
-        }
+        model = train_round(folder, data, config, f"{args.name}-r{k}", command, source)
+        summary = {"round": k, "gate": args.gate, "u_threshold": args.u_threshold, "budget": args.budget,
+                   "uncertainty": args.uncertainty or compose_estimator(), "runs": runs, "visited": len(seen),
+                   "extraction": seen.report.as_dict(), "u": u_summary(seen.u, len(uncertain)),
+                   "labels": len(labels), "labels_file": str(folder / "labels.npz"), "labels_sha256": labels_sha,
+                   "aggregate_samples": len(data), "model": model,
+                   "states": state_rows(seen, args.u_threshold, keep)}
         (folder / "round.json").write_text(json.dumps(summary, indent=1))
         record["rounds"].append({key: summary[key] for key in summary if key != "states"})
         print(f"wary dagger: round {k}: {len(seen)} states visited, {len(uncertain)} with u > "
@@ -243,3 +273,50 @@ def dagger_rounds(args: argparse.Namespace, out: Path, data, config, options, re
               f"collisions {[r['figures'].get('collisions') for r in runs]}; test mse "
               f"{model['metrics']['test_mse']:.5f}", flush=True)
     return model
+
+
+def round_runs(args: argparse.Namespace, k: int, folder: Path, model: str, options, prep) -> tuple:
+    """Round k's learner runs into folder/run-NN: (the runs' records, the visited states)."""
+    from navpolicy import dataset
+
+    policy = {"policy": ("--uncertainty", args.uncertainty)} if args.uncertainty else {}
+    visited, runs = [], []
+    for j, planned in enumerate(spawn_plan(args.world, args.spawns, args.seed + ROUND_SEED_STRIDE * k, args.spawn)):
+        print(f"\nwary dagger: round {k}/{args.rounds}, run {j + 1}/{args.spawns}: {model} drives, "
+              f"spawn {planned['spawn'] or 'the world default'}", flush=True)
+        progress = Progress(f"wary dagger: round {k}, run {j + 1}", args.duration, "simulated s")
+        try:
+            result = one_run(learner_run(args.world, args.duration, planned, model, args.robot, policy),
+                             folder / f"run-{j:02d}", status=lambda summary: progress.update(summary.sim_time_s))
+            progress.update(args.duration)
+            visited.append(dataset.extract(result.recording, options, prep, cache=None))
+        except (RuntimeError, dataset.DatasetError) as exc:
+            progress.close()
+            raise CommandError(str(exc)) from None
+        except BaseException:
+            progress.close()
+            raise
+        runs.append({**planned, "recording": str(result.recording), "visited": len(visited[-1]),
+                     "figures": result.figures})
+    return runs, dataset.concat(visited)
+
+
+def u_summary(u, above: int) -> dict | None:
+    """Median, 90th percentile and largest u of the visited states that have one."""
+    import numpy as np
+
+    u = u[np.isfinite(u)]
+    return {"median": float(np.median(u)), "p90": float(np.quantile(u, 0.9)), "max": float(u.max()),
+            "above_threshold": above} if len(u) else None
+
+
+def state_rows(seen, threshold: float, keep) -> dict:
+    """round.json's table of every visited state: its run, seq, stamp, u, and whether it was
+    uncertain and kept."""
+    import numpy as np
+
+    kept = set(keep.tolist())
+    return {"columns": ["run", "seq", "stamp", "u", "uncertain", "kept"],
+            "rows": [[int(seen.origin[i]), int(seen.seq[i]), float(seen.stamp[i]),
+                      None if np.isnan(seen.u[i]) else float(seen.u[i]), bool(seen.u[i] > threshold), i in kept]
+                     for i in range(len(seen))]}

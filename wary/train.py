@@ -12,6 +12,13 @@ examples:
   wary train data/phase1 data/dagger/round-1/labels.npz --out models/mine.pt --epochs 50
   wary train teleop.mcap --join stamp --tolerance 0.1 --out models/teleop.pt
   wary train rosbag2_2026_12_20-10_00_00 --out models/tb3.pt                  a robot's bag
+  wary train data/phase1 --out models/mine.pt --reference-from models/other.pt
+
+The model carries a reference network for `--uncertainty reference` (navpolicy/reference.py):
+the shipped model's (models/default.pt) unless --reference-from names another file or
+--no-reference asks for none. The reference is a judge trained on a broad expert corpus,
+independent of the policy, so it is taken as it is; its scales are fitted for the new policy
+on the training run's held-out split (docs/uncertainty.md, "Carried to every new model").
 """
 from __future__ import annotations
 
@@ -58,6 +65,43 @@ def add_training_arguments(p: argparse.ArgumentParser) -> None:
                         "are dropped (default %(default)s)")
 
 
+def add_reference_arguments(p: argparse.ArgumentParser, default: str) -> None:
+    """--reference-from and --no-reference (wary train, wary dagger)."""
+    g = p.add_argument_group("the reference network (u `reference`, docs/uncertainty.md)")
+    g = g.add_mutually_exclusive_group()
+    g.add_argument("--reference-from", metavar="FILE",
+                   help=f"take this model file's reference network (default: {default}); its scales are "
+                        f"fitted for the new model on its held-out split")
+    g.add_argument("--no-reference", action="store_true",
+                   help="write the model without a reference network (the policy then refuses "
+                        "--uncertainty reference for it)")
+
+
+def reference_for(args: argparse.Namespace, prep, default, prog: str):
+    """The ReferenceSource the new model will carry: --reference-from's (ValueError when it
+    cannot be used), none with --no-reference, else `default`'s when it holds a usable one
+    (a note on stderr when not)."""
+    from navpolicy.network import NetConfig
+    from navpolicy.reference import reference_source
+
+    if getattr(args, "no_reference", False):
+        return None
+    explicit = getattr(args, "reference_from", None)
+    source, why = reference_source(explicit or default, NetConfig(), prep, explicit=explicit is not None)
+    if why:
+        print(f"{prog}: note: {why}", file=sys.stderr)
+    return source
+
+
+def reference_line(card: dict) -> str:
+    """What the written model's card says of its reference network, in a few words."""
+    section = card.get("reference")
+    if section is None:
+        return "no reference network (--uncertainty reference refuses this model)"
+    return (f"reference network from {section['taken_from']}, scales gap {section['scales']['gap_at_quantile']:.4f} "
+            f"MC u {section['scales']['mc_at_quantile']:.4f} novelty {section['scales']['novelty_at_quantile']:.3f}")
+
+
 def configs(args: argparse.Namespace):
     """(TrainConfig, ExtractOptions) from parsed options; ValueError names a bad one."""
     from common.scan_pairing import LagWindow
@@ -78,22 +122,27 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ensemble", type=int, default=1, metavar="N",
                    help="train N members with seeds SEED..SEED+N-1 into one file, for the policy's "
                         "--uncertainty ensemble (member 1 is the model N=1 gives; default 1)")
+    add_reference_arguments(p, "models/default.pt, the shipped model's")
     add_training_arguments(p)
 
 
 def train_model(inputs: list, out: str | Path, config, options=None, name: str | None = None,
-                cache: str | Path | None = None, progress: bool = True, ensemble: int = 1) -> dict:
+                cache: str | Path | None = None, progress: bool = True, ensemble: int = 1,
+                reference=None) -> dict:
     """Train on recordings/datasets and write the model file (with `ensemble` > 1, that many
     members, seeds config.seed onwards); returns its card as written (navpolicy.modelfile).
-    ValueError or DatasetError names unusable inputs."""
+    `reference`: options with reference_from and no_reference (None: the shipped model's
+    reference). ValueError or DatasetError names unusable inputs."""
     from navpolicy import dataset
-    from navpolicy.modelfile import load_model, save_model
+    from navpolicy.modelfile import DEFAULT_MODEL, load_model, save_model
+    from navpolicy.reference import carry
     from navpolicy.training import ConsoleProgress, model_card, summary_line, train, train_ensemble
 
     if ensemble < 1:
         raise ValueError(f"--ensemble must be at least 1, got {ensemble}")
     data = dataset.load(inputs, options or dataset.ExtractOptions(), cache=cache or dataset.DEFAULT_CACHE)
     print(f"wary train: {len(data)} samples from {len(data.sources)} file(s): {data.report.line()}")
+    source = reference_for(reference or argparse.Namespace(), data.prep, DEFAULT_MODEL, "wary train")
     name = name or Path(out).stem
     on_epoch = ConsoleProgress(config.epochs) if progress else None
     if ensemble == 1:
@@ -103,12 +152,14 @@ def train_model(inputs: list, out: str | Path, config, options=None, name: str |
         members = train_ensemble(data, config, ensemble, on_epoch=on_epoch)
         result, others = members.first, members.others
         card = {**model_card(result, data, config, name, command_line()), "ensemble": members.card}
-    sha = save_model(out, result.net, card, result.novelty_reference, others)
-    print(f"wary train: {summary_line(result)}\nwary train: wrote {out} ({name}, sha256 {sha})")
+    card, judge = carry(source, result, data, config, card)
+    sha = save_model(out, result.net, card, result.novelty_reference, others, judge)
+    print(f"wary train: {summary_line(result)}\nwary train: wrote {out} ({name}, sha256 {sha}); "
+          f"{reference_line(card)}")
     return load_model(out).card
 
 
-def check_training_places(inputs: list, out: str, ensemble: int = 1) -> None:
+def check_training_places(inputs: list, out: str, ensemble: int = 1, reference_from: str | None = None) -> None:
     """UsageError before any work when the model file (of `ensemble` members) cannot be
     written at `out` or would be written over one of the inputs (a recording, a dataset, or
     a file in a folder given)."""
@@ -118,7 +169,9 @@ def check_training_places(inputs: list, out: str, ensemble: int = 1) -> None:
         files = dataset.expand(inputs)
     except dataset.DatasetError as exc:
         raise UsageError(str(exc)) from None
-    refuse_writing_over_inputs(files, [out])
+    if reference_from is not None and not Path(reference_from).is_file():
+        raise UsageError(f"--reference-from {reference_from}: no such file")
+    refuse_writing_over_inputs(files + ([Path(reference_from)] if reference_from else []), [out])
     check_output_place(out, folder=False, need_bytes=MODEL_BYTES * max(ensemble, 1))
     note_partial_inputs(files, "wary train")
 
@@ -135,9 +188,10 @@ def run(args: argparse.Namespace) -> int:
     try:     # from the first import on: Ctrl-C at any moment leaves no model file behind
         from navpolicy import dataset
 
-        check_training_places(args.inputs, args.out, args.ensemble)
+        check_training_places(args.inputs, args.out, args.ensemble, args.reference_from)
         config, options = configs(args)
-        train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble)
+        train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble,
+                    reference=args)
     except KeyboardInterrupt as exc:
         raise Interrupted(signal_of(exc), f"nothing written: {args.out} is written only once training "
                                           f"ends") from None

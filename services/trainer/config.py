@@ -17,3 +17,8 @@ class TrainerConfig:
                                                        "under the working folder; repeatable. Anything else is refused",
                                    metavar="DIR")
     cache: str | None = option(None, "extraction cache, inside --out (none: OUT/cache)", metavar="CACHE")
+    reference_from: str | None = option(None, "the model file whose reference network (u `reference`) every model "
+                                              "carries, its scales fitted on the job's held-out split (none: the "
+                                              "shipped models/default.pt)", metavar="FILE")
+    no_reference: bool = option(False, "write models without a reference network (the policy then refuses "
+                                       "--uncertainty reference for them)")

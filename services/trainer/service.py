@@ -11,7 +11,9 @@ error reply {"error": "..."} naming what was wrong (missing file, no samples, ba
 a path outside the data roots). The service reads only under its --data roots (each path
 and each file a folder stands for, after symlinks) and writes only under --out (its
 models, and its extraction cache, which must lie there too): whoever may ask it to train
-cannot make it read or overwrite anything else.
+cannot make it read or overwrite anything else. Every model carries a reference network for
+u `reference` (--reference-from, the operator's choice, never a request's; by default the
+shipped model's; --no-reference: none), its scales fitted on the job's held-out split.
 Jobs run one at a time on the main thread, in arrival order; nav/<r>/trainer/status shows
 their state, epoch and losses. A finished job's model is written to DIR/<name>.pt and
 announced on nav/model (model, path, sha256, metrics), which the policy swaps to.
@@ -37,7 +39,9 @@ from common.bus import add_bus_args, open_session
 from common.messages import MODEL, MessageError, unpack_map
 from common.runtime import Node, Output, ServiceRuntime
 from navpolicy import dataset
-from navpolicy.modelfile import save_model
+from navpolicy.modelfile import DEFAULT_MODEL, save_model
+from navpolicy.network import NetConfig
+from navpolicy.reference import carry, reference_source
 from navpolicy.training import Cancelled, Epoch, TrainConfig, model_card, train
 from services.trainer.config import TrainerConfig
 
@@ -150,6 +154,8 @@ class Trainer:
         self._ids = itertools.count(1)
         self._start = time.strftime("%Y%m%d-%H%M%S")
         self._lock = threading.Lock()
+        self.reference_from = None if config.no_reference else (config.reference_from or str(DEFAULT_MODEL))
+        self.explicit_reference = config.reference_from is not None
 
     def status_extra(self) -> dict:
         with self._lock:
@@ -178,11 +184,13 @@ class Trainer:
             self.current, job.state = job, "running"
         rt.log.info("job %s: %s on %d samples, %d epochs", job.id, job.name, job.samples, job.config.epochs)
         try:
+            source = self.reference(job, rt)
             result = train(job.data, job.config, on_epoch=progress, should_stop=lambda: not rt.running)
             path = self.out / f"{job.name}.pt"
             command = f"{self.key} request {json.dumps(job.request, sort_keys=True)}"
-            job.sha256 = save_model(path, result.net, model_card(result, job.data, job.config, job.name, command),
-                                    result.novelty_reference)
+            card, judge = carry(source, result, job.data, job.config,
+                                model_card(result, job.data, job.config, job.name, command))
+            job.sha256 = save_model(path, result.net, card, result.novelty_reference, (), judge)
             job.model_path, job.metrics = str(path), {**result.metrics, "wall_s": result.wall_s,
                                                        "samples": job.samples, "epochs": job.config.epochs}
             announce.put({"model": job.name, "path": job.model_path, "sha256": job.sha256,
@@ -201,6 +209,18 @@ class Trainer:
             job.data = None
 
 
+    def reference(self, job: Job, rt: ServiceRuntime):
+        """The reference network the job's model carries (read for each job: a file replaced
+        between jobs is the one used), or None (--no-reference, or the shipped model's cannot
+        be used: logged). A --reference-from that cannot be used fails the job (ValueError)."""
+        if self.reference_from is None:
+            return None
+        source, why = reference_source(self.reference_from, NetConfig(), job.data.prep, self.explicit_reference)
+        if why:
+            rt.log.warning("job %s: %s", job.id, why)
+        return source
+
+
 def parse_args(argv=None) -> tuple[TrainerConfig, argparse.Namespace]:
     """The service's config and the bus options."""
     parser = options.parser_for(TrainerConfig, prog="python -m services.trainer", description=__doc__)
@@ -210,6 +230,8 @@ def parse_args(argv=None) -> tuple[TrainerConfig, argparse.Namespace]:
 
 def main(argv=None) -> None:
     config, args = parse_args(argv)
+    if config.reference_from is not None and not Path(config.reference_from).is_file():
+        raise SystemExit(f"error: --reference-from {config.reference_from}: no such file")
     trainer = Trainer(config, args.robot)
     if not trainer.cache.is_relative_to(trainer.out):
         raise SystemExit(f"error: --cache {config.cache}: the trainer writes only under --out {config.out}; "

@@ -60,7 +60,9 @@ class Training:
 
     Result: the model's path, file and weights sha256, samples, metrics and `wall_s`.
     `config` is a navpolicy.training.TrainConfig (None: the seed's recipe), `extract` a
-    navpolicy.dataset.ExtractOptions (None: its defaults)."""
+    navpolicy.dataset.ExtractOptions (None: its defaults). The model carries the reference
+    network of `reference_from` (None: the shipped model's) unless `no_reference`, as
+    `wary train` does."""
     name: str
     inputs: tuple[str, ...]
     out: Path
@@ -70,18 +72,24 @@ class Training:
     command: str = "wary campaign"    # recorded in the card
     cache: str | None = None          # extraction cache (None: navpolicy.dataset's default)
     folder: None = None               # the model file is written atomically by save_model
+    reference_from: str | None = None  # the model file whose reference network it carries (None: the shipped)
+    no_reference: bool = False        # carry none
 
     def run(self, folder: None) -> dict:
         from navpolicy import dataset
-        from navpolicy.modelfile import save_model
+        from navpolicy.modelfile import DEFAULT_MODEL, save_model
+        from navpolicy.network import NetConfig
+        from navpolicy.reference import carry, reference_source
         from navpolicy.training import TrainConfig, model_card, train
 
         config = self.config or TrainConfig()
         data = dataset.load(list(self.inputs), self.extract or dataset.ExtractOptions(),
                             cache=self.cache or dataset.DEFAULT_CACHE)
+        source = None if self.no_reference else reference_source(
+            self.reference_from or DEFAULT_MODEL, NetConfig(), data.prep, explicit=self.reference_from is not None)[0]
         result = train(data, config)
         name = self.model_name or Path(self.out).stem
-        sha = save_model(self.out, result.net, model_card(result, data, config, name, self.command),
-                         result.novelty_reference)
+        card, judge = carry(source, result, data, config, model_card(result, data, config, name, self.command))
+        sha = save_model(self.out, result.net, card, result.novelty_reference, (), judge)
         return {"model": str(self.out), "sha256": sha, "weights_sha256": result.weights_sha256,
                 "samples": len(data), "metrics": result.metrics, "wall_s": round(result.wall_s, 3)}
