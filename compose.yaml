@@ -54,8 +54,11 @@ services:
     restart: unless-stopped
 
   # The MC-dropout policy: scan -> (v, w, u). The shipped model is models/default.pt. u is the
-  # combined estimator, chosen by `wary calibrate` (README, "Does u know ..."); the service's
-  # own default is the contract's MC-dropout u.
+  # reference estimator (the learned error estimate: the command's gap to the model file's
+  # reference network, MC spread and a novelty step; docs/uncertainty.md), chosen by
+  # `wary calibrate` (README, "Does u know ..."); every model `wary train`, `wary dagger` and the
+  # trainer write carries a reference network. The service's own default is the contract's
+  # MC-dropout u.
   policy:
     <<: *service
     # The one service that builds wary:latest, which every other service runs: compose
@@ -63,7 +66,7 @@ services:
     build:
       context: .
       secrets: [ca_bundle]
-    command: ["python", "-m", "services.policy", "--uncertainty", "combined"]
+    command: ["python", "-m", "services.policy", "--uncertainty", "reference"]
     healthcheck: {<<: *health, test: ["CMD", "python", "-m", "common.health", "policy", "--listen", "tcp/127.0.0.1:0"]}
 
   # The LiDAR risk monitor: scan -> R (footprint profile by default).

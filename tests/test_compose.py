@@ -150,6 +150,6 @@ def test_print_config_shows_every_option_of_every_service_and_starts_nothing(tmp
     shown = yaml.safe_load(done.stdout)
     assert list(shown) == [s.name for s in _plan()]
     assert (shown["arbiter"]["mode"], shown["arbiter"]["deadline"], shown["policy"]["uncertainty"]) == \
-        ("safety", 0.5, "combined")
+        ("safety", 0.5, "reference")
     assert list(shown["sim"]) == [f.name for f in dataclasses.fields(SimConfig)]
     assert list(tmp_path.iterdir()) == [], "a run folder was made"

@@ -189,7 +189,7 @@ def test_robot_drives_then_a_policy_swap_halts_it_and_the_new_model_drives(runni
     (running.tmp / "swap.yaml").write_text(f"""
 services:
   policy:
-    command: ["python", "-m", "services.policy", "--uncertainty", "combined", "--model", "/models/swap.pt"]
+    command: ["python", "-m", "services.policy", "--uncertainty", "reference", "--model", "/models/swap.pt"]
     volumes: ["{running.tmp}/models:/models:ro"]
 """)
     rec = _wait_for("the recorder's file", lambda: next((running.tmp / "runs").glob("*.mcap"), None), 60, running)
