@@ -163,9 +163,17 @@ def split_scales(net: PolicyNet, reference: PolicyNet, x_held: np.ndarray, calib
     from navpolicy.network import summarize
 
     x = torch.from_numpy(np.ascontiguousarray(x_held, dtype=np.float32))
-    out = np.array(summarize(mc_forward_batch(net, x, samples, mask_rng(seed))))
-    gap = max(float(np.quantile(reference_gap(reference, x, out[:, :2]), config.quantile)), 1e-6)
-    return ReferenceScales(gap, calibration.mc_at_quantile, calibration.novelty_at_quantile, config)
+    threads = torch.get_num_threads()
+    # One thread, as the policy service runs: the same bits on any machine of this torch build,
+    # and on a busy 2-core host 8x faster than two (measured: 1.7 s against 14 s for 421 scans).
+    torch.set_num_threads(1)
+    try:
+        out = np.array(summarize(mc_forward_batch(net, x, samples, mask_rng(seed))))
+        gap = reference_gap(reference, x, out[:, :2])
+    finally:
+        torch.set_num_threads(threads)
+    q = max(float(np.quantile(gap, config.quantile)), 1e-6)
+    return ReferenceScales(q, calibration.mc_at_quantile, calibration.novelty_at_quantile, config)
 
 
 def carried_section(source: ReferenceSource, scales: ReferenceScales, held_out: int) -> dict:
