@@ -113,9 +113,9 @@ def learner_run(world: str, duration: float, planned: dict, model: str, robot: s
 
 def train_round(folder: Path, data, config, name: str, command: str, source=None) -> dict:
     """Train round `name`'s model on `data` into folder/model.pt, carrying `source`'s reference
-    network (a navpolicy.reference.ReferenceSource, or None)."""
+    network (a navpolicy.carry.ReferenceSource, or None)."""
+    from navpolicy.carry import carry
     from navpolicy.modelfile import save_model
-    from navpolicy.reference import carry
     from navpolicy.training import ConsoleProgress, model_card, summary_line, train
 
     print(f"\nwary dagger: training {name} on {len(data)} samples", flush=True)
@@ -216,7 +216,7 @@ def compose_estimator(compose: Path | None = None) -> str:
 
 
 def reference_of_rounds(args: argparse.Namespace, prep):
-    """The reference network every round's model carries (navpolicy.reference.ReferenceSource,
+    """The reference network every round's model carries (navpolicy.carry.ReferenceSource,
     or None): --reference-from's, none with --no-reference, else --model's where it holds one,
     else the shipped model's. ValueError when the learner's estimator needs one and it has none."""
     from navpolicy.modelfile import DEFAULT_MODEL, ModelError, load_model
@@ -238,7 +238,7 @@ def reference_of_rounds(args: argparse.Namespace, prep):
 def dagger_rounds(args: argparse.Namespace, out: Path, data, config, options, record: dict, source=None) -> dict:
     """Round 0 (without --model) and every DAgger round, each written into its folder under
     `out` and appended to `record`; the last round's model. Every model carries `source`'s
-    reference network (navpolicy.reference.ReferenceSource, or None)."""
+    reference network (navpolicy.carry.ReferenceSource, or None)."""
     import numpy as np
 
     from navpolicy import dataset

@@ -81,8 +81,8 @@ def reference_for(args: argparse.Namespace, prep, default, prog: str):
     """The ReferenceSource the new model will carry: --reference-from's (ValueError when it
     cannot be used), none with --no-reference, else `default`'s when it holds a usable one
     (a note on stderr when not)."""
+    from navpolicy.carry import reference_source
     from navpolicy.network import NetConfig
-    from navpolicy.reference import reference_source
 
     if getattr(args, "no_reference", False):
         return None
@@ -134,8 +134,8 @@ def train_model(inputs: list, out: str | Path, config, options=None, name: str |
     `reference`: options with reference_from and no_reference (None: the shipped model's
     reference). ValueError or DatasetError names unusable inputs."""
     from navpolicy import dataset
+    from navpolicy.carry import carry
     from navpolicy.modelfile import DEFAULT_MODEL, load_model, save_model
-    from navpolicy.reference import carry
     from navpolicy.training import ConsoleProgress, model_card, summary_line, train, train_ensemble
 
     if ensemble < 1:

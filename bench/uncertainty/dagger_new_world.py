@@ -49,8 +49,8 @@ def round_zero(phase1: Path, out: Path) -> Path:
     """models/default.pt's network and calibration with the reference carried as `wary train`
     carries it (scales on the held-out split of the seed's recipe on data/phase1)."""
     from navpolicy import dataset
+    from navpolicy.carry import carry, reference_source
     from navpolicy.modelfile import DEFAULT_MODEL, load_model, save_model
-    from navpolicy.reference import carry, reference_source
     from navpolicy.training import TrainConfig
 
     shipped = load_model(DEFAULT_MODEL)
@@ -153,7 +153,7 @@ def run(args) -> dict:
             wary("dagger", "--world", world, "--data", str(phase1), "--model", str(r0), "--rounds", str(args.rounds),
                  "--budget", str(args.budget), "--spawns", str(args.spawns), "--duration", str(args.duration),
                  "--gate", "uncertainty", "--u-threshold", "0.20", "--uncertainty", estimator, "--seed", "0",
-                 "--epochs", str(args.epochs), "--name", f"new-world-{estimator}", "--out", str(folder))
+                 "--epochs", str(args.epochs), "--threads", str(args.threads), "--name", f"new-world-{estimator}", "--out", str(folder))
         record = json.loads((folder / "dagger.json").read_text())
         models = [r0] + [Path(r["model"]["path"]) for r in record["rounds"]]
         arm = {"rounds": [{k: r[k] for k in ("round", "visited", "labels", "aggregate_samples", "u")}
@@ -186,7 +186,8 @@ def report(results: dict, command: str) -> str:
         f"indoor_5-39). Demonstrations: turtlebot3_world only (data/phase1). Round 0: the model trained on them "
         f"alone (models/default.pt's network, the reference carried with held-out-split scales). Then "
         f"{a['rounds']} rounds of `wary dagger --gate uncertainty --u-threshold 0.20 --budget {a['budget']}` in "
-        f"the new world ({a['spawns']} runs x {a['duration']:g} s a round, {a['epochs']} epochs), the learner's "
+        f"the new world ({a['spawns']} runs x {a['duration']:g} s a round, {a['epochs']} epochs on {a['threads']} "
+        f"thread(s)), the learner's "
         f"policy running the arm's estimator. Evaluation: {a['eval_spawns']} spawns DAgger never used (seeds "
         f"{EVAL_SEED}+), {a['eval_duration']:g} s each, the full stack in lockstep with the same estimator.", "",
         "| estimator | model | mean speed m/s | mean u | % u > 0.15 | collisions | on-policy error | "
@@ -230,6 +231,8 @@ def main(argv=None) -> int:
     p.add_argument("--spawns", type=int, default=2)
     p.add_argument("--duration", type=float, default=150.0)
     p.add_argument("--epochs", type=int, default=100)
+    p.add_argument("--threads", type=int, default=1,
+                   help="torch threads of the rounds' training (1: on a busy 2-core host two threads ran 8x slower)")
     p.add_argument("--eval-spawns", type=int, default=4)
     p.add_argument("--eval-duration", type=float, default=90.0)
     p.add_argument("--every-round", action="store_true", help="evaluate round 1 too")

@@ -39,9 +39,9 @@ from common.bus import add_bus_args, open_session
 from common.messages import MODEL, MessageError, unpack_map
 from common.runtime import Node, Output, ServiceRuntime
 from navpolicy import dataset
+from navpolicy.carry import carry, reference_source
 from navpolicy.modelfile import DEFAULT_MODEL, save_model
 from navpolicy.network import NetConfig
-from navpolicy.reference import carry, reference_source
 from navpolicy.training import Cancelled, Epoch, TrainConfig, model_card, train
 from services.trainer.config import TrainerConfig
 
