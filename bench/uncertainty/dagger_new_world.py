@@ -149,7 +149,8 @@ def run(args) -> dict:
     t0 = time.time()
     for estimator in args.arms.split(","):
         folder = out / estimator
-        if not (folder / "dagger.json").exists():
+        done = folder / "dagger.json"
+        if not done.exists() or json.loads(done.read_text())["interrupted"]:   # an interrupted one writes it too
             wary("dagger", "--world", world, "--data", str(phase1), "--model", str(r0), "--rounds", str(args.rounds),
                  "--budget", str(args.budget), "--spawns", str(args.spawns), "--duration", str(args.duration),
                  "--gate", "uncertainty", "--u-threshold", "0.20", "--uncertainty", estimator, "--seed", "0",
