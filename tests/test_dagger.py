@@ -63,3 +63,30 @@ def test_a_learner_that_runs_the_reference_u_needs_a_reference_and_says_so_befor
     assert "--reference-from" in line and not (tmp_path / "d" / "round-0").exists()
     assert cli.main([*argv[:-1], "oracle"]) == 2
     assert "--uncertainty must be one of" in capsys.readouterr().err
+
+
+def test_the_rounds_carry_the_reference_of_the_model_they_start_from_else_the_shipped_ones(tmp_path):
+    import argparse
+    import shutil
+
+    from navpolicy.modelfile import save_model
+    from navpolicy.network import PolicyNet
+    from navpolicy.preprocess import Preprocessing
+    from wary.dagger import reference_of_rounds
+
+    start = tmp_path / "start.pt"
+    shutil.copy(DEFAULT_MODEL, start)
+    plain = tmp_path / "plain.pt"
+    save_model(plain, PolicyNet(), {"name": "plain", "data": {}, "metrics": {}, "command": "pytest"})
+
+    def source(**options):
+        args = argparse.Namespace(**{"model": None, "reference_from": None, "no_reference": False,
+                                     "uncertainty": "combined", **options})
+        found = reference_of_rounds(args, Preprocessing())
+        return None if found is None else found.section["taken_from"].split(" (")[0]
+
+    assert source(model=str(start)) == str(start)                  # --model holds one: its own
+    assert source(model=str(plain)) == str(DEFAULT_MODEL)          # it holds none: the shipped one
+    assert source() == str(DEFAULT_MODEL)                          # round 0 trains: the shipped one
+    assert source(model=str(start), reference_from=str(DEFAULT_MODEL)) == str(DEFAULT_MODEL)
+    assert source(model=str(start), no_reference=True) is None
