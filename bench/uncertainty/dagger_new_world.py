@@ -248,8 +248,9 @@ def main(argv=None) -> int:
     results = json.loads((Path(args.out) / "results.json").read_text()) if args.report_only else run(args)
     for other in args.merge:
         more = json.loads((Path(other) / "results.json").read_text())
-        results["arms"].update({k: v for k, v in more["arms"].items() if k not in results["arms"]})
-        results["merged"] = results.get("merged", []) + [{"out": other, "arms": list(more["arms"]),
+        added = {k: v for k, v in more["arms"].items() if k not in results["arms"]}
+        results["arms"].update(added)
+        results["merged"] = results.get("merged", []) + [{"out": other, "arms": list(added),
                                                            "load_start": more["load_start"],
                                                            "load_end": more.get("load_end"),
                                                            "wall_s": more.get("wall_s")}]
