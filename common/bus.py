@@ -21,7 +21,6 @@ import json
 import os
 import re
 import socket
-import sys
 import time
 
 import zenoh
@@ -43,13 +42,13 @@ def _env_list(name: str) -> list[str]:
 
 
 def robot_name(text: str) -> str:
-    """argparse type of --robot: a bad name ends the program with one line (argparse's own
-    error would print the whole usage block). Also applied to a default from NAV_ROBOT."""
+    """argparse type of --robot; argparse also applies it to a default from NAV_ROBOT. The
+    parsers' one-line error (common.options.OneLineParser) names the option and the name."""
     try:
         return check_robot(text)
     except ValueError as exc:
-        print(f"error: --robot: {exc}", file=sys.stderr)
-        raise SystemExit(2) from None
+        where = " (the value of NAV_ROBOT)" if text == os.environ.get("NAV_ROBOT") else ""
+        raise argparse.ArgumentTypeError(f"{exc}{where}") from None
 
 
 def add_robot_arg(parser, default: str = DEFAULT_ROBOT, env: bool = False) -> None:

@@ -12,6 +12,7 @@ import sys
 from common import keys
 from common.bus import add_bus_args, await_live_services, open_session
 from common.messages import MessageError, unpack_map
+from common.options import OneLineParser
 
 
 def query_status(session, robot: str, service: str, timeout: float = 2.0) -> dict | None:
@@ -47,7 +48,7 @@ def query_statuses(session, robot: str = "*", timeout: float = 2.0) -> dict[tupl
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m common.health", description=__doc__,
+    parser = OneLineParser(prog="python -m common.health", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("service", help="service name: sim, policy, safety, arbiter, expert, recorder, trainer")
     parser.add_argument("--timeout", type=float, default=3.0, help="seconds to wait for an answer (default 3)")

@@ -62,9 +62,17 @@ def _fields(cls: type) -> list[tuple[dataclasses.Field, Any]]:
     return [(f, hints[f.name]) for f in dataclasses.fields(cls)]
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse's parser whose usage errors are one line naming what was wrong and where help
+    is, exit 2, instead of the whole usage block above argparse's own line."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def parser_for(cls: type, prog: str, description: str, epilog: str | None = None) -> argparse.ArgumentParser:
     """An ArgumentParser with one option per field of `cls`, and --config FILE."""
-    parser = argparse.ArgumentParser(prog=prog, description=description, epilog=epilog,
+    parser = OneLineParser(prog=prog, description=description, epilog=epilog,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     for f, hint in _fields(cls):
         doc, metavar = f.metadata["doc"], f.metadata["metavar"]

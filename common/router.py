@@ -22,11 +22,13 @@ import signal
 import sys
 import threading
 
+from common.options import OneLineParser
+
 DEFAULT_LISTEN = "tcp/0.0.0.0:7447"
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m common.router", description=__doc__,
+    parser = OneLineParser(prog="python -m common.router", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--config", metavar="FILE",
                         help="a Zenoh configuration file with mode router (e.g. common.secure's router.json5)")

@@ -28,6 +28,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from common.options import OneLineParser
+
 # Who may publish what (key expressions under nav/<robot>/, or absolute when they start nav/model).
 PUBLISHES: dict[str, tuple[str, ...]] = {
     "sim": ("nav/*/scan", "nav/*/odom", "nav/*/collision", "nav/*/episode"),
@@ -192,7 +194,7 @@ def write_setup(out: Path, listen: str, connect: str, hosts: tuple[str, ...]) ->
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m common.secure", description=__doc__,
+    ap = OneLineParser(prog="python -m common.secure", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True, help="folder for router.json5, one <identity>.json5 each, ca.pem")
     ap.add_argument("--host", action="append", default=None,

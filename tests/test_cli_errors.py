@@ -144,12 +144,21 @@ def test_a_run_larger_than_the_free_space_is_refused_before_it_starts(tmp_path, 
     assert code == USAGE and "MiB" in line and "free" in line and not (tmp_path / "big").exists(), line
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
-def test_an_output_place_that_is_not_writable_is_refused(tmp_path, capsys):
-    locked = tmp_path / "locked"
-    locked.mkdir(mode=0o500)
-    code, lines = wary(capsys, "collect", "--duration", "1", "--out", locked / "d")
-    assert code == USAGE and "not writable" in one_error_line(lines, "collect")
+def test_an_output_place_that_is_not_writable_is_refused():
+    """As a user without root (root writes anywhere: then the command runs as `nobody`)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as place:
+        os.chmod(place, 0o755)
+        locked = os.path.join(place, "locked")
+        os.mkdir(locked, 0o555)
+        as_user = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] if os.geteuid() == 0 else []
+        done = subprocess.run([*as_user, sys.executable, "-m", "wary.cli", "collect", "--duration", "1",
+                               "--out", os.path.join(locked, "d")], cwd=ROOT, capture_output=True, text=True,
+                              timeout=120)
+        assert done.returncode == USAGE, done.stderr
+        assert "not writable" in one_error_line(done.stderr.strip().splitlines(), "collect")
+        assert os.listdir(locked) == []
 
 
 def test_runs_is_a_deprecated_name_of_out(capsys):

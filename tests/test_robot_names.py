@@ -23,8 +23,9 @@ def run(argv: list[str], env: dict | None = None) -> subprocess.CompletedProcess
 
 def refused_in_one_line(done: subprocess.CompletedProcess, name: str) -> None:
     lines = done.stderr.strip().splitlines()
-    assert done.returncode not in (0, None), (done.returncode, done.stderr)
-    assert len(lines) == 1 and lines[0].startswith("error: --robot") and repr(name) in lines[0], done.stderr
+    # The CLI's convention (docs/cli.md): `<program>: error: ...`, one line, exit 2.
+    assert done.returncode == 2 and len(lines) == 1, (done.returncode, done.stderr)
+    assert ": error: argument --robot: " in lines[0] and repr(name) in lines[0], done.stderr
 
 
 @pytest.mark.parametrize("name", ["tb3", "tb3_0", "robot-7", "A"])

@@ -14,6 +14,7 @@ import argparse
 from common.bus import add_bus_args, open_session
 from common.contract import DEFAULT_WORLD
 from common.messages import POLICY, SCAN, scan_ranges
+from common.options import OneLineParser
 from common.runtime import Input, Node, Output, ServiceRuntime
 from wary.stress import Run, make_policy
 
@@ -28,7 +29,7 @@ NODE = Node("policy",
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="python -m wary.adversary", description=__doc__,
+    parser = OneLineParser(prog="python -m wary.adversary", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--policy", default="straight", metavar="|".join(STACK_ADVERSARIES),
                         help="which adversary (default straight)")

@@ -16,6 +16,7 @@ import threading
 import traceback
 from importlib.metadata import PackageNotFoundError, version
 
+from common.options import OneLineParser
 from wary.errors import CommandError, Interrupted, Terminated, UsageError, signal_exit_status, signal_of
 
 COMMANDS = {
@@ -52,7 +53,7 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefau
         return super()._get_help_string(action)
 
 
-class Parser(argparse.ArgumentParser):
+class Parser(OneLineParser):
     """argparse's parser, whose errors are the CLI's usage errors: one line, not the usage block."""
 
     def error(self, message: str):

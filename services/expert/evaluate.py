@@ -22,6 +22,7 @@ import numpy as np
 from common import robot as tb3
 from common.contract import WORLDS
 from common.host import machine
+from common.options import OneLineParser
 from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, CLEARANCE_CAP, Simulation, random_spawn
 from services.expert.controller import ExpertParams, command_from_scan
 
@@ -95,7 +96,7 @@ def table(rows: list[RunResult]) -> str:
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="python -m services.expert.evaluate", description=__doc__,
+    parser = OneLineParser(prog="python -m services.expert.evaluate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--worlds", nargs="+", default=list(WORLDS), metavar="WORLD",
                         help=f"worlds (names or MJCF paths); default {' '.join(WORLDS)}")
