@@ -319,6 +319,18 @@ def section(title: str, prose: str, header: list[str], rows: list[list]) -> str:
     return f"## {title}\n\n{prose}\n\n" + table(header, rows) + "\n"
 
 
+def question_verdicts(m: dict, prefix: str) -> str:
+    """The open question's comparisons (wary.study.claims.QUESTION_COMPARISONS), a verdict each."""
+    rows = []
+    for k, c in enumerate(m["questions"][regimes(m)[0]]):
+        if c["claim"].startswith(prefix):
+            rows.append([c["claim"].removeprefix(prefix + ": "),
+                         *[x for g in regimes(m) for x in (claim_value(m["questions"][g][k]),
+                                                            f"**{m['questions'][g][k]['verdict']}**")]])
+    head = ["comparison"] + [x for g in regimes(m) for x in (f"{g}: ours", f"{g}: verdict")]
+    return "\n" + table(head, rows) + "\n"
+
+
 def q1(m: dict) -> str:
     rows = []
     for arm in Q1_ARMS:
@@ -328,10 +340,13 @@ def q1(m: dict) -> str:
     return section("Open question 1: which labels should DAgger add?",
                    "`none` is the Phase 1 model; `u > 0.20` adds the Phase 2 rollout's visited states with u > 0.20, "
                    "labelled by the expert (the former Phase 2.5: the seed's gate applied to the learner's own states), "
-                   "retrained by the study's recipe; `targeted` is the seed's DAgger (the Phase 2.5 model). Score: MSE "
-                   "against the expert on the Phase 4 states of house and turtlebot3_world, which no model trained on "
-                   "(the Phase 2.5 model drove them, which may favour it). `wary dagger`'s uniform and all-states gates "
-                   "are cut for time (one more training each a repetition).", ["labels added"] + regimes(m), rows)
+                   "retrained by the study's recipe; `highest u` and `uniform` add as many of the same rollout's states "
+                   "as the targeted drives labelled, the ones of highest u or drawn uniformly at random (the seed's "
+                   "question at equal labels); `targeted` is the seed's DAgger (the Phase 2.5 model, its own drives). "
+                   "Score: MSE against the expert on the Phase 4 states of house and turtlebot3_world, which no model "
+                   "trained on (the Phase 2.5 model drove them, which may favour it). The verdicts: d = uniform − the "
+                   "other, so `reproduced` says the labels chosen by u gave the lower error.",
+                   ["labels added"] + regimes(m), rows) + question_verdicts(m, "Q1")
 
 
 def q2(m: dict) -> str:
@@ -342,9 +357,12 @@ def q2(m: dict) -> str:
                           for g in regimes(m)]])
     return section("Open question 2: which uncertainty source?",
                    "The policy service's estimators as they are (`--uncertainty mc|novelty|combined`, "
-                   "navpolicy/uncertainty.py; `mc` is the seed's), offline on the Phase 2.5 model and the Phase 4 states. "
+                   "navpolicy/uncertainty.py; `mc` is the seed's), offline on the Phase 2.5 model and the Phase 4 states; "
+                   "`ensemble` is a 5-member deep ensemble trained alike on the Phase 2.5 model's data (member 1 is that "
+                   "model; u is the members' spread on the policy's scale, its error that of their mean command). "
                    "Cells: AUROC house vs turtlebot3_world / AUROC empty vs turtlebot3_world / Spearman of u against the "
-                   "error within turtlebot3_world (0.5 and 0: no better than chance).", ["estimator"] + regimes(m), rows)
+                   "error within turtlebot3_world (0.5 and 0: no better than chance).", ["estimator"] + regimes(m),
+                   rows) + question_verdicts(m, "Q2")
 
 
 def q3(m: dict) -> str:

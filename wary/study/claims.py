@@ -135,6 +135,30 @@ def judge(reps: list[dict]) -> list[dict]:
             + table6_claims(reps) + safety_claims(reps))
 
 
+# The open questions' comparisons: (what, (higher, lower) of the quantity, its getter). Each is
+# paired within a repetition (same demonstrations, seeds and held-out states on both sides).
+QUESTION_COMPARISONS = (
+    ("Q1: labels chosen by u beat as many uniform ones (held-out MSE higher with uniform)", ("uniform", "highest u"),
+     lambda r, arm: r["q1"]["arms"][arm]["held_out_mse"]),
+    ("Q1: the seed's targeted drives beat as many uniform labels (held-out MSE higher with uniform)",
+     ("uniform", "targeted"), lambda r, arm: r["q1"]["arms"][arm]["held_out_mse"]),
+    ("Q2: a 5-member ensemble ranks the error better than MC dropout (Spearman within turtlebot3_world)",
+     ("ensemble", "mc"), lambda r, e: r["q2"]["sources"][e]["spearman_u_error_tb3"]),
+    ("Q2: a 5-member ensemble tells house from turtlebot3_world better than MC dropout (AUROC)",
+     ("ensemble", "mc"), lambda r, e: r["q2"]["sources"][e]["auroc_house_vs_tb3"]))
+
+
+def question_verdicts(reps: list[dict]) -> list[dict]:
+    """The open questions 1 and 2 as comparisons with a verdict each (the seed asks them, it
+    claims no answer: `reproduced` here means the direction its method assumes holds)."""
+    out = []
+    for what, pair, value in QUESTION_COMPARISONS:
+        parts = ordering(reps, [pair], value)
+        out.append(claim(what, "open question", {"pairs": 1}, parts[0]["verdict"],
+                         "paired t on the difference per repetition", parts))
+    return out
+
+
 def totals(reps: list[dict]) -> dict:
     runs = [r for rep in reps for r in rep["runs"]]
     return {"deploy_runs": len(runs), "test_sim_s": float(sum(r["figures"].get("sim_time_s", 0) for r in runs)),
@@ -146,4 +170,5 @@ def conclude(m: dict) -> None:
     """The verdicts and totals of a study's metrics, from its repetitions (pure: `--report-only`
     recomputes them after a change here)."""
     m["claims"] = {g: judge(m["reps"][g]) for g in m["regimes"]}
+    m["questions"] = {g: question_verdicts(m["reps"][g]) for g in m["regimes"]}
     m["totals"] = {g: totals(m["reps"][g]) for g in m["regimes"]}

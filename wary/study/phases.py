@@ -89,14 +89,14 @@ class Repetition:
     def model(self, name: str) -> Path:
         return self.folder / "models" / f"{name}.pt"
 
-    def train(self, name: str, inputs: list[Path], epochs: int) -> dict:
+    def train(self, name: str, inputs: list[Path], epochs: int, ensemble: int = 1) -> dict:
         from navpolicy.training import TrainConfig
         from wary.train import train_model
 
         config = TrainConfig(epochs=epochs, seed=self.seeds["training"], threads=1)
         self.model(name).parent.mkdir(parents=True, exist_ok=True)
         return train_model(inputs, self.model(name), config, name=f"{self.regime}-{self.index}-{name}",
-                           cache=self.folder / "cache", progress=False)
+                           cache=self.folder / "cache", progress=False, ensemble=ensemble)
 
     def collect(self, name: str, duration: float, plan: list[dict]) -> dict:
         from wary.collect import collect

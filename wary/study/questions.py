@@ -2,12 +2,15 @@
 
   Q1  which labels should DAgger add? none (the Phase 1 model), the Phase 2 rollout's visited
       states with u > 0.20 (our former Phase 2.5: the seed's gate on the learner's own states,
-      retrained by the same recipe), or the seed's targeted drives (the Phase 2.5 model); scored
-      against the expert on the Phase 4 states of house and turtlebot3_world, which no model
-      trained on (the Phase 2.5 model drove them). The uniform and classic-DAgger gates of
-      `wary dagger` are cut for time: each is one more training a repetition.
+      retrained by the same recipe), the same rollout's K states of highest u or K states drawn
+      uniformly (the seed's open question 1 at equal labels: K is what the targeted drives
+      labelled), or the seed's targeted drives (the Phase 2.5 model); scored against the expert
+      on the Phase 4 states of house and turtlebot3_world, which no model trained on (the Phase
+      2.5 model drove them)
   Q2  which uncertainty source? the policy service's estimators as they are (`--uncertainty
-      mc|novelty|combined`, navpolicy/uncertainty.py), offline on the Phase 4 states
+      mc|novelty|combined`, navpolicy/uncertainty.py) on the Phase 2.5 model, and a 5-member
+      deep ensemble trained on the Phase 2.5 model's data (its member 1 is that model), offline
+      on the Phase 4 states
   Q3  thresholds learned from data (u quantiles on the Phase 2.5 model's held-out split)
       against the seed's fixed 0.10 / 0.15, offline on the same states
 """
@@ -20,8 +23,9 @@ from common.contract import U_HIGH, U_MEDIUM
 from wary.study.seed import MC_SAMPLES, U_GATE
 from wary.study.statistics import auroc, risk_coverage, spearman
 
-Q1_ARMS = ("none", "u > 0.20", "targeted")
-ESTIMATORS = ("mc", "novelty", "combined")
+Q1_ARMS = ("none", "u > 0.20", "highest u", "uniform", "targeted")
+ESTIMATORS = ("mc", "novelty", "combined", "ensemble")
+ENSEMBLE_MEMBERS = 5     # Lakshminarayanan et al. 2017's usual size, as models/ensemble.pt
 THRESHOLD_QUANTILES = (0.90, 0.99)   # learned tau_m, tau_h: u quantiles on familiar states
 
 
@@ -56,14 +60,20 @@ def q1_labels(rep) -> None:
     folder = rep.folder / "q1"
     folder.mkdir(parents=True, exist_ok=True)
     visited = dataset.load([rep.out / r["recording"] for r in rep.m["phase2"]["runs"]], cache=rep.folder / "cache")
-    keep = gate(visited.u, "uncertainty", U_GATE, len(visited), np.random.default_rng(rep.seeds["training"]))[0]
-    inputs = [rep.folder / "phase1" / "data"]
-    if len(keep):
-        visited.subset(keep).save(folder / "gated.npz")
-        inputs.append(folder / "gated.npz")
-    rep.train("q1-gated", inputs, rep.plan.epochs)
-    models = {"none": ("phase1", 0), "u > 0.20": ("q1-gated", len(keep)),
-              "targeted": ("phase2.5", rep.m["phase2.5"]["labels"])}
+    rng = np.random.default_rng(rep.seeds["training"])
+    budget = min(int(rep.m["phase2.5"]["labels"]), len(visited))      # the targeted drives' labels
+    chosen = {"u > 0.20": gate(visited.u, "uncertainty", U_GATE, len(visited), rng)[0],
+              "highest u": np.sort(np.argsort(-np.nan_to_num(visited.u, nan=-np.inf), kind="stable")[:budget]),
+              "uniform": np.sort(rng.choice(len(visited), size=budget, replace=False))}
+    models = {"none": ("phase1", 0), "targeted": ("phase2.5", rep.m["phase2.5"]["labels"])}
+    for arm, keep in chosen.items():
+        name = "q1-" + arm.replace(" ", "-").replace(">", "gt")
+        inputs = [rep.folder / "phase1" / "data"]
+        if len(keep):
+            visited.subset(keep).save(folder / f"{name}.npz")
+            inputs.append(folder / f"{name}.npz")
+        rep.train(name, inputs, rep.plan.epochs)
+        models[arm] = (name, len(keep))
     test, _ = held_out(rep)
     arms = {}
     for arm in Q1_ARMS:
@@ -71,38 +81,49 @@ def q1_labels(rep) -> None:
         pred, u = mc_predict(load_model(rep.model(name)).net, test.x)
         arms[arm] = {"labels": int(labels), "held_out_mse": float(np.mean((pred - test.y) ** 2)),
                      "held_out_u": float(u.mean())}
-    rep.m["q1"] = {"visited": len(visited), "held_out_states": len(test), "arms": arms}
+    rep.m["q1"] = {"visited": len(visited), "held_out_states": len(test), "budget": budget, "arms": arms}
 
 
-def estimator_u(model, x: np.ndarray) -> dict[str, np.ndarray]:
-    """u of each estimator for preprocessed scans, as the policy service publishes it."""
+def estimator_u(model, x: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """(command (N, 2), u (N,)) of each estimator for preprocessed scans, as the policy service
+    publishes them; `ensemble` only for a model file of several members."""
     import torch
 
+    from navpolicy.ensemble import ensemble_forward_batch
+    from navpolicy.network import summarize
     from navpolicy.uncertainty import collapsed_states, publish_u, raise_collapsed, scan_cells
 
     cal = model.calibration
-    _, u_mc = mc_predict(model.net, x)
+    command, u_mc = mc_predict(model.net, x)
     novelty = model.novelty.distance(scan_cells(x, cal.config.cell))
     sensor = cal.sensor_score(x, np.zeros(len(x)))      # the sim's scans have no NaN beams
     collapsed = collapsed_states(model.net, torch.from_numpy(x), u_mc, cal)
-    return {e: raise_collapsed(publish_u(e, u_mc, novelty, sensor, cal), collapsed) for e in ESTIMATORS}
+    out = {e: (command, raise_collapsed(publish_u(e, u_mc, novelty, sensor, cal), collapsed))
+           for e in ESTIMATORS if e != "ensemble"}
+    if model.members:
+        rows = np.array(summarize(ensemble_forward_batch(model.members, torch.from_numpy(x))))
+        out["ensemble"] = (rows[:, :2], publish_u("ensemble", rows[:, 4], None, None, cal))
+    return out
 
 
 def q2_sources(rep) -> None:
     from navpolicy.modelfile import load_model
 
-    model = load_model(rep.model("phase2.5"))
+    inputs = [rep.folder / "phase1" / "data", rep.folder / "phase2.5" / "data"]
+    rep.train("q2-ensemble", inputs, rep.plan.epochs, ensemble=ENSEMBLE_MEMBERS)
     test, world = held_out(rep, (TB3, "house", "empty"))
-    pred, _ = mc_predict(model.net, test.x)
-    sq = np.sum((pred - test.y) ** 2, axis=1)
+    estimates = estimator_u(load_model(rep.model("phase2.5")), test.x)
+    estimates["ensemble"] = estimator_u(load_model(rep.model("q2-ensemble")), test.x)["ensemble"]
     is_tb3 = world == TB3
     out = {"states": {w: int(np.sum(world == w)) for w in (TB3, "house", "empty")}, "sources": {}}
-    for name, u in estimator_u(model, test.x).items():
+    for name, (command, u) in estimates.items():
+        sq = np.sum((command - test.y) ** 2, axis=1)      # the error of the command this estimator rides with
         familiar_or = lambda w: (world == w) | is_tb3   # noqa: E731
         out["sources"][name] = {
             "auroc_house_vs_tb3": auroc(u[familiar_or("house")], world[familiar_or("house")] == "house"),
             "auroc_empty_vs_tb3": auroc(u[familiar_or("empty")], world[familiar_or("empty")] == "empty"),
             "spearman_u_error_tb3": spearman(u[is_tb3], np.sqrt(sq[is_tb3])),
+            "spearman_u_error_all": spearman(u, np.sqrt(sq)),
             "aurc_tb3": risk_coverage(u[is_tb3], sq[is_tb3] / 2)["aurc"],
             "u_mean": {w: float(u[world == w].mean()) for w in (TB3, "house", "empty")},
             "high_pct": {w: float(100 * np.mean(u[world == w] > U_HIGH)) for w in (TB3, "house", "empty")}}
