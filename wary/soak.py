@@ -71,8 +71,6 @@ def episodes(total_s: float, episode_s: float, seed: int):
 
 
 def run(args: argparse.Namespace) -> int:
-    from common.messages import MessageError, decode_contract
-
     total = args.hours * 3600 + args.minutes * 60
     if not total > 0 or not args.episode > 0:
         raise UsageError("give a positive --hours or --minutes, and --episode")
@@ -87,89 +85,124 @@ def run(args: argparse.Namespace) -> int:
     sim_spec = next(s for s in specs if s.name == "sim")
     services = [s for s in specs if s.name != "sim"]
     run_dir.mkdir(parents=True, exist_ok=True)
-    counts = {"ticks": 0, "ok": 0, "stale": 0, "invalid": 0, "collisions": 0, "undecodable": 0}
-    rss_start: dict[str, float | None] = {}
-    rss_end: dict[str, float | None] = {}
-    sim_rejected: list[int | None] = []
-    failure, plan_of_episodes = None, list(episodes(total, args.episode, args.seed))
+    plan = list(episodes(total, args.episode, args.seed))
     t0 = time.monotonic()
     progress = Progress("wary soak", total, "simulated s")
     with interrupt_on_signals() as interrupted, \
             Stack(args.robot, run_dir, lambda name, line: progress.print(service_line(name, line))) as stack:
+        soak = Soak(stack, sim_spec, plan, args, progress, interrupted)
         try:
             for spec in services:
                 stack.start(spec)
             for spec in services:
                 stack.wait_alive(spec.name)
-            for n, (world, (x, y, yaw), duration) in enumerate(plan_of_episodes):
-                if interrupted.is_set():
-                    break
-                stack.say("soak", f"episode {n + 1}/{len(plan_of_episodes)}: {world} from "
-                                  f"({x:.2f}, {y:.2f}, {yaw:.2f}) for {duration:g} s")
-                stack.start(sim_spec.with_command(sim_spec.command + [
-                    "--world", world, f"--spawn={x},{y},{yaw}", f"--duration={duration}",
-                    f"--seed={args.seed + n}"]))
-                sampled = False
-                while not interrupted.is_set():
-                    got = stack.next_message(0.1)
-                    if got is not None:
-                        key, payload, _ = got
-                        topic = key.rsplit("/", 1)[-1]
-                        try:
-                            msg = decode_contract(key, payload)
-                        except MessageError:
-                            counts["undecodable"] += 1
-                            continue
-                        if msg is None:
-                            continue
-                        if topic == "scan":
-                            counts["ticks"] += 1
-                            progress.update(args.episode * n + msg["stamp"], f"episode {n + 1}/{len(plan_of_episodes)}")
-                            first = n == 0 and not rss_start and msg["stamp"] >= min(WARM_S, duration / 2)
-                            last = n == len(plan_of_episodes) - 1 and msg["stamp"] >= duration - min(WARM_S, duration / 2)
-                            if first:
-                                rss_start.update({name: rss_mib(p.pid) for name, p in stack.procs.items()})
-                            if last and not rss_end:
-                                rss_end.update({name: rss_mib(p.pid) for name, p in stack.procs.items()})
-                            # Near its end, while it still answers (it exits at --duration).
-                            if not sampled and msg["stamp"] >= duration - 1.0:
-                                st = stack.status("sim", timeout=1.0)
-                                sim_rejected.append(st["rejected"] if st else None)
-                                sampled = True
-                        elif topic == "cmd_vel":
-                            counts[msg["reason"]] += 1
-                        elif topic == "collision":
-                            counts["collisions"] += 1
-                    gone = stack.exited()
-                    if gone.get("sim") == 0 and got is None:
-                        break     # the episode ran its --duration, and its last messages are counted
-                    if gone:
-                        name, code = next(iter(gone.items()))
-                        failure = f"{name} exited with status {code}"
-                        break
-                if failure:
-                    break
+            failure = soak.run_episodes()
             statuses = {s.name: stack.status(s.name) for s in services}
         except LaunchError as exc:
             failure, statuses = str(exc), {}
     progress.close()
     codes = stack.codes
     rejected = {name: (st or {}).get("rejected") for name, st in statuses.items()}
-    rejected["sim"] = sum(r for r in sim_rejected if r is not None) if sim_rejected else None
-    figures = {"simulated_s": total, "episodes": len(plan_of_episodes), "wall_s": round(time.monotonic() - t0, 1),
-               **counts, "rejected": rejected, "rss_mib_start": rss_start, "rss_mib_end": rss_end,
+    rejected["sim"] = sum(r for r in soak.sim_rejected if r is not None) if soak.sim_rejected else None
+    figures = {"simulated_s": total, "episodes": len(plan), "wall_s": round(time.monotonic() - t0, 1),
+               **soak.counts, "rejected": rejected, "rss_mib_start": soak.rss_start, "rss_mib_end": soak.rss_end,
                "exit_codes": codes, "failure": failure, **interruption_record(interrupted)}
     (run_dir / "soak.json").write_text(json.dumps(figures, indent=2))
-    print(f"\nwary soak: {total:g} simulated s in {figures['wall_s']:g} wall s ({run_dir})")
-    print(f"  ticks {counts['ticks']}, commands ok {counts['ok']}, stale {counts['stale']}, "
-          f"invalid {counts['invalid']}, collisions {counts['collisions']}")
-    print(f"  {'service':<9} {'rejected':>8} {'RSS start MiB':>14} {'RSS end MiB':>12}")
-    for name in [s.name for s in services] + ["sim"]:
-        print(f"  {name:<9} {str(rejected.get(name)):>8} {str(rss_start.get(name)):>14} {str(rss_end.get(name)):>12}")
-    if failure:
-        print(f"wary soak: error: {failure}", file=sys.stderr)
+    print_figures(figures, run_dir, [s.name for s in services] + ["sim"])
     if interrupted.is_set():
-        raise Interrupted(interrupted.signum, f"the stack was stopped after {counts['ticks']} ticks; kept its "
+        raise Interrupted(interrupted.signum, f"the stack was stopped after {soak.counts['ticks']} ticks; kept its "
                                               f"figures so far in {run_dir / 'soak.json'} (\"interrupted\": true)")
-    errors = counts["stale"] + counts["invalid"] + counts["undecodable"] + sum(r or 0 for r in rejected.values())
+    errors = figures["stale"] + figures["invalid"] + figures["undecodable"] + sum(r or 0 for r in rejected.values())
     return 1 if failure or errors or any(code != 0 for code in codes.values()) else 0
+
+
+class Soak:
+    """The episodes of one soak on a running stack, and what it counts while they run: messages
+    by kind, the services' resident memory near the start and near the end, and what each
+    episode's sim rejected."""
+
+    def __init__(self, stack: Stack, sim_spec, plan: list, args: argparse.Namespace, progress: Progress, interrupted):
+        self.stack, self.sim_spec, self.plan, self.args = stack, sim_spec, plan, args
+        self.progress, self.interrupted = progress, interrupted
+        self.counts = {"ticks": 0, "ok": 0, "stale": 0, "invalid": 0, "collisions": 0, "undecodable": 0}
+        self.rss_start: dict[str, float | None] = {}
+        self.rss_end: dict[str, float | None] = {}
+        self.sim_rejected: list[int | None] = []
+        self.sampled = False     # this episode's sim has been asked for its status
+
+    def run_episodes(self) -> str | None:
+        """Each episode in turn, until the plan is done or a signal came: the failure, if a service failed."""
+        for n, (world, (x, y, yaw), duration) in enumerate(self.plan):
+            if self.interrupted.is_set():
+                break
+            self.stack.say("soak", f"episode {n + 1}/{len(self.plan)}: {world} from "
+                                   f"({x:.2f}, {y:.2f}, {yaw:.2f}) for {duration:g} s")
+            self.stack.start(self.sim_spec.with_command(self.sim_spec.command + [
+                "--world", world, f"--spawn={x},{y},{yaw}", f"--duration={duration}",
+                f"--seed={self.args.seed + n}"]))
+            failure = self.run_episode(n, duration)
+            if failure:
+                return failure
+        return None
+
+    def run_episode(self, n: int, duration: float) -> str | None:
+        """Count the stack's messages until episode n's sim exits at its --duration: the failure,
+        if a service exited otherwise."""
+        self.sampled = False
+        while not self.interrupted.is_set():
+            got = self.stack.next_message(0.1)
+            if got is not None:
+                key, payload, _ = got
+                self.count(n, duration, key, payload)
+            gone = self.stack.exited()
+            if gone.get("sim") == 0 and got is None:
+                break     # the episode ran its --duration, and its last messages are counted
+            if gone:
+                name, code = next(iter(gone.items()))
+                return f"{name} exited with status {code}"
+        return None
+
+    def count(self, n: int, duration: float, key: str, payload: bytes) -> None:
+        from common.messages import MessageError, decode_contract
+
+        topic = key.rsplit("/", 1)[-1]
+        try:
+            msg = decode_contract(key, payload)
+        except MessageError:
+            self.counts["undecodable"] += 1
+            return
+        if msg is None:
+            return
+        if topic == "scan":
+            self.count_tick(n, duration, msg["stamp"])
+        elif topic == "cmd_vel":
+            self.counts[msg["reason"]] += 1
+        elif topic == "collision":
+            self.counts["collisions"] += 1
+
+    def count_tick(self, n: int, duration: float, stamp: float) -> None:
+        """A scan of episode n: one tick, and the samples that fall due at its stamp."""
+        self.counts["ticks"] += 1
+        self.progress.update(self.args.episode * n + stamp, f"episode {n + 1}/{len(self.plan)}")
+        warm = min(WARM_S, duration / 2)
+        if n == 0 and not self.rss_start and stamp >= warm:
+            self.rss_start.update({name: rss_mib(p.pid) for name, p in self.stack.procs.items()})
+        if n == len(self.plan) - 1 and not self.rss_end and stamp >= duration - warm:
+            self.rss_end.update({name: rss_mib(p.pid) for name, p in self.stack.procs.items()})
+        # Near its end, while it still answers (it exits at --duration).
+        if not self.sampled and stamp >= duration - 1.0:
+            st = self.stack.status("sim", timeout=1.0)
+            self.sim_rejected.append(st["rejected"] if st else None)
+            self.sampled = True
+
+
+def print_figures(figures: dict, run_dir: Path, names: list[str]) -> None:
+    print(f"\nwary soak: {figures['simulated_s']:g} simulated s in {figures['wall_s']:g} wall s ({run_dir})")
+    print(f"  ticks {figures['ticks']}, commands ok {figures['ok']}, stale {figures['stale']}, "
+          f"invalid {figures['invalid']}, collisions {figures['collisions']}")
+    print(f"  {'service':<9} {'rejected':>8} {'RSS start MiB':>14} {'RSS end MiB':>12}")
+    for name in names:
+        print(f"  {name:<9} {str(figures['rejected'].get(name)):>8} {str(figures['rss_mib_start'].get(name)):>14} "
+              f"{str(figures['rss_mib_end'].get(name)):>12}")
+    if figures["failure"]:
+        print(f"wary soak: error: {figures['failure']}", file=sys.stderr)
