@@ -113,25 +113,17 @@ def system(out: Path, plan: Plan, robot: str, regime: str) -> tuple[dict, dict]:
 
 def run(args: argparse.Namespace) -> int:
     from wary import report
-    from wary.train import command_line
 
-    plan = QUICK if args.quick else Plan()
-    plan = replace(plan, **{k: v for k, v in (("repeats", args.repeats), ("workers", args.workers)) if v is not None})
-    if plan.repeats < 1 or plan.workers < 1:
-        raise UsageError("--repeats and --workers must be >= 1")
+    plan = plan_of(args)
     out = check_output_place(args.out or f"reports/{plan.name}")
     if args.report_only:
         report.rewrite(out)
         print(f"wary reproduce: rewrote {out / 'report.md'}")
         return 0
     if out.exists() and not args.resume:
-        if any(out.iterdir()) and not any((out / name).exists() for name in REPORT_MARKS):
-            raise UsageError(f"--out {out} holds files that are no report of wary reproduce: they are not "
-                             f"deleted; give a new or empty folder")
-        shutil.rmtree(out)     # a report is regenerated whole: no stale runs beside new ones
+        empty_report_folder(out)
     out.mkdir(parents=True, exist_ok=True)
-    import torch
-
+    m = metrics_header(plan, args.regimes)
     t0 = time.monotonic()
     tasks = [RepetitionTask(f"{regime}/rep-{k}", str(out), plan, regime, k, args.robot)
              for k in range(plan.repeats) for regime in args.regimes]
@@ -148,31 +140,16 @@ def run(args: argparse.Namespace) -> int:
         elapsed = time.monotonic() - t0
         bar.print(f"[{int(elapsed // 60):02d}:{int(elapsed % 60):02d}] {text}")
 
-    m: dict = {"repeats": plan.repeats, "regimes": list(args.regimes), "plan": asdict(plan),
-               "command": command_line(), "started": time.strftime("%Y-%m-%d %H:%M:%S"),
-               "machine": {**machine(), "torch": torch.__version__, "numpy": np.__version__},
-               "seed_paper": {"source": seed.SOURCE, "values": seed.all_values()}}
     say(f"wary reproduce ({plan.name}): {plan.repeats} repetition(s) x {', '.join(args.regimes)}, "
         f"{plan.workers} at a time, into {out} (each repetition's log: {out}/REGIME/rep-K/log.txt)")
+
     def progress(done: int, total: int, name: str, result: dict) -> None:
         say(f"  {name} {'failed: ' + result['error'] if 'error' in result else 'done'} ({done}/{total})")
         bar.update(steps_done(), f"{done}/{total} repetitions")
 
     with bar.ticking(steps_done, every_s=2.0):
         try:
-            results = run_tasks(tasks, out / "journal.jsonl", plan.workers, progress)
-            failed = [f"{name}: {r['error']}" for name, r in results.items() if "error" in r]
-            if failed:
-                raise RuntimeError(f"repetitions failed twice ({'; '.join(failed)}); "
-                                   f"their logs: {out}/REGIME/rep-K/log.txt")
-            series: dict = {}
-            m["reps"] = {regime: [results[f"{regime}/rep-{k}"] for k in range(plan.repeats)] for regime in args.regimes}
-            for regime in args.regimes:
-                for k in range(plan.repeats):
-                    series.update(load_series(out, regime, k))
-            say("system figures: one wall-clock run, and the shipped model in turtlebot3_world and house")
-            m["system"], more = system(out, plan, args.robot, args.regimes[0])
-            series.update(more)
+            series = measure(out, plan, tasks, args.robot, m, progress, say)
             bar.update(bar.total, "system runs done")
         except RuntimeError as exc:
             bar.close()
@@ -188,13 +165,69 @@ def run(args: argparse.Namespace) -> int:
     m["wall_s"] = round(time.monotonic() - t0, 1)
     m["machine"]["load_at_end"] = [round(x, 2) for x in os.getloadavg()]   # beside load_at_start: was it shared?
     say("writing the report and figures")
+    write_report(out, m, series)
+    say(f"done in {m['wall_s'] / 60:.1f} min: {out / 'report.md'}")
+    return 0
+
+
+def plan_of(args: argparse.Namespace) -> Plan:
+    """The full plan or --quick's, with --repeats and --workers where given."""
+    plan = QUICK if args.quick else Plan()
+    plan = replace(plan, **{k: v for k, v in (("repeats", args.repeats), ("workers", args.workers)) if v is not None})
+    if plan.repeats < 1 or plan.workers < 1:
+        raise UsageError("--repeats and --workers must be >= 1")
+    return plan
+
+
+def empty_report_folder(out: Path) -> None:
+    """A report is regenerated whole, with no stale runs beside the new ones: an earlier start's
+    folder is deleted, a folder of other files refused."""
+    if any(out.iterdir()) and not any((out / name).exists() for name in REPORT_MARKS):
+        raise UsageError(f"--out {out} holds files that are no report of wary reproduce: they are not "
+                         f"deleted; give a new or empty folder")
+    shutil.rmtree(out)
+
+
+def metrics_header(plan: Plan, regimes: list[str]) -> dict:
+    """What metrics.json says before anything runs: the plan, the command, the machine, the seed's values."""
+    import torch
+
+    from wary.train import command_line
+
+    return {"repeats": plan.repeats, "regimes": list(regimes), "plan": asdict(plan),
+            "command": command_line(), "started": time.strftime("%Y-%m-%d %H:%M:%S"),
+            "machine": {**machine(), "torch": torch.__version__, "numpy": np.__version__},
+            "seed_paper": {"source": seed.SOURCE, "values": seed.all_values()}}
+
+
+def measure(out: Path, plan: Plan, tasks: list[RepetitionTask], robot: str, m: dict, progress, say) -> dict:
+    """The repetitions of m's regimes (through the campaign pool, journaled), then the system
+    runs: their figures into m, their time series returned. RuntimeError when a repetition failed twice."""
+    results = run_tasks(tasks, out / "journal.jsonl", plan.workers, progress)
+    failed = [f"{name}: {r['error']}" for name, r in results.items() if "error" in r]
+    if failed:
+        raise RuntimeError(f"repetitions failed twice ({'; '.join(failed)}); "
+                           f"their logs: {out}/REGIME/rep-K/log.txt")
+    regimes = m["regimes"]
+    series: dict = {}
+    m["reps"] = {regime: [results[f"{regime}/rep-{k}"] for k in range(plan.repeats)] for regime in regimes}
+    for regime in regimes:
+        for k in range(plan.repeats):
+            series.update(load_series(out, regime, k))
+    say("system figures: one wall-clock run, and the shipped model in turtlebot3_world and house")
+    m["system"], more = system(out, plan, robot, regimes[0])
+    series.update(more)
+    return series
+
+
+def write_report(out: Path, m: dict, series: dict) -> None:
+    from wary import report
+
     # The series are kept so that the report can be rewritten without the runs.
     with open(out / "series.pickle", "wb") as f:
         pickle.dump(series, f)
     (out / "metrics.json").write_text(json.dumps(m, indent=1, default=float))   # --report-only works from here on
     report.write(out, m, series)
-    say(f"done in {m['wall_s'] / 60:.1f} min: {out / 'report.md'}")
-    return 0
 
 
 def _lines(path: Path) -> int:
