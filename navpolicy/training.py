@@ -29,6 +29,7 @@ import os
 import platform
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Callable
 
@@ -176,18 +177,29 @@ def _batches(train_idx, x, y, config: TrainConfig, generator: torch.Generator):
         yield from loader
 
 
+@contextmanager
+def deterministic_torch(threads: int):
+    """torch set for a bit-deterministic fit on `threads` threads; its settings as they were after."""
+    was_threads, was_deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    fill = torch.utils.deterministic.fill_uninitialized_memory
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(True)
+    # Every new tensor here is written before it is read; the NaN fill was 8% of a step.
+    torch.utils.deterministic.fill_uninitialized_memory = False
+    try:
+        yield
+    finally:
+        torch.set_num_threads(was_threads)
+        torch.use_deterministic_algorithms(was_deterministic)
+        torch.utils.deterministic.fill_uninitialized_memory = fill
+
+
 def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch], None] | None = None,
           should_stop: Callable[[], bool] | None = None, net_config: NetConfig = NetConfig()) -> Result:
     """A fresh network fitted to `data` (x, y, prep as navpolicy.dataset.Dataset has them)."""
     t0 = time.perf_counter()
-    threads, deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
-    fill = torch.utils.deterministic.fill_uninitialized_memory
-    torch.set_num_threads(config.threads)
-    torch.use_deterministic_algorithms(True)
-    # Every new tensor here is written before it is read; the NaN fill was 8% of a step.
-    torch.utils.deterministic.fill_uninitialized_memory = False
     textbook = config.loader == "dataloader"
-    try:
+    with deterministic_torch(config.threads):
         torch.manual_seed(config.seed)
         net = PolicyNet(net_config, data.prep)
         x, y = torch.from_numpy(np.ascontiguousarray(data.x)), torch.from_numpy(np.ascontiguousarray(data.y))
@@ -219,25 +231,29 @@ def train(data, config: TrainConfig = TrainConfig(), on_epoch: Callable[[Epoch],
 
         with torch.no_grad():
             pred_test, pred_train = net(x[test_idx]).numpy(), net(x[train_idx]).numpy()
-        true_test, true_train = y[test_idx].numpy(), y[train_idx].numpy()
-    finally:
-        torch.set_num_threads(threads)
-        torch.use_deterministic_algorithms(deterministic)
-        torch.utils.deterministic.fill_uninitialized_memory = fill
+    metrics = fit_metrics(pred_train, y[train_idx].numpy(), pred_test, y[test_idx].numpy())
+    reference, calibration = fit_uncertainty(net, x[train_idx].numpy(), x[test_idx].numpy(), seed=config.seed)
+    return Result(net, curve, metrics, split_record(data, config, train_idx, test_idx), time.perf_counter() - t0,
+                  weights_sha256(net), reference, calibration)
+
+
+def fit_metrics(pred_train: np.ndarray, true_train: np.ndarray, pred_test: np.ndarray, true_test: np.ndarray) -> dict:
     sq = (pred_test - true_test) ** 2
     # The targets' spread says how much an R^2 can mean: the expert's v barely varies.
-    metrics = {"train_mse": float(((pred_train - true_train) ** 2).mean()), "test_mse": float(sq.mean()),
-               "mse_v": float(sq[:, 0].mean()), "mse_w": float(sq[:, 1].mean()),
-               "r2_v": r2(pred_test[:, 0], true_test[:, 0]), "r2_w": r2(pred_test[:, 1], true_test[:, 1]),
-               "std_v": float(true_test[:, 0].std()), "std_w": float(true_test[:, 1].std())}
+    return {"train_mse": float(((pred_train - true_train) ** 2).mean()), "test_mse": float(sq.mean()),
+            "mse_v": float(sq[:, 0].mean()), "mse_w": float(sq[:, 1].mean()),
+            "r2_v": r2(pred_test[:, 0], true_test[:, 0]), "r2_w": r2(pred_test[:, 1], true_test[:, 1]),
+            "std_v": float(true_test[:, 0].std()), "std_w": float(true_test[:, 1].std())}
+
+
+def split_record(data, config: TrainConfig, train_idx: torch.Tensor, test_idx: torch.Tensor) -> dict:
+    """The split as the model card states it."""
     method = ("seeded random permutation of all samples, first test_fraction held out" if config.holdout == "random"
               else "whole recordings in a seeded order until test_fraction of the samples are held out")
-    split_info = {"method": method, "train": len(train_idx), "test": len(test_idx), "seed": config.seed}
+    record = {"method": method, "train": len(train_idx), "test": len(test_idx), "seed": config.seed}
     if config.holdout == "runs":
-        split_info["test_sources"] = sorted({int(i) for i in np.asarray(data.origin)[test_idx.numpy()]})
-    reference, calibration = fit_uncertainty(net, x[train_idx].numpy(), x[test_idx].numpy(), seed=config.seed)
-    return Result(net, curve, metrics, split_info, time.perf_counter() - t0, weights_sha256(net),
-                  reference, calibration)
+        record["test_sources"] = sorted({int(i) for i in np.asarray(data.origin)[test_idx.numpy()]})
+    return record
 
 
 @dataclass
