@@ -34,7 +34,7 @@ correlation is negative), but *that* it is far should keep the robot cautious; t
 an unfamiliar world as a whole and leaves the ranking inside it to e. The sensor's score counts
 only past 1: below, every scan is one the LiDAR gave in training, and its roughness says
 nothing of the error (letting it in cost 0.10 of Spearman inside the training world). The step's defaults were
-chosen by `bench/uncertainty/reference_study.py` (docs/uncertainty.md has its table).
+chosen by `wary/bench/uncertainty/reference_study.py` (docs/uncertainty.md has its table).
 """
 from __future__ import annotations
 

@@ -53,31 +53,31 @@ def test_quick_bench_writes_every_section_with_numbers(tmp_path):
 
 
 def test_profiling_scripts_run_and_report_each_figure():
-    """bench/profile/: the scripts behind docs/performance.md's in-process figures."""
+    """wary/bench/profile/: the scripts behind docs/performance.md's in-process figures."""
     def script(name, *args):
-        run = subprocess.run([sys.executable, str(ROOT / "bench" / "profile" / name), *args], cwd=ROOT,
+        run = subprocess.run([sys.executable, "-m", f"wary.bench.profile.{name}", *args], cwd=ROOT,
                              capture_output=True, text=True, timeout=180)
         assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
         return run.stdout
-    echo = script("echo_cost.py")
+    echo = script("echo_cost")
     assert "callback " in echo and "fifo " in echo and echo.count("us a message") == 2
-    lockstep = script("lockstep_cpu.py", "4", "--only", "sim,policy,safety,arbiter")
+    lockstep = script("lockstep_cpu", "4", "--only", "sim,policy,safety,arbiter")
     assert "x real time" in lockstep and all(f"  {s} " in lockstep for s in ("sim", "policy", "safety", "arbiter"))
-    campaign = script("campaign_cost.py", "--duration", "2", "--runs", "2", "--workers", "2", "--fleets", "2")
+    campaign = script("campaign_cost", "--duration", "2", "--runs", "2", "--workers", "2", "--fleets", "2")
     assert all(f"  {s} " in campaign for s in ("policy", "safety", "arbiter", "recorder"))
     assert "start-up " in campaign and "workers 2, fleet 2: 2 runs, 4 simulated s in" in campaign
 
 
 def test_the_mutation_script_counts_a_targets_mutants():
-    """bench/mutation.py's full run is too slow for the suite; --list checks that cosmic-ray
+    """wary/bench/mutation.py's full run is too slow for the suite; --list checks that cosmic-ray
     and the targets still fit together (a scratch copy, its session, the filters)."""
-    run = subprocess.run([sys.executable, str(ROOT / "bench" / "mutation.py"), "--list", "--only", "preprocess"],
+    run = subprocess.run([sys.executable, "-m", "wary.bench.mutation", "--list", "--only", "preprocess"],
                          cwd=ROOT, capture_output=True, text=True, timeout=180)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     [line] = run.stdout.strip().splitlines()
     name, count, word = line.split()
     assert (name, word) == ("preprocess:", "mutants") and int(count) > 10, line
-    bad = subprocess.run([sys.executable, str(ROOT / "bench" / "mutation.py"), "--only", "nosuch"],
+    bad = subprocess.run([sys.executable, "-m", "wary.bench.mutation", "--only", "nosuch"],
                          cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and bad.stderr.strip().splitlines() == [
         "error: unknown target(s) nosuch (known: decision, pairing, shield, risk, summarize, preprocess, sim-step, "

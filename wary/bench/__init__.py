@@ -31,7 +31,10 @@ from __future__ import annotations
 # The package (docs/performance.md): plan.py (sections, targets, how long each runs),
 # stats.py (figures, progress), harness.py (the shared stack), sections/<name>.py (one
 # module per section, each `measure(bench) -> figures`), results.py (versions, targets,
-# the table), command.py (the options and the run).
+# the table), command.py (the options and the run). Beside the command, the scripts whose
+# figures the docs quote, each run as `python -m wary.bench.NAME`: mutation.py (the safety
+# path's mutation score; equivalent_mutants.py, its reviewed survivors), profile/ (in-process
+# profiles) and uncertainty/ (the estimators' studies). Every result: docs/results/bench/.
 from wary.bench.command import add_arguments, run
 from wary.bench.plan import SECTIONS, TARGETS
 

@@ -18,13 +18,15 @@ from wary.bench.stats import SectionProgress, expected_seconds
 from wary.compose import ROOT
 from wary.places import check_output_place
 
+# Where the bench's results are kept, those of its scripts (mutation.py, profile/) too.
+RESULTS = ROOT / "docs" / "results" / "bench"
 # A section no earlier result of the plan has: its guessed wall seconds (quick, full).
 FALLBACK_SECTION_S = {True: 10.0, False: 60.0}
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="every section briefly: proves the harness, measures little")
-    p.add_argument("--out", help="JSON file to write (default bench/results/<time>[-quick].json)")
+    p.add_argument("--out", help="JSON file to write (default docs/results/bench/<time>[-quick].json)")
     p.add_argument("--only", metavar="NAMES", help=f"comma-separated sections (default all: {','.join(SECTIONS)}; "
                                                    f"also {','.join(EXTRA_SECTIONS)}, run only when named)")
 
@@ -42,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     sections = [s for s in known if s in only]
     plan = QUICK if args.quick else FULL
     stamp = time.strftime("%Y-%m-%dT%H-%M-%S")
-    out = check_output_place(args.out or ROOT / "bench" / "results" / f"{stamp}{'-quick' if args.quick else ''}.json",
+    out = check_output_place(args.out or RESULTS / f"{stamp}{'-quick' if args.quick else ''}.json",
                              folder=False)
     result = {"started": stamp, "quick": args.quick, "plan": vars(plan), "machine": machine(), "versions": versions(),
               "sections": {}}
@@ -50,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     result["shared"] = result["machine"]["load_at_start"][0] > 0.5
     order = sorted(sections, key=RUN_ORDER.index)
     # The ETA: each section as long as in the last bench of this plan here (else a guess).
-    expected = expected_seconds(order, ROOT / "bench" / "results", args.quick, FALLBACK_SECTION_S[args.quick])
+    expected = expected_seconds(order, RESULTS, args.quick, FALLBACK_SECTION_S[args.quick])
     progress = SectionProgress(order, expected)
     run_dir = Path(tempfile.mkdtemp(prefix="wary-bench-"))
     stack = None

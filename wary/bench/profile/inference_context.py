@@ -1,25 +1,22 @@
 """The shipped model's MC-dropout pass (T = 20) in three settings, and a 50-robot fleet pass
 per thread count (docs/performance.md, "Lockstep" and "Fleet"):
 
-    .venv/bin/python bench/profile/inference_context.py
+    .venv/bin/python -m wary.bench.profile.inference_context
 
 hot: back to back; cold: 16 MB of other memory touched between passes; idle: 5 ms asleep
 between passes, as the policy waits between lockstep ticks.
 """
 from __future__ import annotations
 
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from navpolicy.mc_dropout import mask_rng, mc_forward, mc_forward_batch  # noqa: E402
-from navpolicy.modelfile import DEFAULT_MODEL, load_model  # noqa: E402
-from navpolicy.network import summarize  # noqa: E402
-from navpolicy.preprocess import preprocess  # noqa: E402
+from navpolicy.mc_dropout import mask_rng, mc_forward, mc_forward_batch
+from navpolicy.modelfile import DEFAULT_MODEL, load_model
+from navpolicy.network import summarize
+from navpolicy.preprocess import preprocess
 
 
 def main() -> None:

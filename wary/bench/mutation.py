@@ -1,7 +1,7 @@
 """The mutation score of the safety path, measured by cosmic-ray (pinned in the [test] extra).
 
     .venv/bin/pip install -e '.[test]'
-    .venv/bin/python bench/mutation.py [--only NAME,...] [--jobs N] [--out bench/results/mutation.json] [--list]
+    .venv/bin/python -m wary.bench.mutation [--only NAME,...] [--jobs N] [--out docs/results/bench/mutation.json] [--list]
 
 Each target is one module (or one function of it) and the fast unit tests that hold it.
 cosmic-ray mutates the module one change at a time and runs those tests with `pytest -x`; a
@@ -9,7 +9,7 @@ mutant is killed when they fail (or time out), survives when they pass. Each tar
 a scratch copy of the repository of its own, so an interrupted run never leaves a mutated
 file in the working tree, and `--jobs` targets can run at once without seeing each other's
 mutants. A survivor that no test can tell from the original is listed in EQUIVALENT
-(bench/equivalent_mutants.py) with the reason; the score is killed / (mutants - equivalent).
+(wary/bench/equivalent_mutants.py) with the reason; the score is killed / (mutants - equivalent).
 
 Operators: cosmic-ray's core set, except that each arithmetic and comparison operator is
 replaced by its one nearest counterpart (+ -, * /, < <=, == !=, ... as mutmut does) instead
@@ -40,11 +40,11 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-# Run as a script, so bench/ is on the path: the reviewed survivors, one line each.
-from equivalent_mutants import EQUIVALENT
+from wary.bench.command import RESULTS
+from wary.bench.equivalent_mutants import EQUIVALENT
+from wary.compose import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_OUT = ROOT / "bench" / "results" / "mutation.json"
+DEFAULT_OUT = RESULTS / "mutation.json"
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,7 @@ def function_lines(path: Path, qualname: str) -> tuple[int, int]:
     for part in qualname.split("."):
         node = next((n for n in nodes if isinstance(n, (ast.FunctionDef, ast.ClassDef)) and n.name == part), None)
         if node is None:
-            raise SystemExit(f"error: {path} has no {qualname}: update TARGETS in bench/mutation.py")
+            raise SystemExit(f"error: {path} has no {qualname}: update TARGETS in wary/bench/mutation.py")
         nodes = node.body
     return node.lineno, node.end_lineno
 
@@ -279,10 +279,10 @@ def report(results: dict) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="bench/mutation.py", description=__doc__,
+    p = argparse.ArgumentParser(prog="python -m wary.bench.mutation", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--only", metavar="NAMES", help=f"comma-separated targets (of {', '.join(t.name for t in TARGETS)})")
-    p.add_argument("--out", default=str(DEFAULT_OUT), help="results JSON (default bench/results/mutation.json)")
+    p.add_argument("--out", default=str(DEFAULT_OUT), help="results JSON (default docs/results/bench/mutation.json)")
     p.add_argument("--jobs", type=int, default=1, metavar="N",
                    help="targets to run at once, each in its own copy (default 1; one per idle core)")
     p.add_argument("--list", action="store_true", help="count each target's mutants and stop (no tests run)")
@@ -352,7 +352,7 @@ def write(out: Path, args, started: float, results: dict) -> None:
         kept = {}
     merged = {**kept, **results}
     results = {t.name: merged[t.name] for t in TARGETS if t.name in merged}
-    doc = {"tool": f"cosmic-ray {_version()}", "command": "python bench/mutation.py" + (
+    doc = {"tool": f"cosmic-ray {_version()}", "command": "python -m wary.bench.mutation" + (
                f" --only {args.only}" if args.only else "") + (f" --jobs {args.jobs}" if args.jobs > 1 else ""),
            "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)),
            "wall_s": round(time.time() - started, 1),

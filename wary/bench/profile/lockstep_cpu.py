@@ -1,8 +1,8 @@
 """CPU time of every service per lockstep tick, and the ticks per second, for one
 `wary up --lockstep` run (docs/performance.md, "Lockstep"). Extra arguments go to wary up:
 
-    .venv/bin/python bench/profile/lockstep_cpu.py 200                      # whole stack, 200 sim s
-    .venv/bin/python bench/profile/lockstep_cpu.py 200 --only sim,policy,safety,arbiter
+    .venv/bin/python -m wary.bench.profile.lockstep_cpu 200                      # whole stack, 200 sim s
+    .venv/bin/python -m wary.bench.profile.lockstep_cpu 200 --only sim,policy,safety,arbiter
 
 CPU times come from /proc, from the sim's first line of output to its exit, so start-up
 imports are not counted. `wary bench` records the same per-service figure (cpu_ms_per_tick).
@@ -17,9 +17,8 @@ import threading
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
-from wary.bench.harness import process_cpu_seconds  # noqa: E402
+from wary.bench.harness import process_cpu_seconds
+from wary.compose import ROOT
 
 RATE = 5.0   # control periods per simulated second (compose's default)
 

@@ -1,7 +1,7 @@
 """Where a campaign run's CPU goes, and what parallel and fleet stacks buy (docs/campaigns.md):
 
-    .venv/bin/python bench/profile/campaign_cost.py             # 60 s runs, 8 a pass, workers 1,2 x fleet 1,4
-    .venv/bin/python bench/profile/campaign_cost.py --duration 60 --runs 8 --workers 2 --fleets 1,2,4,8 --repeat 2
+    .venv/bin/python -m wary.bench.profile.campaign_cost             # 60 s runs, 8 a pass, workers 1,2 x fleet 1,4
+    .venv/bin/python -m wary.bench.profile.campaign_cost --duration 60 --runs 8 --workers 2 --fleets 1,2,4,8 --repeat 2
 
 1. One run of the campaign's stack (the shipped model, turtlebot3_world, lockstep) with
    each service's CPU (user + system, /proc) split at two instants: the sim ready (start-up
@@ -17,17 +17,14 @@ from __future__ import annotations
 import argparse
 import io
 import resource
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
-from wary import stack as launcher  # noqa: E402
-from wary.bench.harness import process_cpu_seconds  # noqa: E402
-from wary.campaign import matrix  # noqa: E402
-from wary.campaign.command import run_campaign  # noqa: E402
+from wary import stack as launcher
+from wary.bench.harness import process_cpu_seconds
+from wary.campaign import matrix
+from wary.campaign.command import run_campaign
 
 
 def children_cpu() -> float:

@@ -1,4 +1,4 @@
-"""The surviving mutants of bench/mutation.py that no test can tell from the original, each with
+"""The surviving mutants of wary/bench/mutation.py that no test can tell from the original, each with
 the reason: the list the mutation score's denominator leaves out (reviewed by hand, one line each).
 """
 

@@ -1,7 +1,7 @@
 """CPU per message of a Python process that receives a scan-sized payload over Zenoh and
 publishes it back (docs/performance.md, "Lockstep"): the cost of one hop between services.
 
-    .venv/bin/python bench/profile/echo_cost.py [callback|fifo ...]
+    .venv/bin/python -m wary.bench.profile.echo_cost [callback|fifo ...]
 
 `callback` hands each sample from Zenoh's callback to a worker through a queue (as
 common.runtime does); `fifo` has the worker block in a FifoChannel's recv(). The echo runs in
@@ -14,13 +14,11 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-import zenoh  # noqa: E402
+import zenoh
 
-from common.bus import zenoh_config  # noqa: E402
-from wary.bench.harness import process_cpu_seconds as cpu_seconds  # noqa: E402
+from common.bus import zenoh_config
+from wary.bench.harness import process_cpu_seconds as cpu_seconds
 
 MESSAGES = 3000
 PAYLOAD = bytes(1600)
@@ -48,7 +46,7 @@ def measure(variant: str) -> str:
     with zenoh.open(zenoh_config([], [endpoint])) as session:
         answers = session.declare_subscriber("echo/out", zenoh.handlers.FifoChannel(64))
         pub = session.declare_publisher("echo/in", congestion_control=zenoh.CongestionControl.BLOCK, express=True)
-        child = subprocess.Popen([sys.executable, __file__, "--echo", variant, endpoint], stdout=subprocess.PIPE, text=True)
+        child = subprocess.Popen([sys.executable, "-m", __spec__.name, "--echo", variant, endpoint], stdout=subprocess.PIPE, text=True)
         child.stdout.readline()
         time.sleep(1.0)
         for _ in range(200):   # warm-up

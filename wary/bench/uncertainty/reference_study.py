@@ -1,7 +1,7 @@
 """Does u rank the policy's own errors? Every estimator, and the reference estimate's variants,
 on expert-labelled states of worlds the reference never saw (issue 26; docs/uncertainty.md).
 
-    .venv/bin/python bench/uncertainty/reference_study.py --model M --out docs/results/uncertainty/reference_study.md
+    .venv/bin/python -m wary.bench.uncertainty.reference_study --model M --out docs/results/uncertainty/reference_study.md
 
 M is a model file with a reference network (`wary reference`, whose corpus is turtlebot3_world
 and indoor_5... indoor_39). The pool, each set 4 runs of 250 expert-driven scans (seeds 100-103):
@@ -29,8 +29,7 @@ import numpy as np
 
 from common.contract import U_MEDIUM
 from wary.calibrate import aurc, auroc, estimate, spearman
-
-ROOT = Path(__file__).resolve().parents[2]
+from wary.compose import ROOT
 
 UNFAMILIAR = ["house"] + [f"indoor_{k}" for k in range(5)]
 NEAR = ["near_0", "near_1", "near_2"]
@@ -130,7 +129,7 @@ def main() -> int:
     err = np.concatenate([errors[n] for n in POOL])
 
     lines = ["# The reference estimate against the others: does u rank the policy's errors?", "",
-             f"`.venv/bin/python bench/uncertainty/reference_study.py --model {args.model} --out {args.out}` on "
+             f"`.venv/bin/python -m wary.bench.uncertainty.reference_study --model {args.model} --out {args.out}` on "
              f"{cpu_model()}, {platform.machine()}; model `{model.name}`, reference corpus "
              f"{', '.join(model.card['reference']['corpus']['worlds'][:2])} ... "
              f"{model.card['reference']['corpus']['worlds'][-1]} ({model.card['reference']['corpus']['samples']} scans).",
