@@ -279,49 +279,14 @@ def report(results: dict) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m wary.bench.mutation", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--only", metavar="NAMES", help=f"comma-separated targets (of {', '.join(t.name for t in TARGETS)})")
-    p.add_argument("--out", default=str(DEFAULT_OUT), help="results JSON (default docs/results/bench/mutation.json)")
-    p.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="targets to run at once, each in its own copy (default 1; one per idle core)")
-    p.add_argument("--list", action="store_true", help="count each target's mutants and stop (no tests run)")
-    args = p.parse_args(argv)
-    if args.jobs < 1:
-        p.exit(2, "error: --jobs must be at least 1\n")
-    try:
-        import cosmic_ray  # noqa: F401
-    except ImportError:
-        p.exit(2, "error: cosmic-ray is not installed: .venv/bin/pip install -e '.[test]'\n")
-    targets = TARGETS
-    if args.only:
-        names = [n.strip() for n in args.only.split(",") if n.strip()]
-        unknown = sorted(set(names) - {t.name for t in TARGETS})
-        if unknown:
-            p.exit(2, f"error: unknown target(s) {', '.join(unknown)} (known: {', '.join(t.name for t in TARGETS)})\n")
-        targets = tuple(t for t in TARGETS if t.name in names)
-
+    args, targets = parse_args(argv)
     started = time.time()
-
-    def one(target: Target):
-        with tempfile.TemporaryDirectory(prefix=f"wary-mutation-{target.name}-") as tmp:
-            repo = Path(tmp)
-            scratch_copy(repo)
-            if args.list:
-                _, _, pending = prepare(target, repo, timeout=30.0)
-                print(f"{target.name}: {pending} mutants", flush=True)
-                return None
-            r = run_target(target, repo)
-        print(f"{target.name}: {r['killed'] + r['timeout']} killed, {r['survived']} survived, "
-              f"{r['equivalent']} equivalent in {r['wall_s']:.0f} s", flush=True)
-        return r
-
     out = Path(args.out)
     done: dict[str, dict] = {}
     lock = threading.Lock()
 
     def record(target: Target) -> None:
-        r = one(target)
+        r = measure_target(target, args.list)
         if r is None:
             return
         with lock:      # the file after each target: a long run's finished part is never lost
@@ -340,6 +305,47 @@ def main(argv=None) -> int:
             print(f"survived {name} line {s['line']} {s['operator']}: {s['mutated']}")
     print(f"wrote {out}")
     return 0
+
+
+def parse_args(argv) -> tuple[argparse.Namespace, tuple[Target, ...]]:
+    """The options, and the targets they name; exit status 2 on a bad one or without cosmic-ray."""
+    p = argparse.ArgumentParser(prog="python -m wary.bench.mutation", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--only", metavar="NAMES", help=f"comma-separated targets (of {', '.join(t.name for t in TARGETS)})")
+    p.add_argument("--out", default=str(DEFAULT_OUT), help="results JSON (default docs/results/bench/mutation.json)")
+    p.add_argument("--jobs", type=int, default=1, metavar="N",
+                   help="targets to run at once, each in its own copy (default 1; one per idle core)")
+    p.add_argument("--list", action="store_true", help="count each target's mutants and stop (no tests run)")
+    args = p.parse_args(argv)
+    if args.jobs < 1:
+        p.exit(2, "error: --jobs must be at least 1\n")
+    try:
+        import cosmic_ray  # noqa: F401
+    except ImportError:
+        p.exit(2, "error: cosmic-ray is not installed: .venv/bin/pip install -e '.[test]'\n")
+    if not args.only:
+        return args, TARGETS
+    names = [n.strip() for n in args.only.split(",") if n.strip()]
+    unknown = sorted(set(names) - {t.name for t in TARGETS})
+    if unknown:
+        p.exit(2, f"error: unknown target(s) {', '.join(unknown)} (known: {', '.join(t.name for t in TARGETS)})\n")
+    return args, tuple(t for t in TARGETS if t.name in names)
+
+
+def measure_target(target: Target, list_only: bool) -> dict | None:
+    """One target in a scratch copy of the repository of its own: its results, or with
+    list_only only its count of mutants, printed."""
+    with tempfile.TemporaryDirectory(prefix=f"wary-mutation-{target.name}-") as tmp:
+        repo = Path(tmp)
+        scratch_copy(repo)
+        if list_only:
+            _, _, pending = prepare(target, repo, timeout=30.0)
+            print(f"{target.name}: {pending} mutants", flush=True)
+            return None
+        r = run_target(target, repo)
+    print(f"{target.name}: {r['killed'] + r['timeout']} killed, {r['survived']} survived, "
+          f"{r['equivalent']} equivalent in {r['wall_s']:.0f} s", flush=True)
+    return r
 
 
 def write(out: Path, args, started: float, results: dict) -> None:
