@@ -90,7 +90,6 @@ def main() -> int:
     p.add_argument("--out", required=True, help="the markdown report to write")
     args = p.parse_args()
     from navpolicy.modelfile import load_model
-    from navpolicy.reference import reference_gap
 
     model = load_model(args.model)
     if model.reference is None:
@@ -99,11 +98,21 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as folder:
         sets = state_sets(Path(folder))
     print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
+    scores, errors = score_sets(model, sets)
+    lines = report_lines(args, model, scores, errors)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
 
+
+def score_sets(model, sets: dict) -> tuple[dict, dict]:
+    """Each set's u by estimator and variant, and its error: (scores, errors) by set name."""
     import torch
 
     from common.robot import RANGE_MIN
     from navpolicy.preprocess import preprocess
+    from navpolicy.reference import reference_gap
     from navpolicy.uncertainty import scan_cells
     scores, errors = {}, {}
     for name in POOL:
@@ -117,7 +126,11 @@ def main() -> int:
         terms = {"gap": reference_gap(model.reference, x, command), "u_mc": est["u_mc"], "novelty": novelty}
         scores[name] = {e: est[e] for e in ("mc", "novelty", "combined", "reference")}
         scores[name].update(variants(terms, model.reference_scales))
+    return scores, errors
 
+
+def report_lines(args: argparse.Namespace, model, scores: dict, errors: dict) -> list[str]:
+    """The markdown report: one row an estimator or variant, then the per-set figures."""
     rows = []
     for estimator in scores["id"]:
         u = np.concatenate([scores[n][estimator] for n in POOL])
@@ -148,10 +161,7 @@ def main() -> int:
               f"`reference` is the shipped formula (U_MEDIUM = {U_MEDIUM} times max(gap, mc) + 3 step(0.8, 0.4), "
               "or the sensor's score where above 1, and collapsed states raised); the variants leave out the "
               "sensor and the collapse."]
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
-    return 0
+    return lines
 
 
 def cpu_model() -> str:
