@@ -35,7 +35,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from common.contract import DEFAULT_ROBOT
-from common.messages import BY_TOPIC
+from common.messages import BY_TOPIC, MessageError, decode_contract
 from common.recording import MAGIC, Record, RecordingError, TruncatedRecordingWarning, key_matcher, read_messages
 from common.robot import CLEARANCE_CAP
 from common.scan_pairing import ANGLE_INCREMENT, resample
@@ -303,3 +303,30 @@ def read_run(path: str | os.PathLike, keys=None, start: float | None = None,
     for rec in read_contract(path):
         if wanted(rec.key) and (start is None or rec.stamp >= start) and (end is None or rec.stamp < end):
             yield rec
+
+
+class ContractMessages:
+    """A run's records (read_run) in the order recorded, for an export: iterating gives
+    (record, msg), msg the decoded message for a key of the contract (nav/<robot>/<topic>)
+    and None for any other key. A message that breaks the contract is left out and counted
+    in `broken`: what broke it on the bus is in the file, not in the export. Each record
+    read is one step of `progress` (a common.progress.Progress)."""
+
+    def __init__(self, recording: str | os.PathLike, progress):
+        self.recording, self.progress = recording, progress
+        self.broken = 0
+
+    def __iter__(self) -> Iterator[tuple[Record, dict | None]]:
+        for rec in read_run(self.recording):
+            self.progress.step()
+            parts = rec.key.split("/")
+            if len(parts) != 3 or parts[0] != "nav":
+                yield rec, None
+                continue
+            try:
+                msg = decode_contract(rec.key, rec.data)
+            except MessageError:
+                self.broken += 1
+                continue
+            if msg is not None:
+                yield rec, msg

@@ -288,11 +288,10 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> dict[str, int
     that cannot be read or written."""
     import foxglove
 
-    from common.messages import MessageError, decode_contract
     from common.progress import Progress
     from common.recording import RecordingError, episodes
     from common.rmw_zenoh import ros_type_of
-    from common.rosbag import BagError, is_bag, read_run
+    from common.rosbag import BagError, ContractMessages, is_bag, read_run
 
     if not recording.exists():
         raise ExportError(f"{recording}: no such recording")
@@ -311,32 +310,24 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> dict[str, int
     except Exception as exc:
         raise ExportError(f"cannot write {out}: {exc}") from None
     fox = FoxgloveExport(ctx)
-    progress, bad, last = Progress("export", total), 0, 0.0
+    messages, last = ContractMessages(recording, Progress("export", total)), 0.0
     try:
         # The world is known from the metadata even when the file starts after the episode event.
         for meta in first:
             if meta.get("world"):
                 fox.world(str(meta["world"]), float(meta.get("stamp") or 0.0))
-        for rec in read_run(recording):
-            progress.step()
-            if ros_type_of(rec.key) is not None:
-                fox.ros2(rec.key, rec.data, rec.publish_time)
-                continue
-            parts = rec.key.split("/")
-            if len(parts) != 3 or parts[0] != "nav":
-                continue
-            try:
-                msg = decode_contract(rec.key, rec.data)
-            except MessageError:
-                bad += 1      # what broke the contract on the bus is in the file, not in the view
-                continue
+        for rec, msg in messages:
             if msg is None:
+                if ros_type_of(rec.key) is not None:
+                    fox.ros2(rec.key, rec.data, rec.publish_time)
                 continue
-            fox.contract(parts[2], parts[1], msg)
+            _, robot, topic = rec.key.split("/")
+            fox.contract(topic, robot, msg)
             last = max(last, float(msg.get("stamp", 0.0)))
         fox.finish(last)
     finally:
         writer.close()
+    bad = messages.broken
     if bad:
         print(f"export: {bad} message{'' if bad == 1 else 's'} broke the contract and {'was' if bad == 1 else 'were'} left out",
               file=sys.stderr)

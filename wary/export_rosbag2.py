@@ -160,10 +160,9 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[st
     whole, so a failed export leaves no half bag."""
     import shutil
 
-    from common.messages import MessageError, decode_contract
     from common.progress import Progress
     from common.recording import RecordingError
-    from common.rosbag import BagError, read_run
+    from common.rosbag import BagError, ContractMessages, read_run
 
     if not recording.exists():
         raise ValueError(f"{recording}: no such recording")
@@ -182,19 +181,12 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[st
         bag = BagExport(partial, robots)
     except Exception as exc:   # rosbags' WriterError, or the folder cannot be made
         raise ValueError(f"cannot write {out}: {exc}") from None
-    progress, bad = Progress("export", len(keys)), 0
+    messages = ContractMessages(recording, Progress("export", len(keys)))
     try:
-        for rec in read_run(recording):
-            progress.step()
-            if not contract(rec.key):
-                continue
-            try:
-                msg = decode_contract(rec.key, rec.data)
-            except MessageError:
-                bad += 1      # what broke the contract on the bus is in the file, not in the bag
-                continue
+        for rec, msg in messages:
             if msg is not None:
-                bag.contract(rec.key.split("/")[2], rec.key.split("/")[1], msg)
+                _, robot, topic = rec.key.split("/")
+                bag.contract(topic, robot, msg)
         bag.close()
     except BaseException:
         shutil.rmtree(partial, ignore_errors=True)
@@ -202,4 +194,4 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[st
     if out.exists():
         shutil.rmtree(out)
     partial.rename(out)
-    return bag.counts, bad
+    return bag.counts, messages.broken
