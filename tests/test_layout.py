@@ -1,11 +1,14 @@
 """The package layering of issue 12: the libraries below the services, no service reaching
 into another. Read from the source (every import statement, local ones included), so a
-lazy import inside a function counts as much as one at the top."""
+lazy import inside a function counts as much as one at the top. And the house's rules of
+issue 28: no import circles, the layers held, ruff clean, no function over 60 lines."""
 from __future__ import annotations
 
 import ast
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 from conftest import ROOT
 
@@ -146,3 +149,39 @@ def test_ruff_finds_nothing():
     out = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", "."], cwd=ROOT,
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stdout[-4000:] + out.stderr[-2000:]
+
+
+MAX_FUNCTION_LINES = 60
+# Split by the parallel change; remove when merged.
+LONG_FOR_NOW = {"wary/stack/launch.py:run", "wary/bench/sections/floor.py:measure", "wary/dagger.py:dagger_rounds"}
+
+
+def project_sources() -> list[Path]:
+    """Every .py file of the project outside tests/ (no virtual environment, build or hidden folder)."""
+    found = []
+    for folder, dirs, files in os.walk(ROOT):
+        dirs[:] = [d for d in dirs if not d.startswith(".") and d not in ("tests", "build", "__pycache__")
+                   and not d.endswith(".egg-info")]
+        found += [Path(folder) / name for name in files if name.endswith(".py")]
+    return sorted(found)
+
+
+def function_lengths() -> dict[str, int]:
+    """`path:function` -> its lines, from the def line to the last one, for every function and method."""
+    lengths = {}
+    for path in project_sources():
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                name = f"{path.relative_to(ROOT)}:{node.name}"
+                lengths[name] = max(lengths.get(name, 0), node.end_lineno - node.lineno + 1)
+    return lengths
+
+
+def test_no_function_is_over_60_lines():
+    lengths = function_lengths()
+    assert "wary/cli.py:main" in lengths and not any(name.startswith("tests/") for name in lengths)   # the walk reads
+    over = sorted(f"{name} ({n} lines)" for name, n in lengths.items()
+                  if n > MAX_FUNCTION_LINES and name not in LONG_FOR_NOW)
+    assert over == []
+    split = sorted(name for name in LONG_FOR_NOW if lengths.get(name, 0) <= MAX_FUNCTION_LINES)
+    assert split == [], "split now: take them out of LONG_FOR_NOW"
