@@ -60,7 +60,9 @@ class Bus:
         self._subs.append(self.session.declare_subscriber(key, got))
         return q
 
-    def alive(self, key: str, timeout: float = 30.0) -> bool:
+    def alive(self, key: str, timeout: float = 60.0) -> bool:
+        # Only a hang detector: at a load average of 13 (helpers beside the suite) a policy's
+        # start (torch's import) took over 30 s.
         end = time.time() + timeout
         while time.time() < end:
             for reply in self.session.liveliness().get(key, timeout=1.0):

@@ -230,7 +230,7 @@ def test_bad_matrix_files_name_the_file(tmp_path):
     # The parser's own first line says what it found (PyYAML's, pinned).
     bad_matrix = tmp_path / "rising.yaml"
     bad_matrix.write_text("factors: [[1, 0.8, 0.9], [0.6, 0.4, 0.2], [0.3, 0.2, 0]]\n")
-    for path, says in [(bad_yaml, "not valid YAML (while parsing a flow sequence)"), (bad_json, "not valid JSON"),
+    for path, says in [(bad_yaml, "not valid YAML (while parsing a flow sequence, line 2: expected ',' or ']'"), (bad_json, "not valid JSON"),
                        (bad_matrix, "factors[0][2] = 0.9 is above factors[0][1]"),
                        (tmp_path / "missing.yaml", "cannot read")]:
         with pytest.raises(MatrixError) as exc:

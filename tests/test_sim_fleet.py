@@ -114,7 +114,7 @@ def test_a_bad_fleet_file_is_one_line_naming_what_is_wrong(tmp_path):
         [line] = done.stderr.strip().splitlines()
         return line
     good = FLEET[0]
-    assert "not JSON" in refused("{nope")
+    assert "not valid JSON" in refused("{nope")
     assert "non-empty JSON list" in refused([])
     assert "entry 0: want exactly the fields duration, robot, seed, spawn, world" in refused([{"robot": "a"}])
     assert "entry 1: robot name 'a/b' is not one key segment" in refused([good, {**good, "robot": "a/b"}])

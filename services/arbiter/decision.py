@@ -17,14 +17,12 @@ may only slow it down or turn it into a rotation or a stop; alpha stays the matr
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import yaml
-
 from common.contract import LEVELS, NO_LEVEL, RISK_HIGH, RISK_MEDIUM, U_HIGH, U_MEDIUM, USES_UNCERTAINTY
+from common.files import read_json_or_yaml
 from common.messages import scan_ranges
 from common.robot import MAX_V, MAX_W
 from services.arbiter.shield import ShieldConfig, shield_command
@@ -145,16 +143,10 @@ JSON or YAML map, every key optional (missing ones keep the seed's value):
 
 def load_matrix(path: str | Path) -> DecisionMatrix:
     """The matrix in a JSON (.json) or YAML file; MatrixError says what is wrong with it."""
-    path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise MatrixError(f"{path}: cannot read ({exc.strerror})") from None
-    try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
-    except (ValueError, yaml.YAMLError) as exc:
-        raise MatrixError(f"{path}: not valid {'JSON' if path.suffix.lower() == '.json' else 'YAML'} "
-                          f"({str(exc).splitlines()[0]})") from None
+        data = read_json_or_yaml(path, str(path))
+    except ValueError as exc:
+        raise MatrixError(str(exc)) from None
     try:
         return matrix_from_map(data)
     except MatrixError as exc:

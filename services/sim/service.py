@@ -16,16 +16,15 @@ bad option costs one line on stderr and exit status 2, never a half-started serv
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 from common import keys, options
 from common import robot as tb3
 from common.bus import add_bus_args, await_live_services, is_client, open_session
+from common.files import read_json_or_yaml
 from common.keys import check_robot
 from common.messages import CMD_VEL, COLLISION, EPISODE, EXPERT, ODOM, SCAN, pack_ranges
 from common.runtime import Input, Node, Output, ServiceRuntime
@@ -74,12 +73,7 @@ class FleetRobot:
 
 def read_fleet(path: str) -> list[FleetRobot]:
     """The robots of a --fleet file; ValueError naming the file, the entry and what is wrong."""
-    try:
-        entries = json.loads(Path(path).read_text())
-    except OSError as exc:
-        raise ValueError(f"--fleet {path}: cannot read it ({exc.strerror})") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"--fleet {path}: not JSON ({exc})") from None
+    entries = read_json_or_yaml(path, f"--fleet {path}", json_only=True)
     if not isinstance(entries, list) or not entries:
         raise ValueError(f"--fleet {path}: want a non-empty JSON list of robots, one object each")
     robots = []

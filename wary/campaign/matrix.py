@@ -84,14 +84,12 @@ def _names(value, key: str) -> list[str]:
 
 
 def from_yaml(path: Path) -> dict:
-    import yaml
+    from common.files import read_json_or_yaml
 
     try:
-        spec = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise MatrixError(f"{path}: cannot read it ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise MatrixError(f"{path}: not YAML ({str(exc).splitlines()[0]})") from None
+        spec = read_json_or_yaml(path, str(path))
+    except ValueError as exc:
+        raise MatrixError(str(exc)) from None
     if not isinstance(spec, dict):
         raise MatrixError(f"{path}: a campaign file is a mapping of {', '.join(KEYS)}")
     unknown = sorted(set(spec) - set(KEYS))
