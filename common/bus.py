@@ -17,12 +17,15 @@ listens on nothing: every message goes through its router, whose ACL sees it.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import re
 import socket
 import sys
 import time
+from dataclasses import dataclass
 
 import zenoh
 
@@ -74,6 +77,36 @@ def add_bus_args(parser: argparse.ArgumentParser) -> None:
                    help="a Zenoh configuration file (JSON5: mode, TLS, authentication), the base the "
                         "options above are set over (env NAV_ZENOH_CONFIG; wary up --secure writes one "
                         "per service)")
+
+
+@dataclass(frozen=True)
+class BusOptions:
+    """The options above as a command gives them, typed (the launcher plans a service as its
+    config and these): None, () or off where the command gives none, so that the service's
+    environment (NAV_*) or default stands. `common.options.to_argv(bus)` writes them."""
+    robot: str | None = None
+    connect: tuple[str, ...] = ()
+    listen: tuple[str, ...] = ()
+    scout: bool = False
+    zenoh_config: str | None = None
+
+    @classmethod
+    def read(cls, argv: list[str]) -> BusOptions:
+        """The bus options of `argv`, read by add_bus_args' own parser; ValueError with its
+        one-line message for a bad one or for anything that is not one of them."""
+        parser = argparse.ArgumentParser(add_help=False, allow_abbrev=False, exit_on_error=False)
+        add_bus_args(parser)
+        parser.set_defaults(robot=None, scout=False, zenoh_config=None)   # not the environment's
+        errors = io.StringIO()
+        try:
+            with contextlib.redirect_stderr(errors):      # robot_name says a bad --robot there
+                args, rest = parser.parse_known_args(argv)
+        except (SystemExit, argparse.ArgumentError) as exc:
+            raise ValueError(str(exc) if isinstance(exc, argparse.ArgumentError)
+                             else errors.getvalue().strip().removeprefix("error: ")) from None
+        if rest:
+            raise ValueError(f"unrecognized arguments: {' '.join(rest)}")
+        return cls(args.robot, tuple(args.connect or ()), tuple(args.listen or ()), args.scout, args.zenoh_config)
 
 
 def endpoints(values: list[str] | None, env: str) -> list[str]:

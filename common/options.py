@@ -15,8 +15,10 @@ default and meaning, from which the command line, `--config FILE` and the docs' 
 A field `risk_profile` is the option `--risk-profile`. Types: str, int, float, `X | None`
 (None: not given, the field's doc says what then), bool (a flag, off by default) and
 tuple[str, ...] (a repeatable option). `to_argv(config)` is the command line that gives a
-config back; `from_argv(cls, argv)` reads one out of a command (the launcher's
-`wary up --print-config`); `markdown_table(cls)` is the docs' table.
+config back (`argv_of(cls, values)` that of some fields' values); `from_argv(cls, argv)`
+reads one out of a command (the launcher's, which plans each service as its config);
+`checked_values(cls, values, where)` judges a map of field names to values (a --config
+file's, `wary up --config`'s); `markdown_table(cls)` is the docs' table.
 `--config FILE` reads a YAML map of field names to values; the command line overrides the
 file; a key the config does not have is refused in one line naming it. A check in
 `__post_init__` runs for a config from the command line, a file or code alike.
@@ -62,10 +64,22 @@ def _fields(cls: type) -> list[tuple[dataclasses.Field, Any]]:
     return [(f, hints[f.name]) for f in dataclasses.fields(cls)]
 
 
-def parser_for(cls: type, prog: str, description: str, epilog: str | None = None) -> argparse.ArgumentParser:
-    """An ArgumentParser with one option per field of `cls`, and --config FILE."""
-    parser = argparse.ArgumentParser(prog=prog, description=description, epilog=epilog,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+class _Refusing(argparse.ArgumentParser):
+    """A parser whose error is a ValueError with argparse's message, not an exit: for reading
+    a command (the launcher's), not for a program's own command line."""
+
+    def error(self, message: str):
+        raise ValueError(message)
+
+
+def parser_for(cls: type, prog: str, description: str, epilog: str | None = None,
+               refusing: bool = False) -> argparse.ArgumentParser:
+    """An ArgumentParser with one option per field of `cls`, and --config FILE; `refusing`:
+    a bad option is a ValueError instead of the end of the program, and only whole option
+    names are read (a command's --robot is the bus's, not an abbreviated --robot-seed)."""
+    parser = (_Refusing if refusing else argparse.ArgumentParser)(
+        prog=prog, description=description, epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter,
+        allow_abbrev=not refusing)
     for f, hint in _fields(cls):
         doc, metavar = f.metadata["doc"], f.metadata["metavar"]
         # None, off and () read as their docs say ("none: ..."); 0 is a default like any other.
@@ -95,25 +109,33 @@ def _file_values(cls: type, path: str) -> dict[str, Any]:
         return {}
     if not isinstance(values, dict):
         raise ValueError(f"--config {path}: must be a map of option names to values")
+    return checked_values(cls, values, f"--config {path}")
+
+
+def checked_values(cls: type, values: dict, where: str) -> dict[str, Any]:
+    """A map of field names to values (a --config file's) with each value of its field's
+    type (a list for a repeatable option); ValueError, its text starting with `where`,
+    naming an unknown key or a value of the wrong type."""
     hints = dict((f.name, hint) for f, hint in _fields(cls))
+    values = dict(values)
     for key, value in values.items():
         if key not in hints:
-            raise ValueError(f"--config {path}: unknown key {key!r} (known: {', '.join(hints)})")
+            raise ValueError(f"{where}: unknown key {key!r} (known: {', '.join(hints)})")
         base = _base_type(hints[key])
         if typing.get_origin(base) is tuple:
             values[key] = value = tuple(value) if isinstance(value, list) else value
             base = tuple
         numeric = base is float and isinstance(value, int) and not isinstance(value, bool)
         if not (isinstance(value, base) or numeric or (value is None and base is not hints[key])):
-            raise ValueError(f"--config {path}: {key} must be {getattr(base, '__name__', base)}, got {value!r}")
+            raise ValueError(f"{where}: {key} must be {getattr(base, '__name__', base)}, got {value!r}")
         if numeric:
             values[key] = float(value)
     return values
 
 
-def _config(cls: type, args: argparse.Namespace) -> Any:
-    """The config of parsed options (over their --config file, over the defaults), the
-    options taken out of `args`; ValueError naming what is wrong."""
+def _config(cls: type, args: argparse.Namespace, base: Any = None) -> Any:
+    """The config of parsed options (over their --config file, over `base` or else the
+    defaults), the options taken out of `args`; ValueError naming what is wrong."""
     values = _file_values(cls, args.config) if args.config else {}
     del args.config
     for f, _ in _fields(cls):
@@ -121,6 +143,8 @@ def _config(cls: type, args: argparse.Namespace) -> Any:
         delattr(args, f.name)
         if given is not None:
             values[f.name] = tuple(given) if isinstance(given, list) else given
+    if base is not None:
+        return dataclasses.replace(base, **values)
     missing = [flag(f.name) for f, _ in _fields(cls) if f.default is REQUIRED and f.name not in values]
     if missing:
         raise ValueError(f"the following arguments are required: {', '.join(missing)}")
@@ -138,28 +162,36 @@ def parse(cls: type, parser: argparse.ArgumentParser, argv: list[str] | None) ->
         parser.exit(2, f"error: {exc}\n")
 
 
-def from_argv(cls: type, argv: list[str]) -> tuple[Any, list[str]]:
-    """The config a service's command-line options give, and those options that are not the
-    config's (the bus's), as they were; ValueError naming a bad one."""
-    args, rest = parser_for(cls, prog=cls.__name__, description="").parse_known_args(argv)
-    return _config(cls, args), rest
+def from_argv(cls: type, argv: list[str], base: Any = None) -> tuple[Any, list[str]]:
+    """The config a service's command-line options give (over `base`, a config of `cls`, or
+    else the defaults), and those options that are not the config's (the bus's), as they
+    were; ValueError with argparse's or the config's message for a bad one."""
+    args, rest = parser_for(cls, prog=cls.__name__, description="", refusing=True).parse_known_args(argv)
+    return _config(cls, args, base), rest
 
 
-def to_argv(config: Any) -> list[str]:
-    """The options that give `config` from its defaults: `--name=value` for each field not at
-    its default (`--name` for a flag, one `--name=v` per value of a repeatable one)."""
+def argv_of(cls: type, values: dict[str, Any]) -> list[str]:
+    """The options that give these field values of `cls`: `--name=value` (`--name` for a
+    flag that is on, nothing for one that is off; one `--name=v` per value of a repeatable
+    one), in the order of its fields."""
     argv: list[str] = []
-    for f, _ in _fields(type(config)):
-        value = getattr(config, f.name)
-        if value == f.default:
+    for f, _ in _fields(cls):
+        if f.name not in values:
             continue
+        value = values[f.name]
         if isinstance(value, bool):
-            argv.append(flag(f.name))
+            argv += [flag(f.name)] if value else []
         elif isinstance(value, tuple):
             argv += [f"{flag(f.name)}={v}" for v in value]
         else:
             argv.append(f"{flag(f.name)}={value}")
     return argv
+
+
+def to_argv(config: Any) -> list[str]:
+    """The options that give `config` from its defaults: argv_of its fields not at their default."""
+    return argv_of(type(config), {f.name: getattr(config, f.name) for f, _ in _fields(type(config))
+                                  if getattr(config, f.name) != f.default})
 
 
 def markdown_table(cls: type) -> str:
