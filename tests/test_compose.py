@@ -7,8 +7,10 @@ import sys
 import pytest
 import yaml
 
+from common.bus import BusOptions
+from common.contract import ARBITER_DEADLINE_S
 from wary import stack, up
-from wary.compose import COMPOSE_FILE, ROOT, ComposeError, stack_services
+from wary.compose import COMPOSE_FILE, ROOT, ComposeError, ServiceSpec, stack_services
 from wary.stack.config import service_config
 
 DOC = yaml.safe_load(COMPOSE_FILE.read_text())
@@ -80,42 +82,68 @@ def test_a_dependency_cycle_is_named(tmp_path):
         stack_services(bad)
 
 
-def _plan(*argv):
-    """What the launcher plans for `wary up ARGV`."""
+def _plan(*argv, run_dir=None):
+    """What the launcher plans for `wary up ARGV` (into `run_dir`, as wary up's run does)."""
     p = argparse.ArgumentParser()
     up.add_arguments(p)
-    return stack.plan_services(up.config_from(p.parse_args(list(argv))))
+    return stack.plan_services(up.config_from(p.parse_args(list(argv))), run_dir)
 
 
-def test_plan_appends_sim_options_and_uses_this_python():
+def test_plan_sets_the_run_s_options_in_each_config_and_uses_this_python():
     plan = {s.name: s for s in _plan("--world", "house", "--lockstep", "--spawn=-3,1,0", "--duration", "5")}
-    sim = plan["sim"].command
-    assert sim[0] == sys.executable
-    assert sim[-5:] == ["--world=house", "--spawn=-3,1,0", "--seed=0", "--duration=5", "--lockstep"]
+    sim = plan["sim"]
+    assert sim.command[0] == sys.executable
+    assert (sim.config.world, sim.config.spawn, sim.config.seed, sim.config.duration, sim.config.lockstep) == \
+        ("house", "-3,1,0", 0, 5.0, True)
+    # The command line is written once, from the config: it reads back to the very config.
+    assert sim.command[1:3] == ["-m", "services.sim"]
+    assert service_config(ServiceSpec("sim", sim.command)) == (sim.config, BusOptions())
     # README.md: 0.5 s under `wary up --lockstep`, where simulated time waits anyway.
-    assert plan["arbiter"].command[-1] == "--deadline=0.5"
+    assert plan["arbiter"].config.deadline == 0.5
     # One --seed seeds the sim's LiDAR noise and the policy's dropout masks (issue 13, item 6).
-    assert plan["policy"].command[-1] == "--seed=0"
+    assert plan["policy"].config.seed == 0
     wall_clock = {s.name: s for s in _plan()}
+    assert wall_clock["arbiter"].config.deadline == ARBITER_DEADLINE_S
     assert not any(a.startswith("--deadline") for a in wall_clock["arbiter"].command), \
         "a wall-clock run keeps the arbiter's own 0.1 s default"
 
 
 def test_plan_passes_a_zero_seed_but_not_a_zero_duration():
-    sim = next(s for s in _plan("--seed", "0", "--duration", "0") if s.name == "sim").command
-    assert "--seed=0" in sim and not any(a.startswith("--duration") for a in sim)
+    sim = next(s for s in _plan("--seed", "0", "--duration", "0") if s.name == "sim")
+    assert (sim.config.seed, sim.config.duration) == (0, None)
+    assert "--seed=0" in sim.command and not any(a.startswith("--duration") for a in sim.command)
 
 
 def test_plan_only_skip_and_replace():
     plan = _plan("--skip", "sim", "--replace", "expert=python my_expert.py --fast")
     assert "sim" not in [s.name for s in plan]
     expert = next(s for s in plan if s.name == "expert")
-    assert expert.command == [sys.executable, "my_expert.py", "--fast"]
+    assert expert.command == [sys.executable, "my_expert.py", "--fast"] and expert.config is None
     # wary up's options for a replaced service, except those its command sets itself.
     policy = next(s for s in _plan("--seed", "4", "--replace", "policy=python -m services.policy --seed 7")
                   if s.name == "policy").command
     assert policy == [sys.executable, "-m", "services.policy", "--seed", "7"]
+    sim = next(s for s in _plan("--seed", "4", "--replace", "sim=python -m services.sim --drive expert")
+               if s.name == "sim").command
+    assert sim == [sys.executable, "-m", "services.sim", "--drive", "expert", "--seed=4", "--duration=60.0"]
     assert [s.name for s in _plan("--only", "expert")] == ["expert"]
+
+
+def test_a_service_s_options_are_read_over_compose_s_and_the_run_s_into_its_config(tmp_path):
+    plan = {s.name: s for s in stack.plan_services(stack.StackConfig(lockstep=True, world="house", options={
+        "sim": ("--drive", "expert", "--world=empty"), "arbiter": ("--deadline=0.4",),
+        "recorder": ("--keys=a/**", "--keys", "b/**", "--robot=r2")}), tmp_path)}
+    assert (plan["sim"].config.world, plan["sim"].config.drive, plan["sim"].config.lockstep) == ("empty", "expert", True)
+    assert plan["arbiter"].config.deadline == 0.4, "an option given wins over the run's lockstep deadline"
+    # A repeatable option's values replace compose's default; a bus option is the bus's.
+    assert (plan["recorder"].config.keys, plan["recorder"].bus.robot) == (("a/**", "b/**"), "r2")
+    assert plan["recorder"].command[3:] == [f"--out={tmp_path}", "--keys=a/**", "--keys=b/**", "--name=run", "--robot=r2"]
+    # Each option once, with the value the service runs with.
+    assert [a for a in plan["sim"].command if a.startswith("--world")] == ["--world=empty"]
+    with pytest.raises(stack.LaunchError, match="^sim: argument --rate: invalid float value: 'fast'$"):
+        stack.plan_services(stack.StackConfig(options={"sim": ("--rate", "fast")}))
+    with pytest.raises(stack.LaunchError, match="^sim: unrecognized arguments: --nosuch$"):
+        stack.plan_services(stack.StackConfig(options={"sim": ("--nosuch",)}))
 
 
 @pytest.mark.parametrize("argv, problem", [
@@ -128,17 +156,33 @@ def test_plan_errors_say_what_was_wrong(argv, problem):
         _plan(*argv)
 
 
-def test_compose_and_wary_up_run_each_service_with_the_same_config_but_the_runs_own_options():
-    compose = {s.name: s for s in stack_services()}
-    planned = {s.name: s for s in _plan()}
-    assert set(planned) == set(compose)
-    # What `wary up` sets for a run of its own (its --seed 0 and --duration 60); the rest is compose's.
-    run_options = {"sim": {"seed": 0, "duration": 60.0}, "policy": {"seed": 0}}
-    for name, spec in compose.items():
-        ours, bus = service_config(planned[name])
-        theirs, _ = service_config(spec)
-        assert bus == [], name
-        assert ours == dataclasses.replace(theirs, **run_options.get(name, {})), name
+# What `wary up` sets in a service's config for a run of its own (wary/stack/config.py
+# _settings), by argv; everything else each service runs with is compose's.
+RUN_SETS = [
+    ((), {"sim": {"seed": 0, "duration": 60.0}, "policy": {"seed": 0}, "recorder": {"name": "run"}}),
+    (("--world", "house", "--spawn=-1,0.5,0", "--seed", "3", "--duration", "5", "--lockstep", "--mode", "safety",
+      "--samples", "7", "--model", str(ROOT / "models" / "default.pt")),
+     {"sim": {"world": "house", "spawn": "-1,0.5,0", "seed": 3, "duration": 5.0, "lockstep": True},
+      "policy": {"seed": 3, "samples": 7, "model": str(ROOT / "models" / "default.pt")},
+      "arbiter": {"mode": "safety", "deadline": 0.5}, "recorder": {"name": "run"}}),
+]
+
+
+@pytest.mark.parametrize("argv, run_sets", RUN_SETS)
+def test_compose_and_wary_up_run_each_service_with_the_same_config_but_the_fields_the_run_sets(tmp_path, argv,
+                                                                                               run_sets):
+    compose = stack_services()
+    planned = _plan(*argv, run_dir=tmp_path)
+    assert [s.name for s in planned] == [s.name for s in compose]
+    # The recorder writes into the run's folder, not compose's volume.
+    run_sets = {**run_sets, "recorder": {**run_sets["recorder"], "out": str(tmp_path)}}
+    for spec, ours in zip(compose, planned):
+        theirs, bus = service_config(spec)
+        assert ours.bus == bus == BusOptions(), spec.name
+        assert ours.config == dataclasses.replace(theirs, **run_sets.get(spec.name, {})), spec.name
+        assert (ours.environment, ours.depends_on) == (spec.environment, spec.depends_on), spec.name
+        # What it is started with reads back to that config.
+        assert service_config(ServiceSpec(spec.name, ours.command)) == (ours.config, bus), spec.name
 
 
 def test_print_config_shows_every_option_of_every_service_and_starts_nothing(tmp_path):

@@ -1,6 +1,6 @@
-"""`wary up --config FILE.yaml`: services' options from a parameters file, checked by each
-service's own parser before anything starts, and the effective configuration kept in the run
-folder and in the recording's metadata (issue 13)."""
+"""`wary up --config FILE.yaml`: services' options by field name from a parameters file, checked
+by each service's config before anything starts, and the effective configuration kept in the
+run folder and in the recording's metadata (issue 13)."""
 from __future__ import annotations
 
 import json
@@ -14,7 +14,7 @@ from tests.test_up import only_run, wary_up
 def test_a_config_file_sets_services_options_and_is_kept_with_the_run(tmp_path):
     config = tmp_path / "fast.yaml"
     config.write_text("# a faster sim, a slower arbiter, the seed's risk profile\n"
-                      "sim: {rate: 10}\narbiter: {deadline: 0.4}\nsafety: {risk-profile: paper}\n")
+                      "sim: {rate: 10}\narbiter: {deadline: 0.4}\nsafety: {risk_profile: paper}\n")
     runs = tmp_path / "runs"
     done = wary_up(runs, "--lockstep", "--duration", "2", "--robot", "upcfg", "--skip", "trainer,expert",
                    "--config", str(config))
@@ -29,15 +29,16 @@ def test_a_config_file_sets_services_options_and_is_kept_with_the_run(tmp_path):
     assert arbiter.count("--deadline") == 1 and "--deadline=0.4" in arbiter, arbiter
     effective = json.loads((run / "config.json").read_text())
     commands = {c[2].split(".")[1]: c for c in effective["services"]}
-    assert "--rate=10" in commands["sim"] and "--risk-profile=paper" in commands["safety"]
+    assert "--rate=10.0" in commands["sim"] and "--risk-profile=paper" in commands["safety"]
     meta = dict(read_metadata(run / "run.mcap"))["wary.config"]
     assert meta["services"] == effective["services"] and meta["seeds"] == {"sim": 0, "policy": 0}
 
 
 @pytest.mark.parametrize("text, says", [
-    ("arbiter: {nosuch: 1}\n", "arbiter: unrecognized arguments: --nosuch=1"),
+    ("arbiter: {nosuch: 1}\n", "arbiter: unknown key 'nosuch' (known: deadline, mode, matrix, shield, fleet)"),
     ("arbiter: {deadline: -1}\n", "arbiter: --deadline must be a positive number"),
-    ("safety: {risk-profile: [a, b]}\n", "safety.risk-profile: one value"),
+    ("arbiter: {matrix: /nonexistent.yaml}\n", "arbiter: --matrix /nonexistent.yaml"),
+    ("safety: {risk_profile: [a, b]}\n", "safety: risk_profile must be str, got ['a', 'b']"),
     ("- sim\n", "a map of service names"),
     ("nosuch: {rate: 1}\n", "unknown service 'nosuch'"),
     ("sim: {rate: 10\n", "not YAML"),
@@ -52,15 +53,14 @@ def test_a_bad_config_file_is_one_line_before_anything_starts(tmp_path, text, sa
     assert "$ " not in done.stdout and not runs.exists()
 
 
-def test_an_option_given_again_replaces_the_command_s_own():
-    from wary.stack import with_options
+def test_option_names_the_old_spelling_are_read_with_one_deprecation_line(tmp_path, capsys):
+    from wary.up import config_options
 
-    compose_sim = ["python", "-m", "services.sim", "--world", "turtlebot3_world", "--drive", "cmd_vel"]
-    assert with_options(compose_sim, ["--world=house", "--drive", "expert", "--seed=1", "--seed=2"]) == \
-        ["python", "-m", "services.sim", "--world=house", "--drive", "expert", "--seed=2"]
-    assert with_options(["python", "-m", "services.recorder", "--out", "/data/runs"], ["--out=/tmp/r", "--lockstep"]) == \
-        ["python", "-m", "services.recorder", "--out=/tmp/r", "--lockstep"]
-    # An option the recorder takes more than once (a --ros2 run records nav/** and domain 0):
-    # every one given is kept, the command's own replaced.
-    assert with_options(["python", "-m", "services.recorder", "--keys", "x/**"], ["--keys=nav/**", "--keys=0/**"]) == \
-        ["python", "-m", "services.recorder", "--keys=nav/**", "--keys=0/**"]
+    old, new = tmp_path / "old.yaml", tmp_path / "new.yaml"
+    old.write_text("sim: {rate: 10, cmd-timeout: 0.4}\nsafety: {risk-profile: paper}\nrecorder: {keys: [a/**, b/**]}\n")
+    new.write_text("sim: {rate: 10, cmd_timeout: 0.4}\nsafety: {risk_profile: paper}\nrecorder: {keys: [a/**, b/**]}\n")
+    assert config_options(str(old)) == config_options(str(new)) == {
+        "sim": ("--rate=10.0", "--cmd-timeout=0.4"), "safety": ("--risk-profile=paper",),
+        "recorder": ("--keys=a/**", "--keys=b/**")}
+    assert capsys.readouterr().err == (f"wary up: warning: --config {old}: option names (cmd-timeout, risk-profile) "
+                                       "are deprecated, write field names (cmd_timeout, risk_profile)\n")

@@ -21,17 +21,21 @@ is rewritten in place on a terminal, or written every few seconds to a pipe or l
 summary names what was run (world, model, mode, seeds), the wall time and the real-time
 factor, and where run.mcap (and with --rerun save, run.rrd) went.
 
---config FILE.yaml gives any service's options by service and option name, in place of
---replace for a changed option: e.g.
+--config FILE.yaml gives any service's options by service and field name, as that
+service's own --config FILE takes them (services/<name>/config.py), in place of --replace
+for a changed option: e.g.
 
-  sim: {rate: 10, cmd-timeout: 0.4}
+  sim: {rate: 10, cmd_timeout: 0.4}
   arbiter: {deadline: 0.3, matrix: my_matrix.yaml}
-  safety: {risk-profile: paper}
+  safety: {risk_profile: paper}
   policy: {samples: 30, uncertainty: mc}
+  recorder: {keys: [nav/**, 0/**]}
 
-Each is checked by that service's own parser before anything starts; the effective
+Each is checked by that service's config and parser before anything starts; the effective
 configuration (every service's command line) is in runs/<time>/config.json and in
-run.mcap's metadata (wary.config). true is a bare flag; false leaves the option out.
+run.mcap's metadata (wary.config); --print-config shows every option of every service.
+true turns a flag on; false and null leave the option as compose has it. Option names
+(cmd-timeout), the old spelling, are still read, with a deprecation notice.
 
 examples:
   wary up                                   60 s in turtlebot3_world, wall clock, 5 Hz
@@ -60,6 +64,7 @@ import sys
 import time
 from pathlib import Path
 
+from common import options
 from common.bus import add_robot_arg
 from common.contract import DEFAULT_WORLD, MODES
 from common.progress import LiveLine
@@ -67,11 +72,12 @@ from wary.compose import COMPOSE_FILE, ROOT
 from wary.errors import Interrupted, UsageError
 from wary.export import DEFAULT_LISTEN as FOXGLOVE_LISTEN
 from wary.places import RUN_BYTES_PER_SIM_S, add_runs_out_arg, check_output_place
-from wary.stack import RECORDING, LaunchError, RunResult, StackConfig, check, effective_config, option_value, plan_services, service_line
+from wary.stack import RECORDING, LaunchError, RunResult, StackConfig, check, effective_config, plan_services, service_config, service_line
 from wary.stack import run as run_stack
+from wary.stack.config import CONFIG_CLASSES, config_class
 from wary.viewer import LOOPBACK
 
-OPTION_NAME = re.compile(r"[a-z][a-z0-9-]*")
+FIELD_NAME = re.compile(r"[a-z][a-z0-9_]*")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -89,7 +95,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--samples", type=int, help="MC-dropout passes T of the policy (default: the policy's, 20)")
     p.add_argument("--model", help="the policy's model file (default: the one shipped in models/)")
     p.add_argument("--config", metavar="FILE.yaml",
-                   help="services' options by service and option name (see above); checked before "
+                   help="services' options by service and field name (see above); checked before "
                         "anything starts (default: none)")
     p.add_argument("--print-config", action="store_true",
                    help="print the whole stack's effective configuration (every option of every service, "
@@ -139,7 +145,10 @@ def names(values: list[str] | None) -> tuple[str, ...]:
 
 
 def config_options(path: str) -> dict[str, tuple[str, ...]]:
-    """--config FILE.yaml as command-line options by service; LaunchError naming what is wrong."""
+    """--config FILE.yaml: each service's options by field name, as its own --config FILE
+    takes them, judged by its config dataclass, and given to it as command-line options;
+    LaunchError naming what is wrong. Option names (risk-profile), the old spelling, are read
+    too, with a one-line deprecation notice."""
     import yaml
 
     try:
@@ -153,24 +162,35 @@ def config_options(path: str) -> dict[str, tuple[str, ...]]:
         return {}
     if not isinstance(data, dict):
         raise LaunchError(f"--config {path}: a map of service names to their options, e.g. 'arbiter: {{deadline: 0.3}}'")
-    options: dict[str, tuple[str, ...]] = {}
+    given: dict[str, tuple[str, ...]] = {}
+    old = []
     for service, values in data.items():
         if not isinstance(values, dict):
-            raise LaunchError(f"--config {path}: {service}: a map of option names to values, e.g. {{deadline: 0.3}}")
-        out = []
-        for name, value in values.items():
-            flag = str(name).lstrip("-")
-            if not OPTION_NAME.fullmatch(flag):
-                raise LaunchError(f"--config {path}: {service}: {name!r} is not an option name (e.g. risk-profile)")
-            if isinstance(value, bool):
-                out += [f"--{flag}"] if value else []
-            elif isinstance(value, (int, float, str)):
-                out.append(f"--{flag}={value}")
-            else:
-                raise LaunchError(f"--config {path}: {service}.{flag}: one value (a number, a word or "
-                                  f"true/false), not {type(value).__name__}")
-        options[str(service)] = tuple(out)
-    return options
+            raise LaunchError(f"--config {path}: {service}: a map of field names to values, e.g. {{deadline: 0.3}}")
+        fields = {str(name).lstrip("-").replace("-", "_"): value for name, value in values.items()}
+        old += [str(name) for name in values if str(name) not in fields]
+        given[str(service)] = _service_options(path, str(service), fields)
+    if old:
+        print(f"wary up: warning: --config {path}: option names ({', '.join(old)}) are deprecated, write field "
+              f"names ({', '.join(n.lstrip('-').replace('-', '_') for n in old)})", file=sys.stderr)
+    return given
+
+
+def _service_options(path: str, service: str, fields: dict) -> tuple[str, ...]:
+    """A --config file's fields of one service as its command-line options (null and false
+    leave an option as compose has it); LaunchError naming a bad one."""
+    if service not in CONFIG_CLASSES:      # not a project service: plan_services says so, or runs it as given
+        for name, value in fields.items():
+            if not FIELD_NAME.fullmatch(name) or not isinstance(value, (int, float, str)):
+                raise LaunchError(f"--config {path}: {service}.{name}: one value (a number, a word or true/false)")
+        return tuple(options.flag(name) if value is True else f"{options.flag(name)}={value}" for name, value in fields.items()
+                     if value is not False)
+    cls = config_class(service)
+    try:
+        values = options.checked_values(cls, fields, f"--config {path}: {service}")
+    except ValueError as exc:
+        raise LaunchError(str(exc)) from None
+    return tuple(options.argv_of(cls, {k: v for k, v in values.items() if v is not None}))
 
 
 def config_from(args: argparse.Namespace) -> StackConfig:
@@ -184,9 +204,9 @@ def config_from(args: argparse.Namespace) -> StackConfig:
         replace[name.strip()] = command
     if not args.ros2 and (args.connect or args.cmd_type):
         raise LaunchError("--connect and --cmd-type go with --ros2 (a ROS 2 robot in place of the sim)")
-    options = config_options(args.config) if args.config else {}
+    given = config_options(args.config) if args.config else {}
     if args.ros2 and args.cmd_type:
-        options["ros2"] = (*options.get("ros2", ()), f"--cmd-type={args.cmd_type}")
+        given["ros2"] = (*given.get("ros2", ()), *options.argv_of(config_class("ros2"), {"cmd_type": args.cmd_type}))
     if args.foxglove is not None:
         host, sep, port = args.foxglove.rpartition(":")
         if not sep or not host or not port.isdigit() or not 0 <= int(port) <= 65535:
@@ -194,7 +214,7 @@ def config_from(args: argparse.Namespace) -> StackConfig:
     return StackConfig(world=args.world, spawn=args.spawn, seed=args.seed, duration=args.duration,
                        lockstep=args.lockstep, mode=args.mode, model=args.model, samples=args.samples,
                        robot=args.robot, only=names(args.only), skip=names(args.skip), replace=replace,
-                       compose=Path(args.compose), rerun=args.rerun, rerun_bind=args.bind, options=options,
+                       compose=Path(args.compose), rerun=args.rerun, rerun_bind=args.bind, options=given,
                        secure=args.secure, ros2=tuple(args.connect or [ROS2_ROUTER]) if args.ros2 else (),
                        ros2_domain=args.domain, foxglove=args.foxglove)
 
@@ -203,13 +223,17 @@ def what_ran(config: StackConfig, run_dir: Path, result: RunResult) -> list[tupl
     """The summary's first rows: what was run, how long it took, where its files are."""
     from navpolicy.modelfile import DEFAULT_MODEL
 
-    commands = {s.name: s.command for s in plan_services(config, run_dir)}
-    sim, policy, arbiter = (commands.get(n, []) for n in ("sim", "policy", "arbiter"))
+    planned = {s.name: service_config(s) for s in plan_services(config, run_dir)}
+
+    def shown(name: str, field: str, default: str) -> str:
+        if name not in planned:
+            return f"n/a (no {name})"
+        return (getattr(planned[name][0], field, None) if planned[name] else None) or default
+
     rtf = result.figures.get("real_time_factor")
-    rows = [("world", (option_value(sim, "--world") or DEFAULT_WORLD) if sim else "n/a (no sim)"),
-            ("model", (option_value(policy, "--model") or f"{DEFAULT_MODEL.relative_to(ROOT)} (shipped)")
-             if policy else "n/a (no policy)"),
-            ("mode", (option_value(arbiter, "--mode") or "full") if arbiter else "n/a (no arbiter)"),
+    rows = [("world", shown("sim", "world", DEFAULT_WORLD)),
+            ("model", shown("policy", "model", f"{DEFAULT_MODEL.relative_to(ROOT)} (shipped)")),
+            ("mode", shown("arbiter", "mode", "full")),
             ("seeds", ", ".join(f"{name} {seed}" for name, seed in config.seeds().items())),
             ("wall time (start-up included)", f"{result.wall_s:.1f} s"),
             ("real-time factor (while ticking)", f"{rtf:.2f}x" if rtf else "n/a")]

@@ -4,13 +4,14 @@ Every command that runs the stack (`up`, `collect`, `dagger`, `soak`, `bench`, `
 describes what it wants as a `StackConfig` and hands it here; none of them parses or fakes
 another command's arguments.
 
-- `plan_services(config, run_dir)`: compose's services, in depends_on order, with the
-  config's options appended to each service's command (argparse keeps the last value, so
-  they override compose's defaults).
-- `effective_config(specs)`: each planned service's every option, from its config dataclass
-  (services/<name>/config.py), what `wary up --print-config` shows.
-- `check(config)`: every option that can be judged before a process starts (robot name,
-  duration, world, spawn, model file); `LaunchError` with one line naming what is wrong.
+- `plan_services(config, run_dir)`: compose's services, in depends_on order, each a
+  `Service`: a project service's config dataclass (services/<name>/config.py), read from
+  compose's command, with the config's settings applied by field name, and its bus options;
+  its command line written from them. A --replace command runs as given.
+- `effective_config(services)`: each planned service's every option, from its config
+  dataclass, what `wary up --print-config` shows.
+- `check(config, services)`: every option that can be judged before a process starts (robot
+  name, duration, world, spawn, model file); `LaunchError` with one line naming what is wrong.
 - `Stack`: a rendezvous (a router-mode Zenoh session on a private unix socket, the local
   stand-in for compose's router), the services started on it, a watch on nav/<robot>/**,
   and stopping them all. `secure=True`: the rendezvous is a router process
@@ -23,20 +24,10 @@ another command's arguments.
 """
 # The package: config.py (StackConfig, plan_services, check), processes.py (the rendezvous,
 # Stack), launch.py (run, one_run, RunResult). Its users import from here.
-from wary.stack.config import (
-           RECORDING,
-           REPEATABLE,
-           LaunchError,
-           StackConfig,
-           check,
-           effective_config,
-           option_value,
-           plan_services,
-           with_options,
-)
+from wary.stack.config import RECORDING, LaunchError, Service, StackConfig, check, effective_config, plan_services, service_config
 from wary.stack.launch import RunResult, interruption_record, one_run, run
 from wary.stack.processes import READY_TIMEOUT_S, Stack, interrupt_on_signals, open_rendezvous, service_line, start_secure_router
 
-__all__ = ["RECORDING", "READY_TIMEOUT_S", "REPEATABLE", "LaunchError", "RunResult", "Stack", "StackConfig", "check", "effective_config",
-           "interrupt_on_signals", "interruption_record", "one_run", "open_rendezvous", "option_value", "plan_services", "run",
-           "service_line", "start_secure_router", "with_options"]
+__all__ = ["RECORDING", "READY_TIMEOUT_S", "LaunchError", "RunResult", "Service", "Stack", "StackConfig", "check",
+           "effective_config", "interrupt_on_signals", "interruption_record", "one_run", "open_rendezvous", "plan_services",
+           "run", "service_config", "service_line", "start_secure_router"]

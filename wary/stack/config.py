@@ -1,14 +1,27 @@
-"""What a run is: StackConfig, compose's services with its options (plan_services), and the
-checks made before any process starts (check, LaunchError).
+"""What a run is: StackConfig, compose's services planned as config objects (plan_services,
+Service), and the checks made before any process starts (check, LaunchError).
+
+A project service (`python -m services.NAME`) is planned as its config dataclass
+(services/NAME/config.py) and its bus options (common.bus.BusOptions): compose's command read
+into them (`options.from_argv`), the StackConfig's settings applied by field name
+(`dataclasses.replace`: world, seed, ...), then StackConfig.options read over those. Its command
+line is written once, from the objects (`Service.command`, `options.to_argv`). A --replace
+command, or a compose command of another program, runs as given, with the settings it does
+not set itself and StackConfig.options after it.
 """
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import importlib
 import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from common import options
+from common.bus import BusOptions
 from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, LOCKSTEP_ARBITER_DEADLINE_S, MODES
 from common.keys import check_robot
 from wary.compose import COMPOSE_FILE, ComposeError, ServiceSpec, stack_services
@@ -35,7 +48,9 @@ class StackConfig:
     only: tuple[str, ...] = ()        # run only these services
     skip: tuple[str, ...] = ()        # do not run these
     replace: dict[str, str] = field(default_factory=dict)            # service -> command run in its place
-    options: dict[str, tuple[str, ...]] = field(default_factory=dict)  # service -> more options for it
+    # service -> more command-line options for it (collect's `--drive expert`, wary up --config's),
+    # read by its config dataclass over compose's command and the settings above
+    options: dict[str, tuple[str, ...]] = field(default_factory=dict)
     compose: Path = COMPOSE_FILE
     rerun: str | None = None          # save | spawn | web: a live rerun view of the run
     secure: bool = False              # TLS, an identity per service, the router's ACL (common.secure)
@@ -51,62 +66,109 @@ class StackConfig:
         return {"sim": self.seed, "policy": self.seed}
 
 
-def _service_options(config: StackConfig, service: str, run_dir: Path | None) -> list[str]:
-    """The config's options for one service, as command-line text. Paths are absolute: the
-    services run in the project's folder, not in the caller's."""
+def check_settings(config: StackConfig) -> None:
+    """The StackConfig's own values, judged before they go to a service; LaunchError naming
+    the first bad one."""
+    try:
+        check_robot(config.robot)
+    except ValueError as exc:
+        raise LaunchError(f"--robot: {exc}") from None
+    if not (math.isfinite(config.duration) and config.duration >= 0):
+        raise LaunchError(f"--duration must be 0 (until stopped) or a positive number of simulated seconds, "
+                          f"got {config.duration:g}")
+    if config.samples is not None and config.samples < 1:
+        raise LaunchError(f"--samples must be at least 1, got {config.samples}")
+    if config.seed < 0:
+        raise LaunchError(f"--seed must be 0 or more, got {config.seed}")
+    if config.mode is not None and config.mode not in MODES:
+        raise LaunchError(f"unknown --mode {config.mode!r} (known: {', '.join(MODES)})")
+    if config.secure and config.ros2:
+        # The secure rendezvous is a TLS router of the run's own; a ROS 2 graph's router is not
+        # one of its identities. Secure the robot's router itself (docs/ros2.md) instead.
+        raise LaunchError("--secure and --ros2 together are not supported: the secure stack's router takes only "
+                          "the run's own identities; run --ros2 without --secure")
+
+
+def _settings(config: StackConfig, service: str, run_dir: Path | None) -> dict[str, Any]:
+    """What the StackConfig sets in one service's config, by field name. Paths are absolute:
+    the services run in the project's folder, not in the caller's."""
     c = config
-    run_dir = run_dir.absolute() if run_dir is not None else None
-    out: dict[str, list[str]] = {
-        "sim": ([f"--world={c.world}"] if c.world else []) + ([f"--spawn={c.spawn}"] if c.spawn else [])
-               + [f"--seed={c.seed}"] + ([f"--duration={c.duration:g}"] if c.duration else [])
-               + (["--lockstep"] if c.lockstep else []),
-        "policy": [f"--seed={c.seed}"] + ([f"--samples={c.samples}"] if c.samples is not None else [])
-                  + ([f"--model={Path(c.model).absolute()}"] if c.model else []),
-        "arbiter": ([f"--mode={c.mode}"] if c.mode else [])
-                   + ([f"--deadline={LOCKSTEP_ARBITER_DEADLINE_S}"] if c.lockstep else []),
-        "recorder": ([f"--out={run_dir}"] + ([] if service in c.replace else [f"--name={RECORDING.stem}"])
-                     if run_dir is not None else [])
-                    + (["--keys=nav/**", f"--keys={c.ros2_domain}/**"] if c.ros2 else []),
-        "ros2": [f"--domain={c.ros2_domain}"],
+    out: dict[str, dict[str, Any]] = {
+        "sim": dict(world=c.world, spawn=c.spawn, seed=c.seed, duration=c.duration or None, lockstep=c.lockstep or None),
+        "policy": dict(seed=c.seed, samples=c.samples, model=str(Path(c.model).absolute()) if c.model else None),
+        "arbiter": dict(mode=c.mode, deadline=LOCKSTEP_ARBITER_DEADLINE_S if c.lockstep else None),
+        "recorder": dict(out=str(run_dir.absolute()) if run_dir is not None else None,
+                         name=RECORDING.stem if run_dir is not None and service not in c.replace else None,
+                         keys=("nav/**", f"{c.ros2_domain}/**") if c.ros2 else None),
+        "ros2": dict(domain=c.ros2_domain),
     }
-    return out.get(service, [])
+    return {k: v for k, v in out.get(service, {}).items() if v is not None}
 
 
-def _units(args: list[str]) -> list[tuple[str, list[str]]]:
-    """A command line's arguments as (flag, its tokens): `--flag=V`, `--flag V` or `--flag`;
-    anything else is a unit of its own, under its own text."""
-    units: list[tuple[str, list[str]]] = []
-    for arg in args:
-        if units and units[-1][0].startswith("--") and len(units[-1][1]) == 1 and "=" not in units[-1][1][0] \
-                and not arg.startswith("--"):
-            units[-1][1].append(arg)      # the value of the `--flag` before it
-        else:
-            units.append((arg.split("=", 1)[0] if arg.startswith("--") else arg, [arg]))
-    return units
+@dataclass(frozen=True)
+class Service:
+    """One planned service: compose's name, environment and depends_on, and what it runs. A
+    project service is its program (`python -m services.NAME`), its config dataclass and its
+    bus options, and its command line is written from them; another program (a --replace
+    command, a compose command that is not a project service) has config None and runs
+    `program`, its whole command."""
+    name: str
+    program: tuple[str, ...]
+    environment: dict[str, str]
+    depends_on: dict[str, str]
+    config: Any = None
+    bus: BusOptions = BusOptions()
+
+    @property
+    def command(self) -> list[str]:
+        if self.config is None:
+            return list(self.program)
+        return [*self.program, *options.to_argv(self.config), *options.to_argv(self.bus)]
+
+    def with_command(self, command: str | list[str]) -> ServiceSpec:
+        """This service with another command (a bench's sim with its run's options)."""
+        return ServiceSpec(self.name, self.command, dict(self.environment), dict(self.depends_on)).with_command(command)
 
 
-# Options the services take more than once (argparse's "append"): every one in `options` is
-# kept, e.g. the recorder's --keys nav/** --keys 0/** of a --ros2 run.
-REPEATABLE = {"--keys", "--connect", "--listen", "--robot-seed"}
+def project_service(command: list[str]) -> str | None:
+    """NAME of a project service's command (`python -m services.NAME ...`, a service with a
+    config dataclass); None for another program's."""
+    module = command[2] if command[1:2] == ["-m"] and len(command) > 2 else ""
+    name = module.removeprefix("services.")
+    return name if module == f"services.{name}" and name in CONFIG_CLASSES else None
 
 
-def with_options(command: list[str], options: list[str]) -> list[str]:
-    """`command` with `options` in place of its own of the same flags, so that a command line
-    says each option once: the value it runs with (of several in `options` for one flag, the
-    last, as argparse would read them; all of them for a REPEATABLE one)."""
-    last: dict[str, list[str]] = {}
-    for flag, tokens in _units(options):
-        kept = last.pop(flag, []) if flag in REPEATABLE else []
-        last[flag] = kept + tokens
-    start = next((i for i, arg in enumerate(command) if arg.startswith("--")), len(command))
-    head, rest = command[:start], command[start:]      # the program (`python -m NAME`), its options
-    kept = [t for flag, tokens in _units(rest) if flag not in last for t in tokens]
-    return head + kept + [t for tokens in last.values() for t in tokens]
+def config_class(name: str) -> type:
+    """A project service's config dataclass (services/<name>/config.py)."""
+    return getattr(importlib.import_module(f"services.{name}.config"), CONFIG_CLASSES[name])
 
 
-def plan_services(config: StackConfig, run_dir: Path | None = None) -> list[ServiceSpec]:
-    """The services to start, in order, with the config's options applied; LaunchError if
-    one is unknown. The recorder writes into `run_dir` instead of compose's volume."""
+def _planned(spec: ServiceSpec, settings: dict[str, Any], replacement: str | None, more: tuple[str, ...]) -> Service:
+    """compose's service as it runs: a project service's command read into its config, the
+    settings applied by field, then `more` (StackConfig.options) read over them; a
+    replacement or another program as given, with the settings it does not set itself and
+    `more` after them. LaunchError naming the service and a bad option."""
+    command = spec.with_command(replacement).command if replacement is not None else spec.command
+    command = [sys.executable if command[0] == "python" else command[0], *command[1:]]
+    name = project_service(command)
+    try:
+        if replacement is not None or name is None:
+            own = {arg.split("=", 1)[0] for arg in command if arg.startswith("--")}
+            settings = {k: v for k, v in settings.items() if options.flag(k) not in own}
+            given = options.argv_of(config_class(spec.name), settings) if settings else []
+            return Service(spec.name, (*command, *given, *more), spec.environment, spec.depends_on)
+        cls = config_class(name)
+        config, rest = options.from_argv(cls, command[3:])
+        config, rest_more = options.from_argv(cls, list(more), base=dataclasses.replace(config, **settings))
+        return Service(spec.name, tuple(command[:3]), spec.environment, spec.depends_on, config,
+                       BusOptions.read(rest + rest_more))
+    except ValueError as exc:
+        raise LaunchError(f"{spec.name}: {exc}") from None
+
+
+def plan_services(config: StackConfig, run_dir: Path | None = None) -> list[Service]:
+    """The services to start, in order, each with the config's settings; LaunchError if one
+    is unknown or an option bad. The recorder writes into `run_dir` instead of compose's volume."""
     specs = stack_services(Path(config.compose))
     if config.ros2:
         specs = ros2_services(specs)
@@ -114,23 +176,12 @@ def plan_services(config: StackConfig, run_dir: Path | None = None) -> list[Serv
     for name in [*config.only, *config.skip, *config.replace, *config.options]:
         if name not in known:
             raise LaunchError(f"unknown service '{name}': {config.compose} has {', '.join(sorted(known))}")
-    chosen = []
-    for spec in specs:
-        if (config.only and spec.name not in config.only) or spec.name in config.skip:
-            continue
-        options = _service_options(config, spec.name, run_dir)
-        if spec.name in config.replace:
-            spec = spec.with_command(config.replace[spec.name])
-            # A replacement's own options win: it was written for this run.
-            own = {arg.split("=", 1)[0] for arg in spec.command if arg.startswith("--")}
-            options = [o for o in options if o.split("=", 1)[0] not in own]
-        spec.command = with_options(spec.command, options + list(config.options.get(spec.name, ())))
-        if spec.command[0] == "python":
-            spec.command[0] = sys.executable
-        chosen.append(spec)
+    chosen = [s for s in specs if not (config.only and s.name not in config.only) and s.name not in config.skip]
     if not chosen:
         raise LaunchError("no service left to run")
-    return chosen
+    check_settings(config)
+    return [_planned(s, _settings(config, s.name, run_dir), config.replace.get(s.name), config.options.get(s.name, ()))
+            for s in chosen]
 
 
 def ros2_services(specs: list[ServiceSpec]) -> list[ServiceSpec]:
@@ -150,84 +201,53 @@ CONFIG_CLASSES = {"sim": "SimConfig", "policy": "PolicyConfig", "safety": "Safet
                   "ros2": "Ros2Config"}
 
 
-def service_config(spec: ServiceSpec):
-    """The config a project service's planned command runs it with (its defaults included),
-    and that command's other options (the bus's); None for a command that is not
-    `python -m services.<name>` of a service with a config."""
-    import importlib
-
-    from common import options
-
-    module = spec.command[2] if spec.command[1:2] == ["-m"] and len(spec.command) > 2 else ""
-    name = module.removeprefix("services.")
-    if module != f"services.{name}" or name not in CONFIG_CLASSES:
+def service_config(service: Service | ServiceSpec) -> tuple[Any, BusOptions] | None:
+    """The config and bus options a service runs with (defaults included): a planned project
+    service's own, or those a project service's command gives (a replacement's, compose's);
+    None for another program, or a command that cannot be read as its config."""
+    if isinstance(service, Service) and service.config is not None:
+        return service.config, service.bus
+    name = project_service(service.command)
+    if name is None:
         return None
-    cls = getattr(importlib.import_module(f"services.{name}.config"), CONFIG_CLASSES[name])
-    return options.from_argv(cls, spec.command[3:])
+    try:
+        config, rest = options.from_argv(config_class(name), service.command[3:])
+        return config, BusOptions.read(rest)
+    except ValueError:
+        return None
 
 
-def effective_config(specs: list[ServiceSpec]) -> dict[str, dict]:
+def effective_config(services: list[Service]) -> dict[str, dict]:
     """The whole stack's effective configuration, by service: each project service's every
-    option (from its config dataclass) and any bus options its command gives; a command of
-    another program as it is."""
-    import dataclasses
-
+    option (from its config dataclass) and any bus options it is given; a command of another
+    program as it is."""
     out: dict[str, dict] = {}
-    for spec in specs:
-        parsed = service_config(spec)
-        if parsed is None:
-            out[spec.name] = {"command": list(spec.command)}
+    for service in services:
+        got = service_config(service)
+        if got is None:
+            out[service.name] = {"command": service.command}
             continue
-        config, bus = parsed
+        config, bus = got
         fields = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(config).items()}
-        out[spec.name] = {**fields, **({"bus options": bus} if bus else {})}
+        out[service.name] = {**fields, **({"bus options": options.to_argv(bus)} if options.to_argv(bus) else {})}
     return out
 
 
-def option_value(command: list[str], flag: str) -> str | None:
-    """The last value of `flag` in a command line (`--flag V` or `--flag=V`), as argparse reads it."""
-    value = None
-    for i, arg in enumerate(command):
-        if arg == flag and i + 1 < len(command):
-            value = command[i + 1]
-        elif arg.startswith(flag + "="):
-            value = arg.split("=", 1)[1]
-    return value
-
-
-def check(config: StackConfig, specs: list[ServiceSpec]) -> None:
-    """What can be judged before any process starts; LaunchError naming the first problem.
+def check(config: StackConfig, services: list[Service]) -> None:
+    """What can be judged of the planned services before any process starts (the StackConfig's
+    own values were, by plan_services); LaunchError naming the first problem.
 
     The world and spawn are judged by the sim's own Simulation (inside the world's walls,
     not in an obstacle), the model by the policy's own loader, each as the service that
-    gets them would: from the very command it will be started with."""
-    try:
-        check_robot(config.robot)
-    except ValueError as exc:
-        raise LaunchError(f"--robot: {exc}") from None
-    if not (math.isfinite(config.duration) and config.duration >= 0):
-        raise LaunchError(f"--duration must be 0 (until stopped) or a positive number of simulated seconds, "
-                          f"got {config.duration:g}")
-    if config.samples is not None and config.samples < 1:
-        raise LaunchError(f"--samples must be at least 1, got {config.samples}")
-    if config.seed < 0:
-        raise LaunchError(f"--seed must be 0 or more, got {config.seed}")
-    if config.mode is not None and config.mode not in MODES:
-        raise LaunchError(f"unknown --mode {config.mode!r} (known: {', '.join(MODES)})")
-    if config.secure and config.ros2:
-        # The secure rendezvous is a TLS router of the run's own; a ROS 2 graph's router is not
-        # one of its identities. Secure the robot's router itself (docs/ros2.md) instead.
-        raise LaunchError("--secure and --ros2 together are not supported: the secure stack's router takes only "
-                          "the run's own identities; run --ros2 without --secure")
-    by_name = {s.name: s for s in specs}
-    if "sim" in by_name and "services.sim" in by_name["sim"].command:
+    gets them would: from the very config it will be started with."""
+    by_name = {s.name: s for s in services}
+    sim = service_config(by_name["sim"]) if "sim" in by_name else None
+    if sim is not None and project_service(by_name["sim"].command) == "sim":
         from navsim.core import Simulation, SpawnError
         from navsim.world import WorldError
         from services.sim.config import parse_spawn
 
-        command = by_name["sim"].command
-        world = option_value(command, "--world") or DEFAULT_WORLD
-        spawn = option_value(command, "--spawn")
+        world, spawn = sim[0].world or DEFAULT_WORLD, sim[0].spawn
         try:
             Simulation(world, spawn=parse_spawn(spawn) if spawn else None)
         except (WorldError, SpawnError, ValueError) as exc:
@@ -247,7 +267,6 @@ def check(config: StackConfig, specs: list[ServiceSpec]) -> None:
 def _check_options(command: list[str], name: str) -> None:
     """A project service's whole command line, through that service's own parser (which also
     loads what its options name, e.g. a matrix file); LaunchError with its one-line error."""
-    import importlib
     import importlib.util
     import io
 

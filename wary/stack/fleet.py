@@ -15,28 +15,26 @@ LaunchError says which differs.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
-from dataclasses import asdict, replace
+from dataclasses import replace
 from pathlib import Path
 
 from common import keys
 from common.contract import DEFAULT_WORLD
-from wary.stack.config import LaunchError, StackConfig, _units, check, option_value, plan_services, with_options
-from wary.stack.launch import RunResult, _stops_verdict, interruption_record, watch
+from services.sim.config import parse_spawn
+from wary.stack.config import LaunchError, Service, StackConfig, check, plan_services
+from wary.stack.launch import RunResult, _stops_verdict, interruption_record, start_and_watch, told_of, write_run_config
 from wary.stack.processes import Stack, interrupt_on_signals
 
 FLEET_ROBOT = "fleet"                  # the shared services' status and liveliness go under nav/fleet/
 SHARED = ("policy", "safety", "arbiter")
-# The sim's options that each robot has of its own, in the --fleet file instead.
-OWN_SIM_OPTIONS = ("--world", "--spawn", "--seed", "--duration")
+# The sim's fields that each robot has of its own, in the --fleet file instead; the policy's
+# seed, each robot's by --robot-seed.
+OWN = {"sim": ("world", "spawn", "seed", "duration"), "policy": ("seed",)}
 # What a fleet cannot share: each needs a stack of its own.
 ALONE_ONLY = ("replace", "secure", "ros2", "rerun", "foxglove")
-
-
-def without(command: list[str], flags: tuple[str, ...]) -> list[str]:
-    """`command` less every `--flag V` / `--flag=V` of `flags`."""
-    return [t for flag, tokens in _units(command) if flag not in flags for t in tokens]
 
 
 def fleet_robots(configs: list[StackConfig]) -> list[str]:
@@ -57,24 +55,29 @@ def _check_fleet(configs: list[StackConfig]) -> None:
             raise LaunchError(f"a fleet cannot share a stack with {', '.join(used)}: run that config alone")
 
 
-def _same(commands: list[list[str]], name: str) -> list[str]:
-    if any(c != commands[0] for c in commands[1:]):
-        differ = next(c for c in commands[1:] if c != commands[0])
-        raise LaunchError(f"the fleet's runs give {name} different options ({' '.join(commands[0][3:])} against "
-                          f"{' '.join(differ[3:])}): only world, spawn, seed and duration may differ")
-    return commands[0]
+def _shared(services: list[Service], **fleet) -> Service:
+    """The one service of the runs' `services` (each less the fields a robot has of its own),
+    with the fleet's `fleet` fields and robot; LaunchError when the runs differ in more."""
+    name = services[0].name
+    default = {f.name: f.default for f in dataclasses.fields(services[0].config)}
+    alike = [replace(s, config=replace(s.config, **{k: default[k] for k in OWN.get(name, ())})) for s in services]
+    differ = next((s for s in alike[1:] if (s.config, s.bus) != (alike[0].config, alike[0].bus)), None)
+    if differ is not None:
+        raise LaunchError(f"the fleet's runs give {name} different options ({' '.join(alike[0].command[3:])} against "
+                          f"{' '.join(differ.command[3:])}): only world, spawn, seed and duration may differ")
+    return replace(alike[0], config=replace(alike[0].config, **fleet), bus=replace(alike[0].bus, robot=FLEET_ROBOT))
 
 
 def plan_fleet(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path):
-    """(the shared services' and the recorders' specs, the sim's spec, the --fleet file's
-    entries, the configs under their fleet robot names); LaunchError for a fleet that cannot be."""
+    """(the shared services' and the recorders' plans, the sim's, the --fleet file's entries,
+    the configs under their fleet robot names); LaunchError for a fleet that cannot be."""
     _check_fleet(configs)
     configs = [replace(c, robot=r) for c, r in zip(configs, fleet_robots(configs))]
     plans = []
     for c, d in zip(configs, run_dirs):
-        specs = plan_services(c, d)
-        check(c, specs)
-        plans.append({s.name: s for s in specs})
+        services = plan_services(c, d)
+        check(c, services)
+        plans.append({s.name: s for s in services})
     if any(set(p) != set(plans[0]) for p in plans) or "sim" not in plans[0]:
         raise LaunchError("the fleet's runs must run the same services, the sim among them")
     others = sorted(set(plans[0]) - {"sim", "recorder", *SHARED})
@@ -84,29 +87,23 @@ def plan_fleet(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path
     services = []
     for name in SHARED:
         if name in plans[0]:
-            commands = [without(p[name].command, ("--seed",)) for p in plans]
-            fleet = ["--fleet", f"--robot={FLEET_ROBOT}"]
-            if name == "policy":   # each robot the masks of a policy of its own with its run's --seed
-                fleet += [f"--robot-seed={c.robot}={option_value(p[name].command, '--seed')}"
-                          for c, p in zip(configs, plans)]
-            services.append(replace(plans[0][name], command=with_options(_same(commands, name), fleet)))
+            # The policy gives each robot the masks of a policy of its own with its run's seed.
+            seeds = {"robot_seed": tuple(f"{c.robot}={p[name].config.seed}" for c, p in zip(configs, plans))
+                     } if name == "policy" else {}
+            services.append(_shared([p[name] for p in plans], fleet=True, **seeds))
     for c, p in zip(configs, plans):
         if "recorder" in p:
             # Its own robot's keys, and the model announcements every run's recording has.
-            own = [f"--robot={c.robot}", f"--keys=nav/{c.robot}/**", f"--keys={keys.MODEL}"]
-            services.append(replace(p["recorder"], name=f"recorder.{c.robot}",
-                                    command=with_options(p["recorder"].command, own)))
+            recorder = p["recorder"]
+            services.append(replace(recorder, name=f"recorder.{c.robot}", bus=replace(recorder.bus, robot=c.robot),
+                                    config=replace(recorder.config, keys=(f"nav/{c.robot}/**", keys.MODEL))))
     entries = []
     for c, p in zip(configs, plans):
-        command = p["sim"].command
-        spawn = option_value(command, "--spawn")
-        entries.append({"robot": c.robot, "world": option_value(command, "--world") or DEFAULT_WORLD,
-                        "spawn": [float(v) for v in spawn.split(",")] if spawn else None,
-                        "seed": int(option_value(command, "--seed") or 0),
-                        "duration": float(option_value(command, "--duration"))})
-    sim_command = _same([without(p["sim"].command, OWN_SIM_OPTIONS) for p in plans], "sim")
-    sim = replace(plans[0]["sim"], command=with_options(
-        sim_command, [f"--fleet={(fleet_dir / 'fleet.json').absolute()}", f"--robot={FLEET_ROBOT}"]))
+        sim = p["sim"].config
+        entries.append({"robot": c.robot, "world": sim.world or DEFAULT_WORLD,
+                        "spawn": list(parse_spawn(sim.spawn)) if sim.spawn else None,
+                        "seed": sim.seed or 0, "duration": sim.duration})
+    sim = _shared([p["sim"] for p in plans], fleet=str((fleet_dir / "fleet.json").absolute()))
     return services, sim, entries, configs
 
 
@@ -123,13 +120,12 @@ def fleet_run(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path,
     commands = [s.command for s in services] + [sim.command]
     for c, d in zip(configs, run_dirs):
         d.mkdir(parents=True, exist_ok=True)
-        (d / "config.json").write_text(json.dumps(
-            {**asdict(c), "compose": str(c.compose), "seeds": c.seeds(), "fleet": str(fleet_dir),
-             "services": commands}, indent=2, default=str))
-    for spec, d in zip([s for s in services if s.name.startswith("recorder.")], run_dirs):
-        spec.command.append(f"--run-config={(d / 'config.json').absolute()}")   # kept in run.mcap's metadata
+        write_run_config(d, c, commands, fleet=str(fleet_dir))
+    recorders = iter(run_dirs)
+    services = [told_of(s, next(recorders) / "config.json") if s.name.startswith("recorder.") else s
+                for s in services]
+    commands = [s.command for s in services] + [sim.command]
     summaries = {c.robot: RunSummary(measure_latency=False) for c in configs}
-    failure = None
     t0 = time.monotonic()
 
     def take(key: str, payload: bytes, t_recv: float) -> None:
@@ -143,22 +139,17 @@ def fleet_run(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path,
         if msg is not None:
             summary.add(key.rsplit("/", 1)[-1], msg, t_recv)
 
+    def start() -> None:
+        for spec in services:
+            stack.start(spec)
+        for spec in services:
+            robot = spec.name.partition(".")[2] or FLEET_ROBOT
+            stack.wait_alive(spec.name, robot=robot, service=spec.name.partition(".")[0])
+        if not interrupted.is_set():
+            stack.start(sim)
+
     with interrupt_on_signals() as interrupted, Stack(FLEET_ROBOT, fleet_dir, say, watch="nav/**") as stack:
-        try:
-            for spec in services:
-                stack.start(spec)
-            for spec in services:
-                robot = spec.name.partition(".")[2] or FLEET_ROBOT
-                stack.wait_alive(spec.name, robot=robot, service=spec.name.partition(".")[0])
-            if not interrupted.is_set():
-                stack.start(sim)
-            failure = watch(stack, take, interrupted)      # the sim ends once every robot has
-        except LaunchError as exc:
-            failure = str(exc)
-        finally:
-            stack.close()
-            for got in stack.drain():
-                take(*got)
+        failure = start_and_watch(stack, start, take, interrupted)      # the sim ends once every robot has
     wall = time.monotonic() - t0
     results = []
     for c, d in zip(configs, run_dirs):

@@ -8,12 +8,12 @@ import math
 import shutil
 import signal
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from wary.errors import Interrupted
-from wary.stack.config import RECORDING, LaunchError, StackConfig, check, plan_services
+from wary.stack.config import RECORDING, LaunchError, Service, StackConfig, check, plan_services
 from wary.stack.processes import Interruption, Stack, interrupt_on_signals
 
 if TYPE_CHECKING:
@@ -93,26 +93,65 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     `say(name, line)` shows progress and the services' lines (None: quiet; all in the logs);
     `status(summary)` gets the RunSummary so far every STATUS_S seconds (for a status line or
     a progress bar)."""
-    from common.messages import MessageError, decode_contract
     from wary.summary import RunSummary
 
-    specs = plan_services(config, run_dir)
-    check(config, specs)
+    services = plan_services(config, run_dir)
+    check(config, services)
     run_dir.mkdir(parents=True, exist_ok=True)
-    config_file = run_dir / "config.json"
-    config_file.write_text(json.dumps(
-        {**asdict(config), "compose": str(config.compose), "seeds": config.seeds(),
-         "services": [s.command for s in specs]}, indent=2, default=str))
-    for spec in specs:
-        if spec.name == "recorder" and spec.name not in config.replace:
-            spec.command.append(f"--run-config={config_file.absolute()}")   # kept in run.mcap's metadata
+    config_file = write_run_config(run_dir, config, [s.command for s in services])
+    services = [told_of(s, config_file) for s in services]
     shout = say or (lambda name, line: None)
-    live = _LiveView(config.rerun, run_dir, shout, config.rerun_bind) if config.rerun else None
-    fox = None
+    summary = RunSummary(measure_latency=not config.lockstep)
+    views = _views(config, run_dir, shout)
+    t0 = time.monotonic()
+    with interrupt_on_signals() as interrupted, Stack(config.robot, run_dir, say, config.secure, config.ros2) as stack:
+        _announce(config, services, run_dir, stack, shout)
+        seconds = config.duration if config.ros2 and config.duration else math.inf
+        failure = start_and_watch(stack, lambda: stack.start_in_order(services, interrupted), _taker(summary, views),
+                                  interrupted, seconds, _every(STATUS_S, lambda: status(summary)) if status else None)
+    recordings = sorted(run_dir.glob("*.mcap"))
+    if len(recordings) == 1 and recordings[0].name != RECORDING.name:
+        recordings[0].rename(run_dir / RECORDING)   # a --replace'd recorder names files its own way
+    figures = summary.figures()
+    failure = failure or _stops_verdict(figures)
+    (run_dir / "summary.json").write_text(json.dumps(
+        {"figures": figures, "exit_codes": stack.codes, "failure": failure, "seeds": config.seeds(),
+         "services": [s.command for s in services], **interruption_record(interrupted)}, indent=2))
+    result = RunResult(run_dir, figures, stack.codes, failure, summary, time.monotonic() - t0, interrupted.signum)
+    for view in views:
+        view.close()   # last: a viewer that hangs or fails cannot cost the summary or the files
+    return result
+
+
+def write_run_config(run_dir: Path, config: StackConfig, commands: list[list[str]], **more) -> Path:
+    """run_dir/config.json: the run's StackConfig, every seed in force, `more` and the services'
+    command lines."""
+    path = run_dir / "config.json"
+    path.write_text(json.dumps({**asdict(config), "compose": str(config.compose), "seeds": config.seeds(), **more,
+                                "services": commands}, indent=2, default=str))
+    return path
+
+
+def told_of(service: Service, config_file: Path) -> Service:
+    """A recorder (not a --replace'd one) given the run's config.json, which it keeps in
+    run.mcap's metadata; any other service as it is."""
+    if service.name.partition(".")[0] != "recorder" or service.config is None:
+        return service
+    return replace(service, config=replace(service.config, run_config=str(config_file.absolute())))
+
+
+def _views(config: StackConfig, run_dir: Path, shout) -> list:
+    """The live views the run is shown in as it goes (--rerun, --foxglove): each has log(key, msg), close()."""
+    views = [_LiveView(config.rerun, run_dir, shout, config.rerun_bind)] if config.rerun else []
     if config.foxglove:
         from wary.export import FoxgloveLive
-        fox = FoxgloveLive(config.foxglove, shout)
-    summary = RunSummary(measure_latency=not config.lockstep)
+        views.append(FoxgloveLive(config.foxglove, shout))
+    return views
+
+
+def _taker(summary: "RunSummary", views: list):
+    """take(key, payload, t_recv): a watched message into the summary and the live views."""
+    from common.messages import MessageError, decode_contract
 
     def take(key: str, payload: bytes, t_recv: float) -> None:
         try:
@@ -122,51 +161,45 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
         if msg is None:
             return
         summary.add(key.rsplit("/", 1)[-1], msg, t_recv)
-        if live is not None:
-            live.log(key, msg)
-        if fox is not None:
-            fox.log(key, msg)
+        for view in views:
+            view.log(key, msg)
+    return take
 
-    failure = None
-    t0 = time.monotonic()
-    with interrupt_on_signals() as interrupted, Stack(config.robot, run_dir, say, config.secure, config.ros2) as stack:
-        shout("wary", f"{len(specs)} services ({', '.join(s.name for s in specs)}), run folder {run_dir}")
-        shout("wary", f"NAV_CONNECT={stack.endpoint}")
-        if config.secure:
-            shout("wary", f"secure: mutual TLS, one identity per service, ACL denying by default; a trusted "
-                          f"tool joins with NAV_ZENOH_CONFIG={stack.identity_config('operator')} (e.g. "
-                          f"NAV_CONNECT={stack.endpoint} NAV_ZENOH_CONFIG=... python -m common.health sim)")
-        try:
-            stack.start_in_order(specs, interrupted)
-            ends = time.monotonic() + config.duration if config.ros2 and config.duration else math.inf
-            next_status = time.monotonic()
 
-            def renew_status() -> None:
-                nonlocal next_status
-                if status is not None and time.monotonic() >= next_status:
-                    status(summary)
-                    next_status = time.monotonic() + STATUS_S
-            failure = watch(stack, take, interrupted, ends, renew_status)
-        except LaunchError as exc:
-            failure = str(exc)
-        finally:
-            stack.close()
-            for got in stack.drain():
-                take(*got)
-    recordings = sorted(run_dir.glob("*.mcap"))
-    if len(recordings) == 1 and recordings[0].name != RECORDING.name:
-        recordings[0].rename(run_dir / RECORDING)   # a --replace'd recorder names files its own way
-    figures = summary.figures()
-    failure = failure or _stops_verdict(figures)
-    (run_dir / "summary.json").write_text(json.dumps(
-        {"figures": figures, "exit_codes": stack.codes, "failure": failure, "seeds": config.seeds(),
-         "services": [s.command for s in specs], **interruption_record(interrupted)}, indent=2))
-    result = RunResult(run_dir, figures, stack.codes, failure, summary, time.monotonic() - t0, interrupted.signum)
-    if live is not None:
-        live.close()   # last: a viewer that hangs or fails cannot cost the summary or the files
-    if fox is not None:
-        fox.close()
-    return result
+def _every(seconds: float, call):
+    """A function that calls `call()` when at least `seconds` have passed since it last did."""
+    due = time.monotonic()
+
+    def each() -> None:
+        nonlocal due
+        if time.monotonic() >= due:
+            call()
+            due = time.monotonic() + seconds
+    return each
+
+
+def _announce(config: StackConfig, services: list[Service], run_dir: Path, stack: Stack, shout) -> None:
+    shout("wary", f"{len(services)} services ({', '.join(s.name for s in services)}), run folder {run_dir}")
+    shout("wary", f"NAV_CONNECT={stack.endpoint}")
+    if config.secure:
+        shout("wary", f"secure: mutual TLS, one identity per service, ACL denying by default; a trusted "
+                      f"tool joins with NAV_ZENOH_CONFIG={stack.identity_config('operator')} (e.g. "
+                      f"NAV_CONNECT={stack.endpoint} NAV_ZENOH_CONFIG=... python -m common.health sim)")
+
+
+def start_and_watch(stack: Stack, start, take, interrupted, seconds: float = math.inf, each=None) -> str | None:
+    """`start()` the services, then `watch` them, for at most `seconds` more; the failure (a
+    service that exited, one that did not start), or None. However it ends, the stack is
+    closed and its last messages taken."""
+    try:
+        start()
+        return watch(stack, take, interrupted, time.monotonic() + seconds, each)
+    except LaunchError as exc:
+        return str(exc)
+    finally:
+        stack.close()
+        for got in stack.drain():
+            take(*got)
 
 
 def interruption_record(interrupted: Interruption) -> dict:

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from wary.compose import ROOT, ServiceSpec
-from wary.stack.config import LaunchError
+from wary.stack.config import LaunchError, Service
 
 READY_TIMEOUT_S = 60.0     # torch and mujoco imports take a few seconds on a busy machine
 STOP_TIMEOUT_S = 5.0
@@ -181,7 +181,7 @@ class Stack:
             with self._print_lock:
                 self._say(name, line)
 
-    def start(self, spec: ServiceSpec) -> None:
+    def start(self, spec: Service | ServiceSpec) -> None:
         env = dict(os.environ)
         env.update(spec.environment)
         env.update(NAV_ROBOT=self.robot, NAV_CONNECT=self.endpoint, PYTHONUNBUFFERED="1")
@@ -222,7 +222,7 @@ class Stack:
             time.sleep(0.1)
         raise LaunchError(f"{name} did not declare {key} within {timeout:.0f} s")
 
-    def start_in_order(self, specs: list[ServiceSpec], interrupted: threading.Event | None = None) -> None:
+    def start_in_order(self, specs: list[Service] | list[ServiceSpec], interrupted: threading.Event | None = None) -> None:
         """Each service once those it depends on (service_healthy) are alive, as compose does."""
         for spec in specs:
             for dep, condition in spec.depends_on.items():
@@ -232,7 +232,7 @@ class Stack:
                 return
             self.start(spec)
 
-    def restart(self, spec: ServiceSpec) -> None:
+    def restart(self, spec: Service | ServiceSpec) -> None:
         """SIGTERM the running one, then start `spec` in its place and wait until it is alive."""
         old = self.procs.get(spec.name)
         if old is not None and old.poll() is None:
