@@ -169,20 +169,23 @@ def config_options(path: str) -> dict[str, tuple[str, ...]]:
             raise LaunchError(f"--config {path}: {service}: a map of field names to values, e.g. {{deadline: 0.3}}")
         fields = {str(name).lstrip("-").replace("-", "_"): value for name, value in values.items()}
         old += [str(name) for name in values if str(name) not in fields]
-        given[str(service)] = _service_options(path, str(service), fields)
+        given[str(service)] = _file_options(path, str(service), fields)
     if old:
         print(f"wary up: warning: --config {path}: option names ({', '.join(old)}) are deprecated, write field "
               f"names ({', '.join(n.lstrip('-').replace('-', '_') for n in old)})", file=sys.stderr)
     return given
 
 
-def _service_options(path: str, service: str, fields: dict) -> tuple[str, ...]:
+def _file_options(path: str, service: str, fields: dict) -> tuple[str, ...]:
     """A --config file's fields of one service as its command-line options (null and false
     leave an option as compose has it); LaunchError naming a bad one."""
     if service not in CONFIG_CLASSES:      # not a project service: plan_services says so, or runs it as given
         for name, value in fields.items():
-            if not FIELD_NAME.fullmatch(name) or not isinstance(value, (int, float, str)):
-                raise LaunchError(f"--config {path}: {service}.{name}: one value (a number, a word or true/false)")
+            if not FIELD_NAME.fullmatch(name):
+                raise LaunchError(f"--config {path}: {service}: {name!r} is not a field name (e.g. risk_profile)")
+            if not isinstance(value, (int, float, str)):
+                raise LaunchError(f"--config {path}: {service}.{name}: one value (a number, a word or true/false), "
+                                  f"not {type(value).__name__}")
         return tuple(options.flag(name) if value is True else f"{options.flag(name)}={value}" for name, value in fields.items()
                      if value is not False)
     cls = config_class(service)
