@@ -109,18 +109,20 @@ def policy_answers(scans: np.ndarray, models: dict) -> dict:
 
 
 def calibrate_estimates(scans: np.ndarray, models: dict) -> dict:
+    from navpolicy.inference import Predictor
     from wary.calibrate import estimate
-    return {name: estimate(model, scans, SEED) for name, model in models.items()}
+    return {name: estimate(Predictor(model), scans, SEED) for name, model in models.items()}
 
 
 def study_answers(scans: np.ndarray, models: dict) -> dict:
     from common.robot import RANGE_MIN
+    from navpolicy.inference import Predictor
     from navpolicy.preprocess import preprocess
-    from wary.study.questions import estimator_u, mc_predict
-    model = models["default"]
-    x = preprocess(scans, RANGE_MIN, model.net.prep)
-    pred, u = mc_predict(model.net, x, SEED)
-    return {"mc_predict": {"pred": pred, "u": u}, "estimator_u": estimator_u(model, x)}
+    from wary.study.questions import MC_SAMPLES, estimator_u, mc_predict
+    predictor = Predictor(models["default"], samples=MC_SAMPLES, seed=0)
+    x = preprocess(scans, RANGE_MIN, predictor.model.net.prep)
+    pred, u = mc_predict(predictor, x, SEED)
+    return {"mc_predict": {"pred": pred, "u": u}, "estimator_u": estimator_u(predictor, x)}
 
 
 def stress_answers(scans: np.ndarray) -> list:
@@ -138,8 +140,8 @@ def answers(scans: np.ndarray, models: dict) -> dict:
 
 
 def load_models() -> dict:
-    from navpolicy.modelfile import load_model
-    return {"default": load_model(DEFAULT), "ensemble": load_model(ENSEMBLE)}
+    from navpolicy.inference import load
+    return {"default": load(DEFAULT), "ensemble": load(ENSEMBLE)}
 
 
 if __name__ == "__main__":

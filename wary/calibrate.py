@@ -113,92 +113,37 @@ def state_sets(quick: bool, generated: int) -> dict[str, tuple[np.ndarray, np.nd
 
 
 def estimators_of(model) -> tuple[str, ...]:
-    from navpolicy.uncertainty import ESTIMATORS
-    return tuple(e for e in ESTIMATORS if (e != "ensemble" or model.members) and (e != "reference" or model.reference))
+    from navpolicy.inference import available
+    return available(model)
 
 
-def estimate(model, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
-    """Each estimator's command and u for each scan, and MC dropout's sigmas."""
-    import torch
-
+def estimate(predictor, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
+    """Each estimator's command and u for each scan, MC dropout's sigmas, and the bands of
+    each estimator's command (navpolicy/inference.py: the policy's own numbers)."""
     from common.robot import RANGE_MIN
-    from navpolicy.ensemble import ensemble_forward_batch
-    from navpolicy.mc_dropout import mask_rng, mc_forward_batch
-    from navpolicy.network import summarize
-    from navpolicy.preprocess import preprocess
-    from navpolicy.reference import reference_gap
-    from navpolicy.uncertainty import collapsed_states, publish_u, raise_collapsed, scan_cells
-    x = preprocess(scans, RANGE_MIN, model.net.prep)
-    xt = torch.from_numpy(x)
-    out = np.array(summarize(mc_forward_batch(model.net, xt, 20, mask_rng(seed))))
-    novelty = model.novelty.distance(scan_cells(x, model.calibration.config.cell))
-    sensor = model.calibration.sensor_score(x, np.isnan(scans).mean(axis=1))
-    collapsed = collapsed_states(model.net, xt, out[:, 4], model.calibration)
-    result = {"command": {}, "sigma": out[:, 2:4], "u_mc": out[:, 4], "novelty": novelty, "collapsed": collapsed}
-    gap = None if model.reference is None else reference_gap(model.reference, xt, out[:, :2])
-    for name in estimators_of(model):
-        if name == "ensemble":    # its own command, the members' mean; no collapse (services/policy)
-            ens = np.array(summarize(ensemble_forward_batch(model.members, xt)))
-            result["command"][name] = ens[:, :2]
-            result[name] = publish_u(name, ens[:, 4], novelty, sensor, model.calibration)
-        else:
-            result["command"][name] = out[:, :2]
-            result[name] = raise_collapsed(publish_u(name, out[:, 4], novelty, sensor, model.calibration, gap,
-                                                     model.reference_scales), collapsed)
+    from navpolicy.inference import mask_rng
+    preds = predictor.every_estimator(scans, RANGE_MIN, rng=mask_rng(seed))
+    mc = preds["mc"].components
+    result = {"command": {name: p.commands for name, p in preds.items()}, "sigma": preds["mc"].sigma,
+              "u_mc": mc["u_mc"], "novelty": mc["novelty"], "collapsed": mc["collapsed"]}
+    result.update({name: p.u for name, p in preds.items()})
+    result["bands"] = {name: (p.components["band_v"], p.components["band_w"]) for name, p in preds.items()
+                       if "band_v" in p.components}
     return result
 
 
-def cost_per_scan(model, scan: np.ndarray, repeats: int) -> dict[str, float]:
-    """ms per scan of each estimator as the policy service runs it (one scan at a time)."""
-    import torch
-
+def cost_per_scan(predictor, scan: np.ndarray, repeats: int) -> dict[str, float]:
+    """ms per scan of each estimator as the policy service runs it (one scan at a time:
+    Predictor.predict, with the bands where the card has them)."""
     from common.robot import RANGE_MIN
-    from navpolicy.ensemble import ensemble_forward_batch
-    from navpolicy.mc_dropout import mask_rng, mc_forward_batch
-    from navpolicy.network import summarize
-    from navpolicy.preprocess import preprocess
-    from navpolicy.reference import reference_gap
-    from navpolicy.uncertainty import collapsed_states, scan_cells
-    rng = mask_rng(0)
-
-    def prepared():
-        return torch.from_numpy(preprocess(scan[None], RANGE_MIN, model.net.prep))
-
-    def references(x):
-        model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell))
-        model.calibration.sensor_score(x.numpy(), np.isnan(scan[None]).mean(axis=1))
-
-    def mc():
-        x = prepared()
-        u = [r[4] for r in summarize(mc_forward_batch(model.net, x, 20, rng))]
-        collapsed_states(model.net, x, u, model.calibration)
-        return x
-
-    def both():
-        references(mc())
-
-    def reference():
-        x = prepared()
-        out = summarize(mc_forward_batch(model.net, x, 20, rng))
-        collapsed_states(model.net, x, [r[4] for r in out], model.calibration)
-        references(x)
-        reference_gap(model.reference, x, np.array([r[:2] for r in out]))
-
-    def ensemble():
-        x = prepared()
-        summarize(ensemble_forward_batch(model.members, x))
-        references(x)
-
     times = {}
-    for name, fn in (("mc", mc), ("novelty", both), ("combined", both), ("ensemble", ensemble),
-                     ("reference", reference)):
-        if name not in estimators_of(model):
-            continue
+    for name in estimators_of(predictor.model):
+        judge = predictor.like(name)
         for _ in range(20):
-            fn()
+            judge.predict(scan[None], RANGE_MIN)
         t0 = time.perf_counter()
         for _ in range(repeats):
-            fn()
+            judge.predict(scan[None], RANGE_MIN)
         times[name] = (time.perf_counter() - t0) / repeats * 1e3
     return times
 
@@ -247,11 +192,21 @@ def gaussian_calibration(sigma: np.ndarray, residual: np.ndarray) -> dict:
             "within_2_sigma": float((z <= 2).mean())}
 
 
-def evaluate(sets: dict, model, seed: int) -> dict:
-    per_set = {name: estimate(model, scans, seed) for name, (scans, _) in sets.items()}
+def band_coverage(per_set: dict, sets: dict, est: str) -> dict | None:
+    """Per set, the share of the expert's v and w inside the bands of `est`'s command, and
+    their mean half-widths (navpolicy/conformal.py); None without bands."""
+    from navpolicy.conformal import covered
+    if est not in per_set["id"]["bands"]:
+        return None
+    return {name: covered(per_set[name]["command"][est], labels, *per_set[name]["bands"][est])
+            for name, (_, labels) in sets.items()}
+
+
+def evaluate(sets: dict, predictor, seed: int) -> dict:
+    per_set = {name: estimate(predictor, scans, seed) for name, (scans, _) in sets.items()}
     worlds = [name for name in sets if name in WORLD_POOL or name.startswith("indoor_")]
     results = {}
-    for est in estimators_of(model):
+    for est in estimators_of(predictor.model):
         errors = {name: np.abs(per_set[name]["command"][est] - labels).sum(axis=1)
                   for name, (_, labels) in sets.items()}
         pooled_error = np.concatenate(list(errors.values()))
@@ -277,8 +232,11 @@ def evaluate(sets: dict, model, seed: int) -> dict:
     results["mc"]["gaussian"] = gaussian_calibration(sigma, residual)
     sizes = {name: len(labels) for name, (_, labels) in sets.items()}
     collapsed = {name: float(per_set[name]["collapsed"].mean()) for name in sets}
+    # The bands belong to a command, not an estimator: mc's serves every MC-mean estimator.
+    conformal = {source: cov for source in ("mc", "ensemble") if source in results
+                 and (cov := band_coverage(per_set, sets, source)) is not None}
     return {"estimators": results, "states": sizes, "mean_error": results["mc"]["mean_error"],
-            "collapsed_share": collapsed, "_per_set": per_set}
+            "collapsed_share": collapsed, "conformal": conformal, "_per_set": per_set}
 
 
 # The issue's pool for "does u rank the policy's errors": the training world from unseen spawns,
@@ -320,6 +278,7 @@ def markdown(report: dict, command: str, machine: str) -> str:
     for s, n in report["states"].items():
         lines.append(f"| {s} | {n} | {report['mean_error'][s]:.3f} | {report['collapsed_share'][s]:.1%} | "
                      + " | ".join(f"{ests[e]['mean_u'][s]:.3f}" for e in ests) + " |")
+    lines += conformal_lines(report)
     lines += ["", "Error: |v - v_expert| + |w - w_expert| of the policy's MC mean (the ensemble's: of its members' "
                   "mean). AUROC held-out run: id (runs never trained on) against train (the training runs' states). "
                   "Clockwise: id's spawns driven by the mirrored expert, the other way round (labels: the expert's "
@@ -328,6 +287,27 @@ def markdown(report: dict, command: str, machine: str) -> str:
                   "the lowest error first.",
               "Figures: roc.png (pooled unfamiliar worlds against id), risk_coverage.png, reliability.png."]
     return "\n".join(lines) + "\n"
+
+
+def conformal_lines(report: dict) -> list[str]:
+    """The conformal bands' coverage and mean half-width per set, for each command's bands."""
+    conformal = report.get("conformal") or {}
+    if not conformal:
+        return ["", "Conformal bands: the model's card has no conformal calibration (`wary conformal` adds one)."]
+    lines = []
+    for source, per in conformal.items():
+        band = report["bands"][source]
+        lines += ["", f"Conformal {band['coverage']:.0%} bands of the {source} command (navpolicy/conformal.py; card: "
+                      f"{band['n']} held-out training-world states, normaliser {band['normaliser']}, "
+                      f"q_v {band['q_v']:.3f}, q_w {band['q_w']:.3f}): the share of the expert's v and w inside "
+                      "their band, and the mean half-widths. id is the in-distribution judge (states the "
+                      "calibration never used); the other sets are shifts, reported as they are.", "",
+                  "| set | states | covered v | covered w | both | mean band_v (m/s) | mean band_w (rad/s) |",
+                  "|---|---|---|---|---|---|---|"]
+        for name, c in per.items():
+            lines.append(f"| {name} | {c['states']} | {c['v']:.1%} | {c['w']:.1%} | {c['both']:.1%} | "
+                         f"{c['width_v']:.3f} | {c['width_w']:.3f} |")
+    return lines
 
 
 def _save(fig, ax, title: str, path: Path) -> None:
@@ -399,13 +379,14 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from common.host import describe, machine
-    from navpolicy.modelfile import DEFAULT_MODEL, ModelError, load_model
+    from navpolicy.inference import ModelError, Predictor
     torch.set_num_threads(1)
     try:
-        model = load_model(args.model or DEFAULT_MODEL)
+        predictor = Predictor.load(args.model, seed=args.seed)
     except ModelError as exc:
         print(f"wary calibrate: {exc}", file=sys.stderr)
         return 2
+    model = predictor.model
     if model.calibration is None:
         print(f"wary calibrate: model {model.name} has no novelty reference and calibration; retrain it "
               f"with this version (wary train) to judge the novelty estimators", file=sys.stderr)
@@ -420,9 +401,12 @@ def run(args: argparse.Namespace) -> int:
     sets = state_sets(args.quick, 1 if args.quick else args.generated)
     print(f"wary calibrate: {sum(len(labels) for _, labels in sets.values())} states in {len(sets)} sets "
           f"({time.monotonic() - t0:.0f} s); estimating ...", file=sys.stderr, flush=True)
-    report = evaluate(sets, model, args.seed)
+    report = evaluate(sets, predictor, args.seed)
     report["model"] = model.name
-    report["cost_ms"] = cost_per_scan(model, sets["id"][0][0], 50 if args.quick else 500)
+    report["bands"] = {source: model.card["conformal"]["sources"][source] for source in report["conformal"]}
+    if predictor.band_problem:
+        print(f"wary calibrate: {predictor.band_problem}", file=sys.stderr)
+    report["cost_ms"] = cost_per_scan(predictor, sets["id"][0][0], 50 if args.quick else 500)
     command = "wary calibrate " + " ".join(sys.argv[2:]) if len(sys.argv) > 2 else "wary calibrate"
     machine_text = describe(machine())
     (out / "report.md").write_text(markdown(report, command, machine_text))

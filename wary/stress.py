@@ -125,23 +125,22 @@ def _expert_commands(world: str, seed: int, ticks: int) -> list[tuple[float, flo
 
 
 def _network_policy(name: str, seed: int):
+    """The shipped model's (or an untrained network's) MC-dropout command and u_mc, T = 20,
+    through the policy's Predictor (navpolicy/inference.py), masks seeded `seed`."""
     import torch
 
-    from navpolicy.mc_dropout import mask_rng, mc_forward
-    from navpolicy.modelfile import DEFAULT_MODEL, load_model
-    from navpolicy.network import PolicyNet, summarize
-    from navpolicy.preprocess import preprocess
+    from navpolicy.inference import Model, Predictor, load
+    from navpolicy.network import PolicyNet
     torch.set_num_threads(1)
     if name == "model":
-        net = load_model(DEFAULT_MODEL).net
+        model = load()
     else:
         torch.manual_seed(seed)
-        net = PolicyNet().eval()
-    rng = mask_rng(seed)
+        model = Model(PolicyNet().eval(), {"name": "random"}, "", "")
+    predictor = Predictor(model, samples=20, seed=seed)
 
     def network(ranges, range_min, k):
-        x = torch.from_numpy(preprocess(ranges[None, :], [range_min], net.prep))
-        v, w, _, _, u = summarize(mc_forward(net, x[0], 20, rng)[None])[0]
+        v, w, _, _, u = predictor.summary(predictor.prepare(ranges[None, :], [range_min])).tolist()[0]
         return v, w, u
     return network
 

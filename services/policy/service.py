@@ -30,7 +30,6 @@ import argparse
 import math
 import os
 import queue
-import secrets
 import threading
 import time
 
@@ -41,13 +40,7 @@ from common import keys, options
 from common.bus import add_bus_args, open_session
 from common.messages import MODEL, POLICY, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, RobotPublishers, Sample, ServiceRuntime, setup_logging
-from navpolicy.ensemble import ensemble_forward_batch
-from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
-from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
-from navpolicy.network import deterministic_forward, summarize
-from navpolicy.preprocess import preprocess
-from navpolicy.reference import reference_gap
-from navpolicy.uncertainty import collapsed_states, publish_u, raise_collapsed, scan_cells
+from navpolicy.inference import Model, ModelError, Predictor, load
 from services.policy.config import PolicyConfig
 
 # A command computed from an old scan is worse than none: keep few scans. 8 still absorbs a
@@ -102,36 +95,20 @@ class ModelLoader:
             path, sha256, reason = self._requests.get()
             sig = _signature(path)
             try:
-                self.results.put((reason, load_model(path, sha256), sig))
+                self.results.put((reason, load(path, sha256), sig))
             except ModelError as exc:
                 self.results.put((reason, exc, None))
 
 
-def estimator_for(requested: str, model: Model) -> str:
-    """`requested`, checked against `model`: ModelError when the model lacks what the
-    estimator needs."""
-    if requested != "mc" and model.calibration is None:
-        raise ModelError(f"model {model.name} ({model.path}) has no novelty reference, which --uncertainty "
-                         f"{requested} needs: retrain it with this version (wary train), or use --uncertainty mc")
-    if requested == "reference" and model.reference is None:
-        raise ModelError(f"model {model.name} ({model.path}) holds no reference network, which --uncertainty "
-                         f"reference needs: add one with `wary reference`, or use another --uncertainty")
-    if requested == "ensemble" and not model.members:
-        raise ModelError(f"model {model.name} ({model.path}) holds one network, --uncertainty ensemble needs "
-                         f"several: train one with `wary train --ensemble 5`, or use another --uncertainty")
-    return requested
-
-
 class Policy:
+    """The service's state around its Predictor (navpolicy/inference.py, where every number
+    is computed): the model swaps, the scans' checks, the messages and the counters."""
+
     def __init__(self, config: PolicyConfig, model: Model, log):
-        self.config, self.model, self.log = config, model, log
-        self.estimator = estimator_for(config.uncertainty, model)
-        self.robot_seeds = config.robot_seeds()
+        self.config, self.log = config, log
+        self.predictor = Predictor(model, config.uncertainty, config.samples, config.seed, config.deterministic,
+                                   config.robot_seeds())
         self.collapsed = 0
-        self.samples = 1 if config.deterministic else config.samples
-        self.seed = config.seed if config.seed is not None else secrets.randbits(63)
-        self.rng = mask_rng(self.seed)
-        self.streams: dict[str, np.random.Generator] = {}   # --fleet: robot -> its own masks
         self.swaps = self.model_rejected = 0
         self.batches = self.largest_batch = self.superseded = 0
         self.outs: RobotPublishers | None = None   # each robot's nav/<robot>/policy publisher (main's)
@@ -139,6 +116,24 @@ class Policy:
         self.loader = ModelLoader()
         self.watch_path, self.watch_sig = model.path, _signature(model.path)
         self.next_poll = time.monotonic() + POLL_S
+        self.say_bands()
+
+    @property
+    def model(self) -> Model:
+        return self.predictor.model
+
+    @property
+    def estimator(self) -> str:
+        return self.predictor.estimator
+
+    @property
+    def samples(self) -> int:
+        return self.predictor.samples
+
+    def say_bands(self) -> None:
+        """One line when the model gives no bands (u is served all the same)."""
+        if self.predictor.band_problem is not None and self.log is not None:
+            self.log.warning("%s", self.predictor.band_problem)
 
     def status_extra(self) -> dict:
         m = self.model
@@ -147,7 +142,8 @@ class Policy:
                 "deterministic": self.config.deterministic, "swaps": self.swaps,
                 "model_rejected": self.model_rejected, "last_model_error": self.last_model_error,
                 "fleet": self.config.fleet, "robots": len(self.outs.by_robot) if self.outs else 0, "batches": self.batches,
-                "largest_batch": self.largest_batch, "superseded": self.superseded}
+                "largest_batch": self.largest_batch, "superseded": self.superseded,
+                "bands": self.predictor.bands is not None, "bands_problem": self.predictor.band_problem}
 
     # -- model swaps (worker thread, between scans) --------------------------------------
     def maintain(self) -> None:
@@ -168,17 +164,18 @@ class Policy:
                 self.last_model_error = str(result)
                 self.log.warning("kept model %s, rejected new one (%s): %s", self.model.name, reason, result)
             elif result.sha256 != self.model.sha256:
+                old = self.model
                 try:
-                    estimator = estimator_for(self.config.uncertainty, result)
+                    self.predictor.swap(result)
                 except ModelError as exc:
                     self.model_rejected += 1
                     self.last_model_error = str(exc)
                     self.log.warning("kept model %s, rejected new one (%s): %s", self.model.name, reason, exc)
                     continue
-                old, self.model, self.estimator = self.model, result, estimator
                 self.watch_path, self.watch_sig = result.path, sig
                 self.swaps += 1
                 self.log.info("model %s -> %s (%s, sha256 %s)", old.name, result.name, reason, result.sha256[:12])
+                self.say_bands()
 
     def on_announcement(self, msg: dict) -> None:
         if msg["sha256"].lower() != self.model.sha256:
@@ -204,78 +201,30 @@ class Policy:
         return [(s.key, c) for s in samples if (c := self._check(s.msg, s.key, rt)) is not None]
 
     def answer(self, checked: list[tuple[str, tuple]], rt: ServiceRuntime) -> list[tuple[str, dict]]:
-        """(scan key, policy message) for each usable scan, all in one batched forward pass."""
+        """(scan key, policy message) for each usable scan, all in one batched pass. Under
+        --fleet each robot's masks come from its own stream (Predictor.masks): mask_rng(SEED)
+        for a --robot-seed NAME=SEED, else robot_stream(--seed, name), so a robot's commands
+        and u are the same whichever robots share its batches, bit for bit."""
         if not checked:
             return []
-        net = self.model.net
         t0 = time.perf_counter()
-        x = torch.from_numpy(preprocess(np.stack([r for _, (_, r) in checked]),
-                                        [scan["range_min"] for _, (scan, _) in checked], net.prep))
-        extra = [{}] * len(checked)
-        if self.config.deterministic:
-            results = [(float(v), float(w), 0.0, 0.0, None) for v, w in deterministic_forward(net, x).tolist()]
-        elif self.estimator == "ensemble":
-            results = summarize(ensemble_forward_batch(self.model.members, x))
-            nan_share = [float(np.isnan(r).mean()) for _, (_, r) in checked]
-            results, extra = self.uncertainty(x, nan_share, results)
-        else:
-            results = summarize(mc_forward_batch(net, x, self.samples, self.masks_for(checked)))
-            nan_share = [float(np.isnan(r).mean()) for _, (_, r) in checked]
-            results, extra = self.uncertainty(x, nan_share, results)
+        robots = [keys.robot_of(key) for key, _ in checked] if self.config.fleet else None
+        p = self.predictor.predict(np.stack([r for _, (_, r) in checked]),
+                                   [scan["range_min"] for _, (scan, _) in checked], robots)
         infer_ms = (time.perf_counter() - t0) * 1e3
         self.batches += 1
         self.largest_batch = max(self.largest_batch, len(checked))
         answers = []
-        for (key, (scan, _)), (v, w, sv, sw, u), more in zip(checked, results, extra):
+        for i, ((key, (scan, _)), (v, w, sv, sw, u)) in enumerate(zip(checked, p.rows())):
             if not all(math.isfinite(a) for a in (v, w, sv, sw, 0.0 if u is None else u)):
                 rt.reject(f"{key}: model {self.model.name} gave a non-finite output for seq {scan['seq']}")
                 continue
+            more = {} if p.u is None else {"uncertainty": self.estimator, **p.fields(i)}
             self.collapsed += more.get("collapsed", False)
             answers.append((key, {"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w, "sigma_v": sv,
                                   "sigma_w": sw, "u": u, "samples": self.samples, "model": self.model.name,
                                   "infer_ms": infer_ms, "batch": len(checked), **more}))
         return answers
-
-    def masks_for(self, checked: list[tuple[str, tuple]]):
-        """The mask generator(s) of a pass: the service's one stream, or under --fleet one per
-        robot, so that a robot's commands and u are the same whichever robots share its
-        batches, bit for bit: mask_rng(SEED) for a --robot-seed NAME=SEED (the stream a
-        policy of its own with --seed SEED draws), else robot_stream(--seed, name)."""
-        if not self.config.fleet:
-            return self.rng
-        robots = [keys.robot_of(key) for key, _ in checked]
-        for robot in robots:
-            if robot not in self.streams:
-                seed = self.robot_seeds.get(robot)
-                self.streams[robot] = robot_stream(self.seed, robot) if seed is None else mask_rng(seed)
-        return [self.streams[robot] for robot in robots]
-
-    def uncertainty(self, x: torch.Tensor, nan_share: list[float],
-                    results: list[tuple]) -> tuple[list[tuple], list[dict]]:
-        """results with u replaced by the estimator's (collapse raised), and each scan's
-        extra fields: u_mc, novelty and sensor (with a calibrated model), collapsed, uncertainty."""
-        model, cal = self.model, self.model.calibration
-        spread = np.array([r[4] for r in results])
-        # A collapse is MC dropout's failure (every pass shares one dead representation);
-        # independently trained members share none, so an ensemble's spread is not checked.
-        ensemble = self.estimator == "ensemble"
-        collapsed = np.zeros(len(spread), bool) if ensemble else collapsed_states(model.net, x, spread, cal)
-        novelty = sensor = None
-        if cal is not None:
-            novelty = model.novelty.distance(scan_cells(x.numpy(), cal.config.cell))
-            sensor = cal.sensor_score(x.numpy(), nan_share)
-        gap = None
-        if self.estimator == "reference":
-            gap = reference_gap(model.reference, x, np.array([r[:2] for r in results]))
-        u = raise_collapsed(publish_u(self.estimator, spread, novelty, sensor, cal, gap, model.reference_scales),
-                            collapsed)
-        out = [(v, w, sv, sw, float(ui)) for (v, w, sv, sw, _), ui in zip(results, u)]
-        extra = [{"uncertainty": self.estimator,
-                  **({} if ensemble else {"u_mc": float(spread[i]), "collapsed": bool(collapsed[i])}),
-                  **({"novelty": float(novelty[i]), "sensor": float(sensor[i])} if cal is not None else {}),
-                  **({} if gap is None else {"reference_gap": float(gap[i])})}
-                 for i in range(len(spread))]
-        return out, extra
 
     def newest_per_robot(self, checked: list[tuple[str, tuple]]) -> list[tuple[str, tuple]]:
         """--fleet: of the usable scans taken at once, each robot's newest; the older ones are
@@ -299,7 +248,7 @@ def main(argv=None) -> None:
     log = setup_logging("policy")
     torch.set_num_threads(config.threads)
     try:
-        model = load_model(config.model or str(DEFAULT_MODEL))   # before Zenoh opens: a bad file is a plain error
+        model = load(config.model)   # before Zenoh opens: a bad file is a plain error
         policy = Policy(config, model, log)
     except ModelError as exc:
         raise SystemExit(f"error: {exc}") from None

@@ -25,13 +25,20 @@ ESTIMATORS = ("mc", "novelty", "combined")
 THRESHOLD_QUANTILES = (0.90, 0.99)   # learned tau_m, tau_h: u quantiles on familiar states
 
 
-def mc_predict(net, x: np.ndarray, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """MC-dropout mean command (N, 2) and u (N,) for preprocessed scans, as the policy computes them."""
+def predictor(path):
+    """The Predictor (navpolicy/inference.py) of a model file, T = the seed's MC passes."""
+    from navpolicy.inference import Predictor
+    return Predictor.load(path, samples=MC_SAMPLES, seed=0)
+
+
+def mc_predict(predictor, x: np.ndarray, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """MC-dropout mean command (N, 2) and u (N,) for preprocessed scans, as the policy computes them
+    (the passes of the predictor, masks seeded `seed` afresh; float32 statistics)."""
     import torch
 
-    from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+    from navpolicy.inference import mask_rng
 
-    outs = mc_forward_batch(net, torch.from_numpy(x), MC_SAMPLES, mask_rng(seed)).numpy()
+    outs = predictor.passes(torch.from_numpy(x), rng=mask_rng(seed)).numpy()
     sigma = outs.std(1)
     return outs.mean(1), np.hypot(sigma[:, 0], sigma[:, 1])
 
@@ -50,7 +57,6 @@ def held_out(rep, worlds=(TB3, "house")):
 
 def q1_labels(rep) -> None:
     from navpolicy import dataset
-    from navpolicy.modelfile import load_model
     from wary.dagger import gate
 
     folder = rep.folder / "q1"
@@ -68,32 +74,26 @@ def q1_labels(rep) -> None:
     arms = {}
     for arm in Q1_ARMS:
         name, labels = models[arm]
-        pred, u = mc_predict(load_model(rep.model(name)).net, test.x)
+        pred, u = mc_predict(predictor(rep.model(name)), test.x)
         arms[arm] = {"labels": int(labels), "held_out_mse": float(np.mean((pred - test.y) ** 2)),
                      "held_out_u": float(u.mean())}
     rep.m["q1"] = {"visited": len(visited), "held_out_states": len(test), "arms": arms}
 
 
-def estimator_u(model, x: np.ndarray) -> dict[str, np.ndarray]:
-    """u of each estimator for preprocessed scans, as the policy service publishes it."""
+def estimator_u(predictor, x: np.ndarray) -> dict[str, np.ndarray]:
+    """u of each estimator for preprocessed scans, as the policy service publishes it
+    (Predictor.judge of mc_predict's passes; the sim's scans have no NaN beams)."""
     import torch
 
-    from navpolicy.uncertainty import collapsed_states, publish_u, raise_collapsed, scan_cells
-
-    cal = model.calibration
-    _, u_mc = mc_predict(model.net, x)
-    novelty = model.novelty.distance(scan_cells(x, cal.config.cell))
-    sensor = cal.sensor_score(x, np.zeros(len(x)))      # the sim's scans have no NaN beams
-    collapsed = collapsed_states(model.net, torch.from_numpy(x), u_mc, cal)
-    return {e: raise_collapsed(publish_u(e, u_mc, novelty, sensor, cal), collapsed) for e in ESTIMATORS}
+    pred, u_mc = mc_predict(predictor, x)
+    xt, no_nan = torch.from_numpy(x), np.zeros(len(x))
+    return {e: predictor.like(e).judge(xt, no_nan, pred, None, u_mc).u for e in ESTIMATORS}
 
 
 def q2_sources(rep) -> None:
-    from navpolicy.modelfile import load_model
-
-    model = load_model(rep.model("phase2.5"))
+    model = predictor(rep.model("phase2.5"))
     test, world = held_out(rep, (TB3, "house", "empty"))
-    pred, _ = mc_predict(model.net, test.x)
+    pred, _ = mc_predict(model, test.x)
     sq = np.sum((pred - test.y) ** 2, axis=1)
     is_tb3 = world == TB3
     out = {"states": {w: int(np.sum(world == w)) for w in (TB3, "house", "empty")}, "sources": {}}
@@ -113,18 +113,17 @@ def q3_thresholds(rep) -> None:
     import torch
 
     from navpolicy import dataset
-    from navpolicy.modelfile import load_model
     from navpolicy.training import TrainConfig
     from navpolicy.training import held_out as split
 
-    model = load_model(rep.model("phase2.5"))
+    model = predictor(rep.model("phase2.5"))
     data = dataset.load([rep.folder / "phase1" / "data", rep.folder / "phase2.5" / "data"], cache=rep.folder / "cache")
-    config = TrainConfig.from_options(model.card["training"])
+    config = TrainConfig.from_options(model.model.card["training"])
     _, test_idx = split(data, config, torch.Generator().manual_seed(config.seed))
-    u = mc_predict(model.net, data.x[test_idx.numpy()])[1]
+    u = mc_predict(model, data.x[test_idx.numpy()])[1]
     tau_m, tau_h = (float(np.quantile(u, q)) for q in THRESHOLD_QUANTILES)
     test, world = held_out(rep)
-    u_visited = mc_predict(model.net, test.x)[1]
+    u_visited = mc_predict(model, test.x)[1]
     flag = {kind: {w: float(100 * np.mean(u_visited[world == w] > t)) for w in (TB3, "house")}
             for kind, t in (("fixed", U_HIGH), ("learned", tau_h))}
     rep.m["q3"] = {"tau_m": tau_m, "tau_h": tau_h, "fixed": [U_MEDIUM, U_HIGH], "held_out_states": int(len(u)),

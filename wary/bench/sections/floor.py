@@ -46,7 +46,7 @@ class Robots:
     def __init__(self, n: int):
         import torch
 
-        from navpolicy.modelfile import DEFAULT_MODEL, load_model
+        from navpolicy.inference import load
         from navsim.core import Simulation
         from services.arbiter.decision import DecisionMatrix
         from services.policy.config import PolicyConfig
@@ -54,7 +54,7 @@ class Robots:
         from services.safety.risk import DEFAULT_PROFILE, PROFILES
 
         torch.set_num_threads(1)   # as the stack's policy runs (services/policy --threads default)
-        self.policy = Policy(PolicyConfig(seed=0, uncertainty=COMPOSE_ESTIMATOR), load_model(str(DEFAULT_MODEL)),
+        self.policy = Policy(PolicyConfig(seed=0, uncertainty=COMPOSE_ESTIMATOR), load(),
                              logging.getLogger("bench.floor"))
         self.sims = [Simulation(WORLD, seed=i) for i in range(n)]
         self.commands = [(0.0, 0.0)] * n
@@ -136,12 +136,10 @@ def fleet_loop(robots: Robots, ticks: int) -> None:
             codec(scan, odom, answer, risk, robots.arbiter(i, scan, answer, risk))
 
 
-def measure(bench: Bench) -> dict:
+def one_robot(ticks: int) -> dict:
+    """One robot closed loop, stage by stage: each stage's ms, the chain and its ceiling."""
     from common import robot as tb3
 
-    plan, progress = bench.plan, bench.progress
-    ticks = max(25, round(plan.lockstep_s * tb3.CONTROL_RATE))
-    progress.step(f"one robot, {ticks} ticks closed loop in {WORLD}")
     robots = Robots(1)
     times = {stage: [] for stage in STAGES}
     for _ in range(ticks):
@@ -165,17 +163,16 @@ def measure(bench: Bench) -> dict:
     figures["chain_ms"] = value(chain_ms, "ms", note="sum of the medians of " + " -> ".join(CHAIN))
     figures["lockstep_ceiling_x"] = value(1 / (tb3.CONTROL_RATE * chain_ms * 1e-3), "x",
                                           note="1 / (rate x chain_ms): bounds lockstep.real_time_factor")
+    return {**figures, "_collisions": robots.collisions}
 
-    cores = os.cpu_count() or 1
-    fleet_ticks_each = max(10, ticks // FLEET_BATCH)
-    progress.step(f"{cores} fleet processes of {FLEET_BATCH} robots, {fleet_ticks_each} ticks each")
-    ctx = multiprocessing.get_context("spawn")   # a fresh interpreter each, as a service has
-    ready, go, results = ctx.Queue(), ctx.Event(), ctx.Queue()
-    workers = [ctx.Process(target=fleet_ticks, args=(fleet_ticks_each, ready, go, results), daemon=True)
+
+def start_fleet(cores: int, ticks_each: int, ready, go, results, ctx) -> list:
+    """One fleet process a core, started with numpy's OpenBLAS on one thread: it would
+    otherwise give each process a spinning helper thread per core for the batched pass's
+    larger products: twice the CPU, no faster (measured), and with a fleet process on every
+    core, half the speed."""
+    workers = [ctx.Process(target=fleet_ticks, args=(ticks_each, ready, go, results), daemon=True)
                for _ in range(cores)]
-    # numpy's OpenBLAS would otherwise give each process a spinning helper thread per core
-    # for the batched pass's larger products: twice the CPU, no faster (measured), and with a
-    # fleet process on every core, half the speed.
     saved = os.environ.get(BLAS_THREADS)
     os.environ[BLAS_THREADS] = "1"
     try:
@@ -186,18 +183,40 @@ def measure(bench: Bench) -> dict:
             del os.environ[BLAS_THREADS]
         else:
             os.environ[BLAS_THREADS] = saved
+    return workers
+
+
+def fleet(cores: int, ticks_each: int) -> tuple[float, list]:
+    """(wall s, [(loop wall s, collisions)] a process) of `cores` fleet processes at once."""
+    ctx = multiprocessing.get_context("spawn")   # a fresh interpreter each, as a service has
+    ready, go, results = ctx.Queue(), ctx.Event(), ctx.Queue()
+    workers = start_fleet(cores, ticks_each, ready, go, results, ctx)
     try:
         for _ in workers:
             ready.get(timeout=120)
         t0 = time.perf_counter()
         go.set()
         done = [results.get(timeout=600) for _ in workers]
-        wall = time.perf_counter() - t0
+        return time.perf_counter() - t0, done
     finally:
         for w in workers:
             w.join(timeout=5)
             if w.is_alive():
                 w.kill()
+
+
+def measure(bench: Bench) -> dict:
+    from common import robot as tb3
+
+    plan, progress = bench.plan, bench.progress
+    ticks = max(25, round(plan.lockstep_s * tb3.CONTROL_RATE))
+    progress.step(f"one robot, {ticks} ticks closed loop in {WORLD}")
+    figures = one_robot(ticks)
+    collisions = figures.pop("_collisions")
+    cores = os.cpu_count() or 1
+    fleet_ticks_each = max(10, ticks // FLEET_BATCH)
+    progress.step(f"{cores} fleet processes of {FLEET_BATCH} robots, {fleet_ticks_each} ticks each")
+    wall, done = fleet(cores, fleet_ticks_each)
     sim_s = cores * FLEET_BATCH * fleet_ticks_each / tb3.CONTROL_RATE
     figures["aggregate_ceiling_x"] = value(sim_s / wall, "x", processes=cores, robots_each=FLEET_BATCH,
                                            sim_s=sim_s, wall_s=round(wall, 3),
@@ -205,6 +224,6 @@ def measure(bench: Bench) -> dict:
                                                 "process, no bus: bounds campaign.real_time_factor")
     figures["fleet_ms_per_robot_tick"] = value(1e3 * max(w for w, _ in done) / (FLEET_BATCH * fleet_ticks_each), "ms",
                                                note="the slowest fleet process's loop per robot-tick")
-    figures["collisions"] = value(robots.collisions + sum(c for _, c in done), "",
+    figures["collisions"] = value(collisions + sum(c for _, c in done), "",
                                   note="contacts of every closed loop above")
     return figures

@@ -14,17 +14,16 @@ def measure(bench: Bench) -> dict:
     plan, progress = bench.plan, bench.progress
     import torch
 
-    from navpolicy.mc_dropout import mask_rng, mc_forward, mc_forward_plain
-    from navpolicy.modelfile import DEFAULT_MODEL, load_model
+    from navpolicy.inference import Predictor
+    from navpolicy.mc_dropout import mc_forward_plain
     from navpolicy.network import deterministic_forward
-    from navpolicy.preprocess import preprocess
 
     torch.set_num_threads(1)
-    net = load_model(str(DEFAULT_MODEL)).net
+    predictor = Predictor.load(seed=0)     # the shipped model; its MC passes are the policy's
+    net = predictor.model.net
     rng = np.random.default_rng(0)
-    scans = [torch.from_numpy(preprocess(rng.uniform(0.12, 3.5, BEAMS), 0.12, net.prep)) for _ in range(16)]
-    g = mask_rng(0)
-    paths = {"mc_t20_ms": lambda x: mc_forward(net, x, 20, g), "naive_t20_ms": lambda x: mc_forward_plain(net, x, 20),
+    scans = [predictor.prepare(rng.uniform(0.12, 3.5, (1, BEAMS)), 0.12) for _ in range(16)]
+    paths = {"mc_t20_ms": lambda x: predictor.passes(x), "naive_t20_ms": lambda x: mc_forward_plain(net, x, 20),
              "one_pass_ms": lambda x: deterministic_forward(net, x)}
     times = {k: [] for k in paths}
     for x in scans:   # warm-up: first calls allocate and pick kernels
