@@ -32,3 +32,45 @@ def _same(expected, got, where=""):
 def test_every_inference_path_gives_the_numbers_it_gave_before_the_library(golden, path):
     data, got = golden
     _same(data["answers"][path], got[path], path)
+
+
+# Files that may read model files themselves: the library, and the commands that *edit* a
+# model file (train one, add a reference network or the conformal calibration, then check
+# what they wrote), and the launcher's check of a --model before it starts anything.
+LOADERS = {"navpolicy/modelfile.py", "navpolicy/inference.py", "wary/train.py", "wary/reference.py",
+           "wary/conformal.py", "wary/stack/config.py"}
+# Inference's own steps (the passes, u, the collapse check): the library's, and wary
+# reference's scale fitting (it measures the terms of the reference network it writes).
+PRIMITIVES = ("mc_forward_batch(", "mc_forward(", "ensemble_forward_batch(", "publish_u(", "raise_collapsed(",
+              "collapsed_states(")
+STEPS_ALLOWED = {"wary/reference.py"}
+
+
+def _sources():
+    from conftest import ROOT
+    skip = {".venv", "tests", "wary.egg-info", "runs", "wheels", "shared", ".git"}
+    for top in sorted(ROOT.iterdir()):
+        if top.name in skip or top.name.startswith("."):
+            continue
+        for path in [top] if top.suffix == ".py" else sorted(top.rglob("*.py")):
+            yield str(path.relative_to(ROOT)), path.read_text()
+
+
+def offenders(sources) -> list[str]:
+    """Each file that reads a model file, or takes an inference step, outside the library."""
+    found = []
+    for rel, text in sources:
+        found += [f"{rel}: {w}" for w in ("load_model", "torch.load(") if w in text and rel not in LOADERS]
+        found += [f"{rel}: {w}" for w in PRIMITIVES
+                  if w in text and not rel.startswith("navpolicy/") and rel not in STEPS_ALLOWED]
+    return found
+
+
+def test_no_model_loading_or_inference_outside_the_library():
+    assert offenders(_sources()) == [], "inference goes through navpolicy.inference.Predictor alone"
+
+
+def test_the_grep_finds_a_path_of_its_own():
+    text = "from navpolicy.modelfile import load_model\nnet = load_model(p).net\nmc_forward_batch(net, x, 20, g)\n"
+    assert offenders([("wary/new.py", text)]) == ["wary/new.py: load_model", "wary/new.py: mc_forward_batch("]
+    assert offenders([("wary/train.py", "load_model(out)")]) == []

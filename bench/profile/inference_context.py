@@ -16,16 +16,14 @@ import numpy as np
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from navpolicy.mc_dropout import mask_rng, mc_forward, mc_forward_batch  # noqa: E402
-from navpolicy.modelfile import DEFAULT_MODEL, load_model  # noqa: E402
+from navpolicy.inference import Predictor  # noqa: E402
 from navpolicy.network import summarize  # noqa: E402
-from navpolicy.preprocess import preprocess  # noqa: E402
 
 
 def main() -> None:
-    net = load_model(str(DEFAULT_MODEL)).net
-    rng, masks = np.random.default_rng(0), mask_rng(0)
-    scans = torch.from_numpy(preprocess(rng.uniform(0.12, 3.5, (50, 360)), 0.12, net.prep))
+    predictor = Predictor.load(seed=0)      # the policy's passes: masks from mask_rng(0)
+    rng = np.random.default_rng(0)
+    scans = predictor.prepare(rng.uniform(0.12, 3.5, (50, 360)), 0.12)
     other = np.ones(16 * 2**20 // 8)
     torch.set_num_threads(1)
     for setting in ("hot", "cold", "idle"):
@@ -36,17 +34,17 @@ def main() -> None:
             elif setting == "idle":
                 time.sleep(0.005)
             t0 = time.perf_counter()
-            mc_forward(net, scans[i % 50], 20, masks)
+            predictor.passes(scans[i % 50:i % 50 + 1])
             times.append(time.perf_counter() - t0)
         print(f"one scan, {setting:4s}: p50 {1e3 * np.median(times):.3f} ms, min {1e3 * min(times):.3f} ms")
     for threads in (1, 2):
         torch.set_num_threads(threads)
         for _ in range(10):
-            summarize(mc_forward_batch(net, scans, 20, masks))
+            summarize(predictor.passes(scans))
         times = []
         for _ in range(30):
             t0 = time.perf_counter()
-            summarize(mc_forward_batch(net, scans, 20, masks))
+            summarize(predictor.passes(scans))
             times.append(time.perf_counter() - t0)
         print(f"50 robots, {threads} thread(s): p50 {1e3 * np.median(times):.1f} ms")
 

@@ -90,10 +90,14 @@ def main() -> int:
     p.add_argument("--model", required=True, help="a model file with a reference network")
     p.add_argument("--out", required=True, help="the markdown report to write")
     args = p.parse_args()
-    from navpolicy.modelfile import load_model
+    from navpolicy.inference import ModelError, Predictor
     from navpolicy.reference import reference_gap
 
-    model = load_model(args.model)
+    try:
+        predictor = Predictor.load(args.model, seed=0)
+    except ModelError as exc:
+        p.error(str(exc))
+    model = predictor.model
     if model.reference is None:
         p.error(f"{args.model} has no reference network: give one `wary reference` wrote")
     t0 = time.monotonic()
@@ -109,7 +113,7 @@ def main() -> int:
     scores, errors = {}, {}
     for name in POOL:
         scans, labels = sets[name]
-        est = estimate(model, scans, seed=0)
+        est = estimate(predictor, scans, seed=0)
         command = est["command"]["mc"]
         errors[name] = np.abs(command - labels).sum(axis=1)
         x = torch.from_numpy(preprocess(scans, RANGE_MIN, model.net.prep))
