@@ -193,9 +193,17 @@ class Predictor:
                 components["reference_gap"] = gap
         u = raise_collapsed(publish_u(estimator, spread, novelty, sensor, cal, gap, model.reference_scales), collapsed)
         if self.bands is not None:
-            norm = gap if self.bands.normaliser == "reference_gap" else spread
+            norm = self.band_normaliser(x, commands, spread, self.bands.normaliser, gap)
             components["band_v"], components["band_w"] = self.bands.half_widths(norm)
         return Prediction(commands, sigma, u, components)
+
+    def band_normaliser(self, x: torch.Tensor, commands: np.ndarray, spread: np.ndarray, kind: str,
+                        gap: np.ndarray | None = None) -> np.ndarray:
+        """(B,) what the bands scale with: the commands' reference gap (`reference_gap`;
+        `gap` when already computed) or the passes' spread (`spread`)."""
+        if kind == "spread":
+            return np.asarray(spread, dtype=np.float64)
+        return reference_gap(self.model.reference, x, commands) if gap is None else gap
 
     def every_estimator(self, scans: np.ndarray, range_min, rng=None) -> dict[str, Prediction]:
         """Each estimator the model gives, on the same MC passes (`wary calibrate`): its own

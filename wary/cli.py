@@ -30,6 +30,7 @@ COMMANDS = {
     "soak": ("wary.soak", "the full stack in lockstep for hours of simulated time: errors, collisions, memory"),
     "calibrate": ("wary.calibrate", "every uncertainty estimator on seeded state sets: AUROC, Spearman, AURC, cost"),
     "reference": ("wary.reference", "give a model the learned error estimate: a reference model of the expert (u reference)"),
+    "conformal": ("wary.conformal", "give a model its conformal bands: per command, a 90% interval for v and for w"),
     "campaign": ("wary.campaign.command", "a matrix of seeded lockstep runs on a pool of stacks: results.csv, resumable"),
     "stress": ("wary.stress", "the safety layer against wrong, confident policies in many worlds: contacts, clearance"),
     "topics": ("wary.topics", "join a running stack (NAV_CONNECT): the keys on its bus, their rates and publishers"),
