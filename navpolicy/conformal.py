@@ -22,7 +22,10 @@ component; both hold at once for fewer states (the joint share is reported besid
 
 Pure: numpy in, numpy out. The fitted `Bands` live in the model card's `conformal` section,
 one per command source (`mc`, the MC-dropout mean; `ensemble`, the members' mean), written by
-`wary conformal`; navpolicy/inference.py reads them and the policy publishes band_v, band_w.
+`wary conformal`, beside the weights they were fitted for (the network's and the
+reference's weights_sha256: a file whose reference is replaced under the old card loses its
+bands rather than keep wrong ones); navpolicy/inference.py reads them and the policy
+publishes band_v, band_w.
 """
 from __future__ import annotations
 

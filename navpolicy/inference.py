@@ -77,10 +77,22 @@ def bands_of(model: Model, source: str) -> tuple[Bands | None, str | None]:
         bands = Bands.from_card(section["sources"][source])
         if bands.normaliser == "reference_gap" and model.reference is None:
             raise ValueError("its normaliser is the reference gap and the file holds no reference network")
+        if section["weights_sha256"] != calibrated_weights(model):
+            raise ValueError("it was fitted for other weights (the network or its reference changed since "
+                             "`wary conformal`)")
     except (KeyError, TypeError, ValueError) as exc:
         detail = f"no {exc} entry" if isinstance(exc, KeyError) else str(exc)
         return None, f"model {model.name}: bad conformal calibration for {source} commands ({detail}): no bands"
     return bands, None
+
+
+def calibrated_weights(model: Model) -> dict:
+    """The weights a conformal calibration holds for: the network's and its reference's
+    (navpolicy.training.weights_sha256), recorded by `wary conformal` and checked here, so a
+    file given a new reference network (or new weights) under an old card loses its bands."""
+    from navpolicy.training import weights_sha256
+    return {"policy": weights_sha256(model.net),
+            "reference": None if model.reference is None else weights_sha256(model.reference)}
 
 
 @dataclass

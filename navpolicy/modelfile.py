@@ -20,7 +20,8 @@ from the network itself, so they cannot disagree with the weights):
                    (navpolicy/reference.py, `wary reference`); the file then also holds
                    "reference", the state dict of the reference network, of the card's
                    architecture
-    conformal      dict, optional: {"coverage", "sources": {"mc": Bands, "ensemble": Bands}, ...}
+    conformal      dict, optional: {"coverage", "sources": {"mc": Bands, "ensemble": Bands},
+                   "weights_sha256": {"policy", "reference"}, ...}
                    (navpolicy/conformal.py, `wary conformal`); read by navpolicy/inference.py, not
                    here: a bad section costs the bands, never the model
 """

@@ -79,16 +79,20 @@ def test_a_bad_section_is_refused_by_bands_and_reported_by_the_predictor(tmp_pat
     assert p.bands is None and "\n" not in p.band_problem and "q_v must be" in p.band_problem
     out = p.predict(wall_ahead()[None], 0.12)
     assert "band_v" not in out.components and out.u is not None and math.isfinite(out.u[0])
+    stale = load(path)
+    stale.card["conformal"] = {**stale.card["conformal"], "sources": {"mc": good}}
+    stale.reference.head.bias.data += 0.01                     # a new reference under the old card
+    assert "fitted for other weights" in Predictor(stale, "combined").band_problem
     p = Predictor(load(model_file(tmp_path / "plain.pt", "plain")), "mc", seed=0)
     assert "no conformal calibration" in p.band_problem and "band_v" not in p.predict(wall_ahead()[None], 0.12).components
 
 
 def with_conformal(path, sources) -> str:
     """models/default.pt with a hand-made conformal section (weights unchanged)."""
-    from navpolicy.inference import load
+    from navpolicy.inference import calibrated_weights, load
     from navpolicy.modelfile import save_model
     m = load(ROOT / "models" / "default.pt")
-    card = {**m.card, "conformal": {"coverage": 0.9, "sources": sources}}
+    card = {**m.card, "conformal": {"coverage": 0.9, "sources": sources, "weights_sha256": calibrated_weights(m)}}
     save_model(path, m.net, card, m.novelty.reference, m.members[1:], m.reference)
     return str(path)
 

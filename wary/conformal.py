@@ -62,7 +62,7 @@ def fit_sources(model, scans, labels, coverage: float, seed: int) -> dict:
 
 
 def attach(args) -> str:
-    from navpolicy.inference import ModelError, load
+    from navpolicy.inference import ModelError, calibrated_weights, load
     from navpolicy.modelfile import save_model
     from wary.reference import HELD_OUT_SEEDS, HELD_OUT_TICKS
 
@@ -73,7 +73,7 @@ def attach(args) -> str:
     ticks = HELD_OUT_TICKS if args.ticks is None else args.ticks
     scans, labels = calibration_states(ticks)
     fitted = fit_sources(model, scans, labels, args.coverage, args.seed)
-    section = {"coverage": args.coverage, "samples": 20, "seed": args.seed,
+    section = {"coverage": args.coverage, "samples": 20, "seed": args.seed, "weights_sha256": calibrated_weights(model),
                "fitted_on": f"the training world's held-out runs, seeds {HELD_OUT_SEEDS.start}-"
                             f"{HELD_OUT_SEEDS.stop - 1} ({ticks} scans each, the expert's labels), as wary reference's "
                             "scales",
