@@ -38,6 +38,12 @@ def test_quick_benchmark_writes_its_report_and_holds_the_readme_claims(tmp_path)
     for png in ("roc.png", "risk_coverage.png", "reliability.png"):
         assert (tmp_path / png).stat().st_size > 10_000
     assert "| combined |" in (tmp_path / "report.md").read_text()
+    # The shipped file's conformal bands: shown per set, coverage in the training world near
+    # 90% (quick: 200 states, two runs, so a wide margin), and lower in the house, not hidden.
+    bands = report["conformal"]["mc"]
+    assert set(bands) == set(report["states"]) and 0.8 < bands["id"]["v"] <= 1 and 0.8 < bands["id"]["w"] <= 1
+    assert bands["house"]["w"] < bands["id"]["w"] and bands["id"]["width_w"] > 0
+    assert "Conformal 90% bands of the mc command" in (tmp_path / "report.md").read_text()
 
 
 def test_a_model_without_a_reference_is_refused_in_one_line(tmp_path):

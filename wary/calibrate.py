@@ -132,20 +132,23 @@ def estimate(predictor, scans: np.ndarray, seed: int) -> dict[str, np.ndarray]:
     return result
 
 
+COST_QUANTILE = 0.1   # of the per-scan times: a machine shared with other work slows the rest
+
+
 def cost_per_scan(predictor, scan: np.ndarray, repeats: int) -> dict[str, float]:
     """ms per scan of each estimator as the policy service runs it (one scan at a time:
-    Predictor.predict, with the bands where the card has them)."""
+    Predictor.predict, with the bands where the card has them): the COST_QUANTILE of
+    `repeats` timed passes, the estimators interleaved so a busy spell slows them alike."""
     from common.robot import RANGE_MIN
-    times = {}
-    for name in estimators_of(predictor.model):
-        judge = predictor.like(name)
-        for _ in range(20):
+    judges = {name: predictor.like(name) for name in estimators_of(predictor.model)}
+    times = {name: [] for name in judges}
+    for i in range(20 + repeats):
+        for name, judge in judges.items():
+            t0 = time.perf_counter()
             judge.predict(scan[None], RANGE_MIN)
-        t0 = time.perf_counter()
-        for _ in range(repeats):
-            judge.predict(scan[None], RANGE_MIN)
-        times[name] = (time.perf_counter() - t0) / repeats * 1e3
-    return times
+            if i >= 20:     # the first passes pick kernels and fill caches
+                times[name].append((time.perf_counter() - t0) * 1e3)
+    return {name: float(np.quantile(t, COST_QUANTILE)) for name, t in times.items()}
 
 
 # -- metrics ------------------------------------------------------------------------------
@@ -284,7 +287,8 @@ def markdown(report: dict, command: str, machine: str) -> str:
                   "Clockwise: id's spawns driven by the mirrored expert, the other way round (labels: the expert's "
                   "own commands). "
                   "AURC: mean over coverages of the mean error of the states kept, lowest u first; the oracle keeps "
-                  "the lowest error first.",
+                  "the lowest error first. ms a scan: the 10th percentile of single-scan passes of the policy's own "
+                  "Predictor (bands included), the estimators interleaved.",
               "Figures: roc.png (pooled unfamiliar worlds against id), risk_coverage.png, reliability.png."]
     return "\n".join(lines) + "\n"
 
