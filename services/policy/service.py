@@ -13,7 +13,11 @@ Every message also carries `uncertainty` (the estimator), `novelty`
 (distance to the training scans) and `sensor` (the scan's sensor score) when the model has a
 reference, and, except under `ensemble`, `u_mc` (the MC-dropout spread) and `collapsed` (all
 hidden units off, or MC u below the card's floor: u is then raised to the matrix's high
-threshold).
+threshold), and with a model whose card has a conformal calibration (`wary conformal`)
+`band_v` and `band_w`, the half-widths of 90% intervals for v and w (navpolicy/conformal.py).
+
+Every number is computed by navpolicy.inference.Predictor, the one inference path; this file
+is its Zenoh shell: the scans' checks, the messages, the model swaps and the counters.
 
 Subscribes nav/<r>/scan and nav/model, publishes nav/<r>/policy with the scan's seq and
 stamp. With --fleet it serves every robot: it subscribes nav/*/scan, takes all the scans
