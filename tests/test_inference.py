@@ -34,11 +34,12 @@ def test_every_inference_path_gives_the_numbers_it_gave_before_the_library(golde
     _same(data["answers"][path], got[path], path)
 
 
-# Files that may read model files themselves: the library, and the commands that *edit* a
-# model file (train one, add a reference network or the conformal calibration, then check
-# what they wrote), and the launcher's check of a --model before it starts anything.
+# Files that may read model files themselves: the library, the commands that *edit* a model
+# file (train one, add a reference network, then check what they wrote; `wary conformal`
+# reads through navpolicy.inference), and the launcher's check of a --model before it starts
+# anything (wary/stack/config.py: no inference).
 LOADERS = {"navpolicy/modelfile.py", "navpolicy/inference.py", "wary/train.py", "wary/reference.py",
-           "wary/conformal.py", "wary/stack/config.py"}
+           "wary/stack/config.py"}
 # Inference's own steps (the passes, u, the collapse check): the library's, and wary
 # reference's scale fitting (it measures the terms of the reference network it writes).
 PRIMITIVES = ("mc_forward_batch(", "mc_forward(", "ensemble_forward_batch(", "publish_u(", "raise_collapsed(",
