@@ -153,7 +153,7 @@ def test_ruff_finds_nothing():
 
 MAX_FUNCTION_LINES = 60
 # Split by the parallel change; remove when merged.
-LONG_FOR_NOW = {"wary/stack/launch.py:run", "wary/bench/sections/floor.py:measure", "wary/dagger.py:dagger_rounds"}
+LONG_FOR_NOW = {"wary/dagger.py:dagger_rounds"}
 
 
 def project_sources() -> list[Path]:

@@ -89,16 +89,20 @@ def main() -> int:
     p.add_argument("--model", required=True, help="a model file with a reference network")
     p.add_argument("--out", required=True, help="the markdown report to write")
     args = p.parse_args()
-    from navpolicy.modelfile import load_model
+    from navpolicy.inference import ModelError, Predictor
 
-    model = load_model(args.model)
+    try:
+        predictor = Predictor.load(args.model, seed=0)
+    except ModelError as exc:
+        p.error(str(exc))
+    model = predictor.model
     if model.reference is None:
         p.error(f"{args.model} has no reference network: give one `wary reference` wrote")
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory() as folder:
         sets = state_sets(Path(folder))
     print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
-    scores, errors = score_sets(model, sets)
+    scores, errors = score_sets(predictor, sets)
     lines = report_lines(args, model, scores, errors)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines) + "\n")
@@ -106,7 +110,7 @@ def main() -> int:
     return 0
 
 
-def score_sets(model, sets: dict) -> tuple[dict, dict]:
+def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
     """Each set's u by estimator and variant, and its error: (scores, errors) by set name."""
     import torch
 
@@ -114,10 +118,11 @@ def score_sets(model, sets: dict) -> tuple[dict, dict]:
     from navpolicy.preprocess import preprocess
     from navpolicy.reference import reference_gap
     from navpolicy.uncertainty import scan_cells
+    model = predictor.model
     scores, errors = {}, {}
     for name in POOL:
         scans, labels = sets[name]
-        est = estimate(model, scans, seed=0)
+        est = estimate(predictor, scans, seed=0)
         command = est["command"]["mc"]
         errors[name] = np.abs(command - labels).sum(axis=1)
         x = torch.from_numpy(preprocess(scans, RANGE_MIN, model.net.prep))
