@@ -16,6 +16,7 @@ import threading
 import traceback
 from importlib.metadata import PackageNotFoundError, version
 
+from common.options import OneLineParser
 from wary.errors import CommandError, Interrupted, Terminated, UsageError, signal_exit_status, signal_of
 
 COMMANDS = {
@@ -30,6 +31,7 @@ COMMANDS = {
     "soak": ("wary.soak", "the full stack in lockstep for hours of simulated time: errors, collisions, memory"),
     "calibrate": ("wary.calibrate", "every uncertainty estimator on seeded state sets: AUROC, Spearman, AURC, cost"),
     "reference": ("wary.reference", "give a model the learned error estimate: a reference model of the expert (u reference)"),
+    "conformal": ("wary.conformal", "give a model its conformal bands: per command, a 90% interval for v and for w"),
     "campaign": ("wary.campaign.command", "a matrix of seeded lockstep runs on a pool of stacks: results.csv, resumable"),
     "stress": ("wary.stress", "the safety layer against wrong, confident policies in many worlds: contacts, clearance"),
     "topics": ("wary.topics", "join a running stack (NAV_CONNECT): the keys on its bus, their rates and publishers"),
@@ -52,7 +54,7 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefau
         return super()._get_help_string(action)
 
 
-class Parser(argparse.ArgumentParser):
+class Parser(OneLineParser):
     """argparse's parser, whose errors are the CLI's usage errors: one line, not the usage block."""
 
     def error(self, message: str):

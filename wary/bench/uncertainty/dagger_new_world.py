@@ -1,7 +1,7 @@
 """Does u-gated DAgger in a world the model never saw make it confident and fast there?
 (issue 26, done-when's second bullet; docs/uncertainty.md "DAgger in a new building").
 
-    .venv/bin/python bench/uncertainty/dagger_new_world.py --out runs/dagger_new_world \\
+    .venv/bin/python -m wary.bench.uncertainty.dagger_new_world --out runs/dagger_new_world \\
         --report docs/results/uncertainty/dagger_new_world.md
 
 Demonstrations from the training world only (data/phase1: `wary collect --world
@@ -32,8 +32,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
+from wary.compose import ROOT
 
 EVAL_SEED = 5000          # DAgger's rounds use seeds 1000 K (wary/dagger.py ROUND_SEED_STRIDE)
 PHASE1 = ["collect", "--world", "turtlebot3_world", "--duration", "105", "--spawns", "4", "--seed", "0"]
@@ -254,7 +253,7 @@ def main(argv=None) -> int:
                                                            "load_start": more["load_start"],
                                                            "load_end": more.get("load_end"),
                                                            "wall_s": more.get("wall_s")}]
-    text = report(results, "python bench/uncertainty/dagger_new_world.py " + " ".join(
+    text = report(results, "python -m wary.bench.uncertainty.dagger_new_world " + " ".join(
         a for a in (argv if argv is not None else sys.argv[1:])))
     print(text)
     if args.report:

@@ -1,7 +1,7 @@
 """Does u rank the policy's own errors? Every estimator, and the reference estimate's variants,
 on expert-labelled states of worlds the reference never saw (issue 26; docs/uncertainty.md).
 
-    .venv/bin/python bench/uncertainty/reference_study.py --model M --out docs/results/uncertainty/reference_study.md
+    .venv/bin/python -m wary.bench.uncertainty.reference_study --model M --out docs/results/uncertainty/reference_study.md
 
 M is a model file with a reference network (`wary reference`, whose corpus is turtlebot3_world
 and indoor_5... indoor_39). The pool, each set 4 runs of 250 expert-driven scans (seeds 100-103):
@@ -29,8 +29,7 @@ import numpy as np
 
 from common.contract import U_MEDIUM
 from wary.calibrate import aurc, auroc, estimate, spearman
-
-ROOT = Path(__file__).resolve().parents[2]
+from wary.compose import ROOT
 
 UNFAMILIAR = ["house"] + [f"indoor_{k}" for k in range(5)]
 NEAR = ["near_0", "near_1", "near_2"]
@@ -90,26 +89,40 @@ def main() -> int:
     p.add_argument("--model", required=True, help="a model file with a reference network")
     p.add_argument("--out", required=True, help="the markdown report to write")
     args = p.parse_args()
-    from navpolicy.modelfile import load_model
-    from navpolicy.reference import reference_gap
+    from navpolicy.inference import ModelError, Predictor
 
-    model = load_model(args.model)
+    try:
+        predictor = Predictor.load(args.model, seed=0)
+    except ModelError as exc:
+        p.error(str(exc))
+    model = predictor.model
     if model.reference is None:
         p.error(f"{args.model} has no reference network: give one `wary reference` wrote")
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory() as folder:
         sets = state_sets(Path(folder))
     print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
+    scores, errors = score_sets(predictor, sets)
+    lines = report_lines(args, model, scores, errors)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
 
+
+def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
+    """Each set's u by estimator and variant, and its error: (scores, errors) by set name."""
     import torch
 
     from common.robot import RANGE_MIN
     from navpolicy.preprocess import preprocess
+    from navpolicy.reference import reference_gap
     from navpolicy.uncertainty import scan_cells
+    model = predictor.model
     scores, errors = {}, {}
     for name in POOL:
         scans, labels = sets[name]
-        est = estimate(model, scans, seed=0)
+        est = estimate(predictor, scans, seed=0)
         command = est["command"]["mc"]
         errors[name] = np.abs(command - labels).sum(axis=1)
         x = torch.from_numpy(preprocess(scans, RANGE_MIN, model.net.prep))
@@ -118,7 +131,11 @@ def main() -> int:
         terms = {"gap": reference_gap(model.reference, x, command), "u_mc": est["u_mc"], "novelty": novelty}
         scores[name] = {e: est[e] for e in ("mc", "novelty", "combined", "reference")}
         scores[name].update(variants(terms, model.reference_scales))
+    return scores, errors
 
+
+def report_lines(args: argparse.Namespace, model, scores: dict, errors: dict) -> list[str]:
+    """The markdown report: one row an estimator or variant, then the per-set figures."""
     rows = []
     for estimator in scores["id"]:
         u = np.concatenate([scores[n][estimator] for n in POOL])
@@ -130,7 +147,7 @@ def main() -> int:
     err = np.concatenate([errors[n] for n in POOL])
 
     lines = ["# The reference estimate against the others: does u rank the policy's errors?", "",
-             f"`.venv/bin/python bench/uncertainty/reference_study.py --model {args.model} --out {args.out}` on "
+             f"`.venv/bin/python -m wary.bench.uncertainty.reference_study --model {args.model} --out {args.out}` on "
              f"{cpu_model()}, {platform.machine()}; model `{model.name}`, reference corpus "
              f"{', '.join(model.card['reference']['corpus']['worlds'][:2])} ... "
              f"{model.card['reference']['corpus']['worlds'][-1]} ({model.card['reference']['corpus']['samples']} scans).",
@@ -149,10 +166,7 @@ def main() -> int:
               f"`reference` is the shipped formula (U_MEDIUM = {U_MEDIUM} times max(gap, mc) + 3 step(0.8, 0.4), "
               "or the sensor's score where above 1, and collapsed states raised); the variants leave out the "
               "sensor and the collapse."]
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
-    return 0
+    return lines
 
 
 def cpu_model() -> str:

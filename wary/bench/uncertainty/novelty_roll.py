@@ -1,6 +1,6 @@
-"""What if the novelty distance were invariant to small turns? Offline, on dagger_new_world.py's runs.
+"""What if the novelty distance were invariant to small turns? Offline, on wary.bench.uncertainty.dagger_new_world's runs.
 
-    .venv/bin/python bench/uncertainty/novelty_roll.py --out runs/dagger_new_world [--report FILE]
+    .venv/bin/python -m wary.bench.uncertainty.novelty_roll --out runs/dagger_new_world [--report FILE]
 
 Issue 26 found that a place the robot was taught, seen at a slightly different heading,
 counts as unknown: scan-space nearest-neighbour distance is not invariant to pose. Here the
@@ -20,8 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
+from wary.compose import ROOT
 
 ROLLS = (0, 4, 8, 12, 20)       # beams either way (multiples of the 4-beam cell)
 
@@ -87,7 +86,7 @@ def what_if(model_path: Path, recordings: list[Path], phase1: Path) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", default="runs/dagger_new_world", help="dagger_new_world.py's --out")
+    p.add_argument("--out", default="runs/dagger_new_world", help="wary.bench.uncertainty.dagger_new_world's --out")
     p.add_argument("--report", help="append the markdown table to this file")
     args = p.parse_args(argv)
     out = Path(args.out)
@@ -100,7 +99,7 @@ def main(argv=None) -> int:
         table[label] = what_if(Path(ev["model"]), recordings, ROOT / "data" / "phase1")
         print(label, json.dumps(table[label]), flush=True)
     (out / "novelty_roll.json").write_text(json.dumps(table, indent=1))
-    lines = ["", "## What if novelty were invariant to small turns (offline, bench/uncertainty/novelty_roll.py)", "",
+    lines = ["", "## What if novelty were invariant to small turns (offline, wary.bench.uncertainty.novelty_roll)", "",
              "| model | turns tried (beams either way) | novelty_q (held-out split) | novelty / q, median | mean u | "
              "% u > 0.10 | % u > 0.15 |", "|---|---|---|---|---|---|---|"]
     for label, t in table.items():
