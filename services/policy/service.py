@@ -4,9 +4,9 @@
                               [--threads N] [--uncertainty mc|novelty|combined|ensemble|reference]
 
 u is the estimator's (navpolicy/uncertainty.py): by default `mc`, the contract's
-u = hypot(sigma_v, sigma_w); the stack (compose.yaml) runs `--uncertainty combined`, the
-estimator `wary calibrate` chose, which needs a model whose card has an uncertainty
-section; `ensemble` needs a file of several members (`wary train --ensemble N`), whose mean
+u = hypot(sigma_v, sigma_w); the stack (compose.yaml) runs `--uncertainty reference` (the
+estimator that ranks the policy's errors best, docs/uncertainty.md); `combined` needs a model
+whose card has an uncertainty section; `ensemble` needs a file of several members (`wary train --ensemble N`), whose mean
 is then the command; `reference` (the learned error estimate, navpolicy/reference.py) needs a
 file with a reference network (`wary reference`) and adds `reference_gap`.
 Every message also carries `uncertainty` (the estimator), `novelty`

@@ -4,7 +4,7 @@ allows on this machine.
 The campaign stack's own code runs in one process, closed loop, one control period after
 another: the sim's physics (Simulation.step) and sensing (the scan, pose, velocity and
 clearance it publishes), the policy service's Policy.answer (T = 20, with the novelty and
-sensor figures; u by compose's estimator, combined), the safety service's risk_from_scan, the arbiter's command_for and shield, and the
+sensor figures; u by compose's estimator), the safety service's risk_from_scan, the arbiter's command_for and shield, and the
 msgpack encoding and decoding of the tick's five messages. No Zenoh, no recording, no
 process boundary, so every arrangement of the stack pays at least this:
 
@@ -30,7 +30,6 @@ from wary.bench.harness import Bench
 from wary.bench.stats import stats, value
 
 WORLD = "turtlebot3_world"
-COMPOSE_ESTIMATOR = "combined"   # compose.yaml's policy command, which the campaign's stacks run
 # Stages in the order a tick runs them; CHAIN is the part one robot's lockstep tick waits on.
 STAGES = ("physics", "sensing", "policy", "safety", "arbiter", "codec")
 CHAIN = ("physics", "sensing", "policy", "arbiter")
@@ -38,6 +37,16 @@ BLAS_THREADS = "OPENBLAS_NUM_THREADS"
 # A process's first passes are slow (torch's first calls, cold caches): not measured.
 WARM_UP_TICKS = 5
 FLEET_BATCH = 8    # robots per fleet process, one batched pass: navpolicy.mc_dropout.CHUNK_ROBOTS
+
+
+def compose_estimator() -> str:
+    """The u compose.yaml's policy runs, as the campaign's stacks run it."""
+    from common.options import from_argv
+    from services.policy.config import PolicyConfig
+    from wary.compose import COMPOSE_FILE, stack_services
+
+    policy = next(s for s in stack_services(COMPOSE_FILE) if s.name == "policy")
+    return from_argv(PolicyConfig, policy.command[3:])[0].uncertainty
 
 
 class Robots:
@@ -54,7 +63,7 @@ class Robots:
         from services.safety.risk import DEFAULT_PROFILE, PROFILES
 
         torch.set_num_threads(1)   # as the stack's policy runs (services/policy --threads default)
-        self.policy = Policy(PolicyConfig(seed=0, uncertainty=COMPOSE_ESTIMATOR), load(),
+        self.policy = Policy(PolicyConfig(seed=0, uncertainty=compose_estimator()), load(),
                              logging.getLogger("bench.floor"))
         self.sims = [Simulation(WORLD, seed=i) for i in range(n)]
         self.commands = [(0.0, 0.0)] * n
