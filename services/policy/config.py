@@ -27,13 +27,12 @@ class PolicyConfig:
                                              "and their name)", metavar="NAME=SEED")
     threads: int = option(1, "torch threads (1: the stack's services share the machine and one scan is too small "
                              "to split; a --fleet server's batches gain from more)", metavar="N")
-    uncertainty: str = option("mc", "what u is: mc (the seed's MC-dropout spread, the contract's definition), novelty "
-                                    "(distance to the training scans) or combined (the largest of MC spread, novelty "
-                                    "and the sensor's score, each on the card's calibrated scale) or ensemble (the spread "
-                                    "of the members of a `wary train --ensemble N` file, on its calibrated scale; the command is their mean) or reference (the "
-                                    "learned error estimate: the command's gap to the file's reference network, MC "
-                                    "spread and a novelty step; what compose.yaml runs; `wary train` and `wary "
-                                    "reference` give a model one)",
+    uncertainty: str = option("mc", "what u is: mc (the seed's MC-dropout spread, the contract's definition), novelty (distance to "
+                                  "the training scans) or combined (the largest of MC spread, novelty and the sensor's score, each "
+                                  "on the card's calibrated scale) or ensemble (the spread of the members of a `wary train "
+                                  "--ensemble N` file, on its calibrated scale; the command is their mean) or reference (the "
+                                  "learned error estimate: the command's gap to the file's reference network, MC spread and a "
+                                  "novelty step; what compose.yaml runs; `wary train` and `wary reference` give a model one)",
                               metavar="|".join(ESTIMATORS))
 
     def __post_init__(self):
