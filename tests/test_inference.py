@@ -35,11 +35,10 @@ def test_every_inference_path_gives_the_numbers_it_gave_before_the_library(golde
 
 
 # Files that may read model files themselves: the library, the commands that *edit* a model
-# file (train one, add a reference network, then check what they wrote; `wary conformal`
-# reads through navpolicy.inference), and the launcher's check of a --model before it starts
-# anything (wary/stack/config.py: no inference).
-LOADERS = {"navpolicy/modelfile.py", "navpolicy/inference.py", "wary/train.py", "wary/reference.py",
-           "wary/stack/config.py"}
+# file (train one, add or carry a reference network, then check what they wrote; `wary conformal`
+# reads through navpolicy.inference; the new-world study writes its round-zero model).
+LOADERS = {"navpolicy/modelfile.py", "navpolicy/inference.py", "navpolicy/carry.py", "wary/train.py", "wary/reference.py",
+           "wary/bench/uncertainty/dagger_new_world.py"}
 # Inference's own steps (the passes, u, the collapse check): the library's, and wary
 # reference's scale fitting (it measures the terms of the reference network it writes).
 PRIMITIVES = ("mc_forward_batch(", "mc_forward(", "ensemble_forward_batch(", "publish_u(", "raise_collapsed(",

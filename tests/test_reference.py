@@ -132,6 +132,16 @@ def test_a_model_without_a_reference_is_refused_for_the_reference_u_in_one_line(
     assert "holds no reference network" in line and "wary reference" in line
 
 
+def test_wary_up_refuses_a_model_without_a_reference_before_anything_starts(tmp_path):
+    # compose.yaml's policy runs `--uncertainty reference` (docs/uncertainty.md): a model it
+    # cannot serve is a usage error of the run, not a stack that starts and stands still.
+    done = wary("up", "--lockstep", "--duration", "1", "--model", plain_file(tmp_path / "p.pt"),
+                "--out", str(tmp_path / "runs"), timeout=120)
+    [line] = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and line.startswith("wary up: error: --model: ") and "holds no reference network" in line
+    assert not (tmp_path / "runs").exists()
+
+
 def wary(*argv, timeout=300):
     return subprocess.run([sys.executable, "-m", "wary.cli", *argv], cwd=ROOT, capture_output=True, text=True,
                           timeout=timeout)

@@ -16,12 +16,9 @@ the reference network are copied unchanged: the weights' sha256 stays.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from wary.errors import Interrupted, UsageError, signal_of
-from wary.places import check_output_place, refuse_writing_over_inputs
-
-MODEL_BYTES = 8 << 20
+from wary.errors import UsageError
+from wary.places import write_model_copy
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -90,13 +87,4 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--coverage must be between 0 and 1, not {args.coverage}")
     if args.ticks is not None and args.ticks < 10:
         raise UsageError(f"--ticks must be at least 10, not {args.ticks}")
-    if not Path(args.model).is_file():
-        raise UsageError(f"--model {args.model}: no such file")
-    refuse_writing_over_inputs([args.model], [args.out], "--out")
-    check_output_place(args.out, folder=False, need_bytes=MODEL_BYTES)
-    try:
-        sha = attach(args)
-    except KeyboardInterrupt as exc:
-        raise Interrupted(signal_of(exc), f"nothing written: {args.out} is written only at the end") from None
-    print(f"wary conformal: wrote {args.out} (sha256 {sha}); the policy publishes band_v, band_w with it")
-    return 0
+    return write_model_copy(args, attach, "wary conformal", "the policy publishes band_v, band_w with it")

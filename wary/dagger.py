@@ -219,12 +219,12 @@ def reference_of_rounds(args: argparse.Namespace, prep):
     """The reference network every round's model carries (navpolicy.carry.ReferenceSource,
     or None): --reference-from's, none with --no-reference, else --model's where it holds one,
     else the shipped model's. ValueError when the learner's estimator needs one and it has none."""
-    from navpolicy.modelfile import DEFAULT_MODEL, ModelError, load_model
+    from navpolicy.inference import DEFAULT_MODEL, ModelError, load
 
     default = DEFAULT_MODEL
     if args.model and not args.reference_from and not args.no_reference:
         try:
-            default = args.model if load_model(args.model).reference is not None else DEFAULT_MODEL
+            default = args.model if load(args.model).reference is not None else DEFAULT_MODEL
         except ModelError as exc:
             raise ValueError(str(exc)) from None
     source = reference_for(args, prep, default, "wary dagger")

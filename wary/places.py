@@ -96,3 +96,23 @@ def add_runs_out_arg(p: argparse.ArgumentParser, default: str) -> None:
     p.add_argument("--out", default=default, metavar="DIR", help="where the <time>/ run folder goes (default ./runs)")
     p.add_argument("--runs", dest="out", action=_DeprecatedAlias, new_name="--out", default=argparse.SUPPRESS,
                    help=argparse.SUPPRESS)
+
+
+def write_model_copy(args: argparse.Namespace, attach, prog: str, use: str, inputs: Iterable = ()) -> int:
+    """The commands that write a copy of --model with one more part (wary reference, wary
+    conformal): --model must exist, --out is a place for a model file that is none of the
+    inputs, and `attach(args)` (which returns the file's sha256) writes it whole only at the
+    end, so Ctrl-C leaves nothing behind."""
+    from wary.errors import Interrupted, signal_of
+
+    if not Path(args.model).is_file():
+        raise UsageError(f"--model {args.model}: no such file")
+    refuse_writing_over_inputs([args.model, *inputs], [args.out], "--out")
+    # An ensemble's file with its reference network: up to 5 members and one more network.
+    check_output_place(args.out, folder=False, need_bytes=4 * MODEL_BYTES)
+    try:
+        sha = attach(args)
+    except KeyboardInterrupt as exc:
+        raise Interrupted(signal_of(exc), f"nothing written: {args.out} is written only at the end") from None
+    print(f"{prog}: wrote {args.out} (sha256 {sha}); {use}")
+    return 0

@@ -26,14 +26,13 @@ import sys
 import tempfile
 from pathlib import Path
 
-from wary.errors import Interrupted, UsageError, signal_of
-from wary.places import check_output_place, refuse_writing_over_inputs
+from wary.errors import UsageError
+from wary.places import write_model_copy
 
 # Spawn and LiDAR seeds of the held-out runs the scales are measured on: none of the
 # collection's (0...), calibrate's (100...) or the corpus's (100... in other worlds).
 HELD_OUT_SEEDS = range(200, 204)
 HELD_OUT_TICKS = 250
-MODEL_BYTES = 4 << 20
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -157,16 +156,7 @@ def run(args: argparse.Namespace) -> int:
     for name in ("worlds", "runs", "ticks", "epochs"):
         if getattr(args, name) < 1:
             raise UsageError(f"--{name} must be at least 1, not {getattr(args, name)}")
-    if not Path(args.model).is_file():
-        raise UsageError(f"--model {args.model}: no such file")
     if args.reference_from is not None and not Path(args.reference_from).is_file():
         raise UsageError(f"--reference-from {args.reference_from}: no such file")
-    refuse_writing_over_inputs([args.model] + ([args.reference_from] if args.reference_from else []), [args.out],
-                               "--out")
-    check_output_place(args.out, folder=False, need_bytes=MODEL_BYTES)
-    try:
-        sha = attach(args)
-    except KeyboardInterrupt as exc:
-        raise Interrupted(signal_of(exc), f"nothing written: {args.out} is written only at the end") from None
-    print(f"wary reference: wrote {args.out} (sha256 {sha}); use it with --uncertainty reference")
-    return 0
+    return write_model_copy(args, attach, "wary reference", "use it with --uncertainty reference",
+                            [args.reference_from] if args.reference_from else [])

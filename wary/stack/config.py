@@ -255,11 +255,14 @@ def check(config: StackConfig, services: list[Service]) -> None:
     for name in config.options:
         if name in by_name:
             _check_options(by_name[name].command, name)
-    if "policy" in by_name and config.model:
-        from navpolicy.modelfile import ModelError, load_model
+    policy = service_config(by_name["policy"]) if "policy" in by_name else None
+    if policy is not None and config.model:
+        from navpolicy.inference import ModelError, check_estimator, load
 
+        # As the policy will take it: readable, and holding what its u needs (compose's
+        # `reference` needs a reference network), so a run never starts to stand still.
         try:
-            load_model(config.model)
+            check_estimator(policy[0].uncertainty, load(config.model))
         except (ModelError, OSError) as exc:
             raise LaunchError(f"--model: {exc}") from None
 

@@ -47,12 +47,12 @@ def what_if(model_path: Path, recordings: list[Path], phase1: Path) -> dict:
 
     from common.recording import read_messages
     from navpolicy import dataset
-    from navpolicy.modelfile import load_model
+    from navpolicy.inference import load
     from navpolicy.reference import ReferenceScales, reference_u
     from navpolicy.training import TrainConfig, held_out
     from navpolicy.uncertainty import scan_cells
 
-    m = load_model(model_path)
+    m = load(model_path)
     data = training_data(model_path, phase1)
     config = TrainConfig(**{k: m.card["training"][k] for k in TrainConfig.__dataclass_fields__})
     _, test_idx = held_out(data, config, torch.Generator().manual_seed(config.seed))
