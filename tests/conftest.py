@@ -20,9 +20,16 @@ import termios
 import time
 from pathlib import Path
 
-import msgpack
-import pytest
-import zenoh
+# Before torch loads, in this process and every one it starts: torch's intra-op threads spin
+# while they wait for each other, so with both cores busy (the suite's own services, or other
+# work beside it) a two-thread in-process pass crawls: test_policy_fleet's batched test took
+# 1,155 s at a load average of 13, and 52 s on one thread at 6. The services run one thread
+# anyway (--threads 1); a test that wants more sets it itself.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import msgpack  # noqa: E402
+import pytest  # noqa: E402
+import zenoh  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
