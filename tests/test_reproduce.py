@@ -52,9 +52,11 @@ def test_quick_reproduction_writes_a_complete_report(tmp_path, capsys):
     for r in reps:
         assert 0.9 * 16 * 5 <= r["phase2.5"]["labels"] <= 16 * 5 + 2   # one more a drive: its spawn tick
         assert set(r["q2"]["sources"]) == {"mc", "novelty", "combined", "ensemble"}
-        # Open question 1 at equal labels: as many chosen by u as drawn uniformly, as the targeted drives gave.
+        # Open question 1 at equal labels: as many chosen by u as drawn uniformly, a quarter of the
+        # rollout's states (docs/study.md), so that the two arms are different choices.
         arms = r["q1"]["arms"]
-        assert arms["uniform"]["labels"] == arms["highest u"]["labels"] == min(r["phase2.5"]["labels"], r["q1"]["visited"])
+        assert arms["uniform"]["labels"] == arms["highest u"]["labels"] == int(0.25 * r["q1"]["visited"]) > 0
+        assert arms["uniform"]["held_out_mse"] != arms["highest u"]["held_out_mse"]
         assert r["q3"]["tau_h"] >= r["q3"]["tau_m"] > 0
         for run in r["runs"]:
             assert (out / run["recording"]).exists()

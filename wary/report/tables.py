@@ -340,9 +340,9 @@ def q1(m: dict) -> str:
     return section("Open question 1: which labels should DAgger add?",
                    "`none` is the Phase 1 model; `u > 0.20` adds the Phase 2 rollout's visited states with u > 0.20, "
                    "labelled by the expert (the former Phase 2.5: the seed's gate applied to the learner's own states), "
-                   "retrained by the study's recipe; `highest u` and `uniform` add as many of the same rollout's states "
-                   "as the targeted drives labelled, the ones of highest u or drawn uniformly at random (the seed's "
-                   "question at equal labels); `targeted` is the seed's DAgger (the Phase 2.5 model, its own drives). "
+                   "retrained by the study's recipe; `highest u` and `uniform` add a quarter of the same rollout's states, "
+                   "the ones of highest u or as many drawn uniformly at random (the seed's question at equal labels); "
+                   "`targeted` is the seed's DAgger (the Phase 2.5 model, its own drives). "
                    "Score: MSE against the expert on the Phase 4 states of house and turtlebot3_world, which no model "
                    "trained on (the Phase 2.5 model drove them, which may favour it). The verdicts: d = uniform − the "
                    "other, so `reproduced` says the labels chosen by u gave the lower error.",

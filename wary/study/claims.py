@@ -138,9 +138,10 @@ def judge(reps: list[dict]) -> list[dict]:
 # The open questions' comparisons: (what, (higher, lower) of the quantity, its getter). Each is
 # paired within a repetition (same demonstrations, seeds and held-out states on both sides).
 QUESTION_COMPARISONS = (
-    ("Q1: labels chosen by u beat as many uniform ones (held-out MSE higher with uniform)", ("uniform", "highest u"),
+    ("Q1: labels chosen by u beat as many uniform ones (held-out MSE higher with uniform)",
+     ("uniform", "highest u"),
      lambda r, arm: r["q1"]["arms"][arm]["held_out_mse"]),
-    ("Q1: the seed's targeted drives beat as many uniform labels (held-out MSE higher with uniform)",
+    ("Q1: the seed's targeted drives (its own drives, more labels) beat uniform labels (held-out MSE higher with uniform)",
      ("uniform", "targeted"), lambda r, arm: r["q1"]["arms"][arm]["held_out_mse"]),
     ("Q2: a 5-member ensemble ranks the error better than MC dropout (Spearman within turtlebot3_world)",
      ("ensemble", "mc"), lambda r, e: r["q2"]["sources"][e]["spearman_u_error_tb3"]),

@@ -3,8 +3,8 @@
   Q1  which labels should DAgger add? none (the Phase 1 model), the Phase 2 rollout's visited
       states with u > 0.20 (our former Phase 2.5: the seed's gate on the learner's own states,
       retrained by the same recipe), the same rollout's K states of highest u or K states drawn
-      uniformly (the seed's open question 1 at equal labels: K is what the targeted drives
-      labelled), or the seed's targeted drives (the Phase 2.5 model); scored against the expert
+      uniformly (the seed's open question 1 at equal labels: K a quarter of the rollout's
+      states), or the seed's targeted drives (the Phase 2.5 model); scored against the expert
       on the Phase 4 states of house and turtlebot3_world, which no model trained on (the Phase
       2.5 model drove them)
   Q2  which uncertainty source? the policy service's estimators as they are (`--uncertainty
@@ -25,6 +25,7 @@ from wary.study.statistics import auroc, risk_coverage, spearman
 
 Q1_ARMS = ("none", "u > 0.20", "highest u", "uniform", "targeted")
 ESTIMATORS = ("mc", "novelty", "combined", "ensemble")
+Q1_SHARE = 0.25         # the labels of Q1's equal-budget arms, as a share of the Phase 2 rollout
 ENSEMBLE_MEMBERS = 5     # Lakshminarayanan et al. 2017's usual size, as models/ensemble.pt
 THRESHOLD_QUANTILES = (0.90, 0.99)   # learned tau_m, tau_h: u quantiles on familiar states
 
@@ -67,7 +68,9 @@ def q1_labels(rep) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     visited = dataset.load([rep.out / r["recording"] for r in rep.m["phase2"]["runs"]], cache=rep.folder / "cache")
     rng = np.random.default_rng(rep.seeds["training"])
-    budget = min(int(rep.m["phase2.5"]["labels"]), len(visited))      # the targeted drives' labels
+    # A share of the rollout, not all of it: the targeted drives label ~990 states and the
+    # rollout has ~226, so "as many" would take every state and make both arms one.
+    budget = max(1, int(Q1_SHARE * len(visited)))
     chosen = {"u > 0.20": gate(visited.u, "uncertainty", U_GATE, len(visited), rng)[0],
               "highest u": np.sort(np.argsort(-np.nan_to_num(visited.u, nan=-np.inf), kind="stable")[:budget]),
               "uniform": np.sort(rng.choice(len(visited), size=budget, replace=False))}
