@@ -108,15 +108,20 @@ def test_the_shipped_models_carry_their_bands():
         assert Predictor(model, "combined").band_problem is None
 
 
-def test_the_policy_publishes_the_bands_beside_u_over_zenoh(bus, robot, start_service, tmp_path):
-    q = {"coverage": 0.9, "normaliser": "reference_gap", "q_v": 0.25, "q_w": 1.5, "floor": 0.005, "n": 1000}
-    path = with_conformal(tmp_path / "banded.pt", {"mc": q})
+def first_answer(bus, robot, start_service, path, estimator):
+    """The policy service on `path` with `estimator`, and its message for one scan of a wall ahead."""
     out = bus.listen(f"nav/{robot}/policy")
-    svc = start_service("policy", "--model", path, "--seed", "0", "--uncertainty", "reference")
+    svc = start_service("policy", "--model", path, "--seed", "0", "--uncertainty", estimator)
     assert bus.alive(f"nav/{robot}/alive/policy", 60), svc.output()
     bus.put(f"nav/{robot}/scan", scan(1, wall_ahead()))
     m = take(out, lambda m: m.get("seq") == 1, timeout=15)
     assert m is not None, svc.output()
+    return m, svc
+
+
+def test_the_policy_publishes_the_bands_beside_u_over_zenoh(bus, robot, start_service, tmp_path):
+    q = {"coverage": 0.9, "normaliser": "reference_gap", "q_v": 0.25, "q_w": 1.5, "floor": 0.005, "n": 1000}
+    m, _ = first_answer(bus, robot, start_service, with_conformal(tmp_path / "banded.pt", {"mc": q}), "reference")
     assert isinstance(m["band_v"], float) and isinstance(m["band_w"], float) and m["u"] > 0
     assert m["band_v"] == pytest.approx(0.25 * (m["reference_gap"] + 0.005), rel=1e-12)
     assert m["band_w"] == pytest.approx(1.5 * (m["reference_gap"] + 0.005), rel=1e-12)
@@ -125,12 +130,7 @@ def test_the_policy_publishes_the_bands_beside_u_over_zenoh(bus, robot, start_se
 
 def test_a_bad_calibration_is_one_line_and_u_is_still_served(bus, robot, start_service, tmp_path):
     path = with_conformal(tmp_path / "bad.pt", {"mc": {"coverage": 0.9, "normaliser": "reference_gap"}})
-    out = bus.listen(f"nav/{robot}/policy")
-    svc = start_service("policy", "--model", path, "--seed", "0", "--uncertainty", "combined")
-    assert bus.alive(f"nav/{robot}/alive/policy", 60), svc.output()
-    bus.put(f"nav/{robot}/scan", scan(1, wall_ahead()))
-    m = take(out, lambda m: m.get("seq") == 1, timeout=15)
-    assert m is not None, svc.output()
+    m, svc = first_answer(bus, robot, start_service, path, "combined")
     assert "band_v" not in m and "band_w" not in m and math.isfinite(m["u"]) and m["uncertainty"] == "combined"
     said = [line for line in svc.output().splitlines() if "conformal" in line]
     assert len(said) == 1 and "bad conformal calibration" in said[0] and "no bands" in said[0], svc.output()
