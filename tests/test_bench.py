@@ -68,6 +68,20 @@ def test_profiling_scripts_run_and_report_each_figure():
     assert "start-up " in campaign and "workers 2, fleet 2: 2 runs, 4 simulated s in" in campaign
 
 
+def test_a_policy_pass_with_kept_memory_maps_no_new_pages():
+    """common/memory.py: with glibc's defaults every batched pass maps its buffers afresh
+    (thousands of page faults a pass); with the thresholds the services set, almost none."""
+    run = subprocess.run([sys.executable, "-m", "wary.bench.profile.malloc_cost", "--rounds", "5"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    faults = {"default": [], "kept": []}
+    for line in run.stdout.splitlines():
+        arm, rest = line.split(maxsplit=1)
+        faults[arm].append(float(rest.split(": ")[1].split(" page faults")[0]))
+    assert len(faults["default"]) == len(faults["kept"]) == 2, run.stdout
+    assert min(faults["default"]) > 500 and max(faults["kept"]) < 100, run.stdout
+
+
 def test_the_mutation_script_counts_a_targets_mutants():
     """wary/bench/mutation.py's full run is too slow for the suite; --list checks that cosmic-ray
     and the targets still fit together (a scratch copy, its session, the filters)."""

@@ -16,6 +16,7 @@ import threading
 import traceback
 from importlib.metadata import PackageNotFoundError, version
 
+from common.memory import keep_freed_memory
 from common.options import OneLineParser
 from wary.errors import CommandError, Interrupted, Terminated, UsageError, signal_exit_status, signal_of
 
@@ -102,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     command = next((a for a in argv if not a.startswith("-")), None)
     command = command if command in COMMANDS else None
     prog = f"wary {command}" if command else "wary"
+    keep_freed_memory()   # the in-process passes (calibrate, stress, the study) reuse their heap
     in_main_thread = threading.current_thread() is threading.main_thread()
     if in_main_thread:
         # SIGINT too: a command started in a script's background job inherits it ignored.

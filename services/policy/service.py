@@ -42,6 +42,7 @@ import torch
 
 from common import keys, options
 from common.bus import add_bus_args, open_session
+from common.memory import keep_freed_memory
 from common.messages import MODEL, POLICY, SCAN, scan_ranges
 from common.runtime import Input, Node, Output, RobotPublishers, Sample, ServiceRuntime, setup_logging
 from navpolicy.inference import Model, ModelError, Predictor, load
@@ -251,6 +252,7 @@ def main(argv=None) -> None:
     config, args = parse_args(argv)
     log = setup_logging("policy")
     torch.set_num_threads(config.threads)
+    keep_freed_memory()   # each pass reuses the last one's heap instead of faulting in new pages
     try:
         model = load(config.model)   # before Zenoh opens: a bad file is a plain error
         policy = Policy(config, model, log)

@@ -81,13 +81,24 @@ class Stack(launcher.Stack):
         return self.drain()
 
 
-def process_cpu_seconds(pid: int) -> float | None:
-    """CPU time (user + system) process `pid` has used so far, from /proc; None when it is gone."""
+def _proc_stat(pid: int) -> list[str] | None:
+    """/proc/PID/stat's fields from the third (state) on; None when the process is gone."""
     try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     except OSError:
         return None
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def process_cpu_seconds(pid: int) -> float | None:
+    """CPU time (user + system) process `pid` has used so far, from /proc; None when it is gone."""
+    fields = _proc_stat(pid)
+    return None if fields is None else (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def process_minor_faults(pid: int) -> int | None:
+    """Minor page faults process `pid` has taken so far, from /proc; None when it is gone."""
+    fields = _proc_stat(pid)
+    return None if fields is None else int(fields[7])
 
 
 def summarize_run(messages) -> tuple:

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from wary.bench.harness import Bench, Stack
+from wary.bench.harness import Bench, Stack, process_minor_faults
 from wary.bench.plan import BEAMS
 from wary.bench.sections.transport import scan_payload
 from wary.bench.stats import stats, value
@@ -27,6 +27,7 @@ def _fleet_run(stack: Stack, robots: int, seconds: float, deadline_s: float) -> 
                                             express=True) for n in names]
     time.sleep(0.5)   # the policy's subscription meets the new publishers
     period, ticks = 0.2, max(1, round(seconds * 5))
+    faults0 = process_minor_faults(stack.procs["policy"].pid)
     sent = np.full((robots, ticks), np.nan)
     start = time.monotonic()
     for tick in range(ticks):
@@ -36,6 +37,7 @@ def _fleet_run(stack: Stack, robots: int, seconds: float, deadline_s: float) -> 
             sent[i, tick] = time.monotonic()
             pub.put(payload)
     time.sleep(deadline_s + 0.5)
+    faults = process_minor_faults(stack.procs["policy"].pid) - faults0
     sub.undeclare()
     for pub in pubs:
         pub.undeclare()
@@ -52,6 +54,7 @@ def _fleet_run(stack: Stack, robots: int, seconds: float, deadline_s: float) -> 
     stale = int((~answered).sum() + (latency[answered] > deadline_s).sum())
     return {"robots": robots, "scans": robots * ticks, "stale": stale, "stale_pct": 100 * stale / (robots * ticks),
             "latency": stats(latency[answered] * 1e3, "ms"), "batch": stats(batches, "scans"),
+            "policy_page_faults_per_tick": faults / ticks,
             "held": stale <= 0.001 * robots * ticks}
 
 
@@ -76,4 +79,7 @@ def measure(bench: Bench) -> dict:
     if best is not None:
         figures["latency_ms"] = best["latency"]
         figures["batch_scans"] = best["batch"]
+        figures["policy_page_faults_per_tick"] = value(
+            best["policy_page_faults_per_tick"], "faults",
+            note="minor page faults of the --fleet policy per 5 Hz tick: memory a pass maps afresh (common/memory.py)")
     return figures

@@ -22,6 +22,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import resource
 import time
 
 import msgpack
@@ -55,6 +56,7 @@ class Robots:
     def __init__(self, n: int):
         import torch
 
+        from common.memory import keep_freed_memory
         from navpolicy.inference import load
         from navsim.core import Simulation
         from services.arbiter.decision import DecisionMatrix
@@ -63,6 +65,7 @@ class Robots:
         from services.safety.risk import DEFAULT_PROFILE, PROFILES
 
         torch.set_num_threads(1)   # as the stack's policy runs (services/policy --threads default)
+        keep_freed_memory()        # as the policy and trainer services run
         self.policy = Policy(PolicyConfig(seed=0, uncertainty=compose_estimator()), load(),
                              logging.getLogger("bench.floor"))
         self.sims = [Simulation(WORLD, seed=i) for i in range(n)]
@@ -123,14 +126,15 @@ def codec(*messages: dict) -> None:
 def fleet_ticks(ticks: int, ready, go, results) -> None:
     """A fleet process: FLEET_BATCH robots for `ticks` control periods, their scans in one
     batched pass each period. Says `ready` once built, waits for `go`, puts (loop wall s,
-    collisions) on `results`."""
+    collisions, minor page faults) on `results`."""
     robots = Robots(FLEET_BATCH)
     fleet_loop(robots, WARM_UP_TICKS)
     ready.put(os.getpid())
     go.wait()
-    t0 = time.perf_counter()
+    t0, faults0 = time.perf_counter(), resource.getrusage(resource.RUSAGE_SELF).ru_minflt
     fleet_loop(robots, ticks)
-    results.put((time.perf_counter() - t0, robots.collisions))
+    results.put((time.perf_counter() - t0, robots.collisions,
+                 resource.getrusage(resource.RUSAGE_SELF).ru_minflt - faults0))
 
 
 def fleet_loop(robots: Robots, ticks: int) -> None:
@@ -196,7 +200,7 @@ def start_fleet(cores: int, ticks_each: int, ready, go, results, ctx) -> list:
 
 
 def fleet(cores: int, ticks_each: int) -> tuple[float, list]:
-    """(wall s, [(loop wall s, collisions)] a process) of `cores` fleet processes at once."""
+    """(wall s, [(loop wall s, collisions, page faults)] a process) of `cores` fleet processes at once."""
     ctx = multiprocessing.get_context("spawn")   # a fresh interpreter each, as a service has
     ready, go, results = ctx.Queue(), ctx.Event(), ctx.Queue()
     workers = start_fleet(cores, ticks_each, ready, go, results, ctx)
@@ -231,8 +235,12 @@ def measure(bench: Bench) -> dict:
                                            sim_s=sim_s, wall_s=round(wall, 3),
                                            note="simulated s per wall s of every core running a fleet "
                                                 "process, no bus: bounds campaign.real_time_factor")
-    figures["fleet_ms_per_robot_tick"] = value(1e3 * max(w for w, _ in done) / (FLEET_BATCH * fleet_ticks_each), "ms",
-                                               note="the slowest fleet process's loop per robot-tick")
-    figures["collisions"] = value(collisions + sum(c for _, c in done), "",
+    figures["fleet_ms_per_robot_tick"] = value(1e3 * max(w for w, _, _ in done) / (FLEET_BATCH * fleet_ticks_each),
+                                               "ms", note="the slowest fleet process's loop per robot-tick")
+    figures["fleet_page_faults_per_tick"] = value(
+        sum(f for _, _, f in done) / (cores * fleet_ticks_each), "faults",
+        note=f"minor page faults of a fleet process per control period ({FLEET_BATCH} robots, one batched pass): "
+             "memory the pass maps afresh (common/memory.py)")
+    figures["collisions"] = value(collisions + sum(c for _, c, _ in done), "",
                                   note="contacts of every closed loop above")
     return figures
