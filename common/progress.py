@@ -30,12 +30,16 @@ class LiveLine:
         self._last = -float("inf")
         self._lock = threading.Lock()
 
+    @staticmethod
+    def width() -> int:
+        """Characters a status line may take on this terminal (the last column left free)."""
+        return shutil.get_terminal_size((100, 24)).columns - 1
+
     def show(self, text: str, force: bool = False) -> None:
         """The status is now `text` (written now on a terminal; elsewhere when due or forced)."""
         with self._lock:
             if self.tty:
-                width = shutil.get_terminal_size((100, 24)).columns - 1
-                self._text = text[:width]
+                self._text = text[:self.width()]
                 self.stream.write(CLEAR_LINE + self._text)
             elif force or self.clock() - self._last >= self.every_s:
                 self._last = self.clock()
@@ -101,8 +105,10 @@ class Progress:
                 f"ETA {_seconds(eta) if eta is not None else '?'}" + (f"  {note}" if note else ""))
         if not self.line.tty:
             return body
-        filled = int(BAR * self.done / self.total) if self.total else BAR
-        return f"[{'#' * filled}{'.' * (BAR - filled)}] {body}"
+        # The bar gives way before the words: on an 80-column terminal the ETA still shows.
+        bar = max(4, min(BAR, self.line.width() - len(body) - 3))
+        filled = int(bar * self.done / self.total) if self.total else bar
+        return f"[{'#' * filled}{'.' * (bar - filled)}] {body}"
 
     def step(self, n: int = 1, note: str = "") -> None:
         self.update(self.done + n, note)

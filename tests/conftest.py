@@ -145,8 +145,10 @@ def in_terminal(argv: list[str], timeout: float = 120.0, env: dict | None = None
     master, slave = pty.openpty()
     # A new pseudo-terminal is 0 x 0; a person's has a size (progress bars fit to it).
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    # The terminal's size is its own: not the COLUMNS and LINES pytest-xdist gives its workers.
+    inherited = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}
     proc = subprocess.Popen(argv, cwd=ROOT, stdin=slave, stdout=slave, stderr=slave,
-                            env={**os.environ, **(env or {})})
+                            env={**inherited, **(env or {})})
     os.close(slave)
     out, end = b"", time.monotonic() + timeout
     try:

@@ -69,7 +69,7 @@ def test_profiling_scripts_run_and_report_each_figure():
 
 
 def test_a_policy_pass_with_kept_memory_maps_no_new_pages():
-    """common/memory.py: with glibc's defaults every batched pass maps its buffers afresh
+    """common/process.py: with glibc's defaults every batched pass maps its buffers afresh
     (thousands of page faults a pass); with the thresholds the services set, almost none."""
     run = subprocess.run([sys.executable, "-m", "wary.bench.profile.malloc_cost", "--rounds", "5"], cwd=ROOT,
                          capture_output=True, text=True, timeout=300)

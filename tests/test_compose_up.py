@@ -31,6 +31,10 @@ import pytest
 
 from common.recording import TruncatedRecordingWarning, read_messages
 
+# One worker runs the whole module (pytest-xdist, --dist loadgroup):
+# the compose stack is brought up once, by the module's fixture.
+pytestmark = pytest.mark.xdist_group("compose_up")
+
 ROOT = Path(__file__).resolve().parents[1]
 SERVICES = ("policy", "safety", "arbiter", "expert", "recorder", "trainer", "sim")
 ROBOT = "tb3"

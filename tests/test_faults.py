@@ -27,6 +27,10 @@ from common.messages import MessageError
 from common.recording import TruncatedRecordingWarning, decode, read_messages
 from tests.conftest import ROOT, Bus, ServiceProcess, take
 
+# One worker runs the whole module (pytest-xdist, --dist loadgroup): its services are started
+# once, by the module's fixture.
+pytestmark = pytest.mark.xdist_group("faults")
+
 # The launcher's rendezvous in a process of its own (so that it can be killed), answering
 # which peers are connected to it.
 ROUTER = """
@@ -354,6 +358,7 @@ import argparse, time
 from common.bus import add_bus_args, open_session
 from common.messages import POLICY, SCAN
 from common.runtime import Input, Node, Output, ServiceRuntime
+
 p = argparse.ArgumentParser()
 p.add_argument("--delay", type=float)
 add_bus_args(p)

@@ -32,9 +32,10 @@ from services.recorder.recorder import publish_time
 from services.safety.risk import PROFILES, risk_from_scan
 from tests.conftest import Bus, ServiceProcess, take
 
-# Extreme finite inputs make numpy warn about overflow on the way to a valid answer; the
-# answer is what is checked.
-pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
+# One worker runs the whole module (pytest-xdist, --dist loadgroup): its services are started
+# once, by the module's fixtures. Extreme finite inputs make numpy warn about overflow on the
+# way to a valid answer; the answer is what is checked.
+pytestmark = [pytest.mark.xdist_group("fuzz"), pytest.mark.filterwarnings("ignore::RuntimeWarning")]
 # Scans of up to 2000 beams can exhaust hypothesis's buffer, which it counts as filtering.
 SLOW_OK = [HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large,
            HealthCheck.function_scoped_fixture]

@@ -85,3 +85,22 @@ def test_no_eta_is_extrapolated_from_a_sliver_of_the_work():
     clock.now += 1.0
     bar.update(60.0, "[2/10 inference] start")   # a tenth of it in 1 s: a real estimate
     assert "ETA 0:09" in log.getvalue().splitlines()[-1], log.getvalue()
+
+
+class Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_on_an_80_column_terminal_the_bar_gives_way_and_the_eta_shows(monkeypatch):
+    monkeypatch.setenv("COLUMNS", "80")
+    out, clock = Terminal(), Clock()
+    bar = Progress("wary collect", 3, "simulated s", stream=out, clock=clock)
+    clock.now += 2.0
+    bar.update(1.5, "run 1/1")
+    frame = out.getvalue().split("\r\x1b[K")[-1]
+    assert len(frame) <= 79 and frame.startswith("[") and "] wary collect: 2/3 simulated s (50%)" in frame, frame
+    assert frame.endswith("ETA 0:02  run 1/1"), frame
+    monkeypatch.setenv("COLUMNS", "200")     # room enough: the whole 24-cell bar
+    bar.update(3)
+    assert out.getvalue().split("\r\x1b[K")[-1].startswith("[" + "#" * 24 + "] wary collect: 3/3"), out.getvalue()

@@ -236,6 +236,8 @@ def _listening_on(port: int) -> set[str]:
     return found
 
 
+# The viewer's ports are fixed (9090, 9876): its tests share one worker, one at a time.
+@pytest.mark.xdist_group("rerun_web_ports")
 @pytest.mark.parametrize("bind, address", [(None, "0100007F"), ("0.0.0.0", "00000000")])
 def test_the_web_viewer_binds_loopback_unless_asked(tmp_path, bind, address):
     run = tmp_path / "run.mcap"
@@ -258,6 +260,7 @@ def test_the_web_viewer_binds_loopback_unless_asked(tmp_path, bind, address):
     assert not _listening_on(9090) and not _listening_on(9876), "the viewer ends with the replay"
 
 
+@pytest.mark.xdist_group("rerun_web_ports")
 def test_the_web_viewer_ends_when_the_replay_is_killed(tmp_path):
     run = tmp_path / "run.mcap"
     write_run(run)

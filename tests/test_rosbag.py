@@ -17,6 +17,10 @@ from navpolicy.dataset import extract
 from wary import cli
 from wary.export_rosbag2 import laser_scan, twist_of
 
+# One worker runs the whole module (pytest-xdist, --dist loadgroup):
+# its bag is written once, by the module's fixture.
+pytestmark = pytest.mark.xdist_group("rosbag")
+
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):

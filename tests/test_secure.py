@@ -28,6 +28,10 @@ from common.secure import client_config, issue
 from wary.stack import Stack, StackConfig, plan_services
 from wary.stack import run as run_stack
 
+# One worker runs the whole module (pytest-xdist, --dist loadgroup):
+# its certificates and router are made once, by the module's fixture.
+pytestmark = pytest.mark.xdist_group("secure")
+
 
 def identity_session(path: Path, mode: str | None = None) -> zenoh.Session:
     conf = zenoh_config([], [], False, str(path))

@@ -21,6 +21,10 @@ from services.expert.controller import command_from_scan
 from tests.conftest import ROOT
 from worlds.generate import generate_world, write_world
 
+# One worker runs the whole module (pytest-xdist, --dist loadgroup):
+# its worlds are generated once, by the module's fixture.
+pytestmark = pytest.mark.xdist_group("worlds_generate")
+
 SEEDS = range(10)
 DOOR_MIN, DOOR_MAX = 0.5, 0.8        # m, issue 14
 ROBOT_HALF_WIDTH = 0.10              # m, a 0.2 m wide robot

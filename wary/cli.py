@@ -16,8 +16,8 @@ import threading
 import traceback
 from importlib.metadata import PackageNotFoundError, version
 
-from common.memory import keep_freed_memory
 from common.options import OneLineParser
+from common.process import exit_without_teardown, keep_freed_memory
 from wary.errors import CommandError, Interrupted, Terminated, UsageError, signal_exit_status, signal_of
 
 COMMANDS = {
@@ -145,5 +145,15 @@ def main(argv: list[str] | None = None) -> int:
                 signal.signal(signum, handler)
 
 
+def run() -> None:
+    """The `wary` command: main(), then an exit that skips torch's second of teardown
+    (common.runtime.exit_without_teardown)."""
+    try:
+        status = main()
+    except SystemExit as exc:   # --help, and what main lets through: the status it carries
+        status = exc.code
+    exit_without_teardown(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -42,8 +42,8 @@ import torch
 
 from common import keys, options
 from common.bus import add_bus_args, open_session
-from common.memory import keep_freed_memory
 from common.messages import MODEL, POLICY, SCAN, scan_ranges
+from common.process import keep_freed_memory
 from common.runtime import Input, Node, Output, RobotPublishers, Sample, ServiceRuntime, setup_logging
 from navpolicy.inference import Model, ModelError, Predictor, load
 from services.policy.config import PolicyConfig

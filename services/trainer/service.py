@@ -36,8 +36,8 @@ from pathlib import Path
 
 from common import keys, options
 from common.bus import add_bus_args, open_session
-from common.memory import keep_freed_memory
 from common.messages import MODEL, MessageError, unpack_map
+from common.process import keep_freed_memory
 from common.runtime import Node, Output, ServiceRuntime
 from navpolicy import dataset
 from navpolicy.carry import carry, reference_source
@@ -231,7 +231,7 @@ def parse_args(argv=None) -> tuple[TrainerConfig, argparse.Namespace]:
 
 def main(argv=None) -> None:
     config, args = parse_args(argv)
-    keep_freed_memory()   # each batch reuses the last one's heap (common/memory.py)
+    keep_freed_memory()   # each batch reuses the last one's heap (common/process.py)
     if config.reference_from is not None and not Path(config.reference_from).is_file():
         raise SystemExit(f"error: --reference-from {config.reference_from}: no such file")
     trainer = Trainer(config, args.robot)

@@ -1,6 +1,6 @@
 """What glibc's malloc defaults cost a batched pass: page faults and CPU per pass of the
 policy's whole answer (Predictor.predict, T = 20, the shipped u) over a fleet's scans, in a
-fresh process with glibc's defaults and in one with common.memory.keep_freed_memory(), as
+fresh process with glibc's defaults and in one with common.process.keep_freed_memory(), as
 the policy service runs (docs/performance.md, "Memory churn"):
 
     .venv/bin/python -m wary.bench.profile.malloc_cost [--robots 8] [--rounds 40] [--estimator reference]
@@ -24,7 +24,7 @@ WARM_UP_PASSES = 5   # torch's first calls pick kernels and grow the heap: not c
 def one_arm(arm: str, robots: int, rounds: int, estimator: str) -> dict:
     """Page faults and CPU ms a pass, in this process, with glibc's defaults or kept memory."""
     if arm == "kept":
-        from common.memory import keep_freed_memory
+        from common.process import keep_freed_memory
         if not keep_freed_memory():
             raise SystemExit("error: this C library has no mallopt (it is not glibc): nothing to compare")
     import numpy as np

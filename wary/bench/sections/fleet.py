@@ -81,5 +81,5 @@ def measure(bench: Bench) -> dict:
         figures["batch_scans"] = best["batch"]
         figures["policy_page_faults_per_tick"] = value(
             best["policy_page_faults_per_tick"], "faults",
-            note="minor page faults of the --fleet policy per 5 Hz tick: memory a pass maps afresh (common/memory.py)")
+            note="minor page faults of the --fleet policy per 5 Hz tick: memory a pass maps afresh (common/process.py)")
     return figures

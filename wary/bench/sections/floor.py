@@ -56,7 +56,7 @@ class Robots:
     def __init__(self, n: int):
         import torch
 
-        from common.memory import keep_freed_memory
+        from common.process import keep_freed_memory
         from navpolicy.inference import load
         from navsim.core import Simulation
         from services.arbiter.decision import DecisionMatrix
@@ -240,7 +240,7 @@ def measure(bench: Bench) -> dict:
     figures["fleet_page_faults_per_tick"] = value(
         sum(f for _, _, f in done) / (cores * fleet_ticks_each), "faults",
         note=f"minor page faults of a fleet process per control period ({FLEET_BATCH} robots, one batched pass): "
-             "memory the pass maps afresh (common/memory.py)")
+             "memory the pass maps afresh (common/process.py)")
     figures["collisions"] = value(collisions + sum(c for _, c, _ in done), "",
                                   note="contacts of every closed loop above")
     return figures

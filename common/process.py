@@ -1,4 +1,7 @@
-"""glibc's malloc told to keep the memory a batched pass frees, instead of handing it back.
+"""How a wary process starts and ends: two things the interpreter's defaults get wrong for it.
+
+keep_freed_memory: glibc's malloc told to keep the memory a batched pass frees, instead of
+handing it back.
 
 A T = 20 pass over a batch of scans allocates activations of several MiB and frees them
 at the end of the pass. glibc serves an allocation above its mmap threshold (128 KiB at
@@ -11,11 +14,19 @@ with the thresholds below (`python -m wary.bench.profile.malloc_cost` reruns it)
 
 The price is memory: a process keeps up to TRIM_THRESHOLD of freed heap mapped (its peak
 stays its RSS), which is what a service that runs the same pass five times a second wants.
+
+exit_without_teardown: the end of a program whose work is done, without the second that
+torch's teardown takes.
 """
 from __future__ import annotations
 
+import atexit
 import ctypes
 import ctypes.util
+import logging
+import os
+import sys
+import threading
 
 # mallopt's parameter numbers (glibc's malloc.h).
 M_TRIM_THRESHOLD = -1
@@ -36,3 +47,23 @@ def keep_freed_memory() -> bool:
         return False
     mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
     return bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)) and bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD))
+
+
+def exit_without_teardown(status: int | None = 0) -> None:
+    """End a program whose main has returned, its sessions closed and its files written, as
+    the interpreter would (wait for its non-daemon threads, run the atexit handlers, flush)
+    but without the interpreter's teardown. With torch loaded that teardown (its libraries'
+    static destructors) took 1.1-1.2 s after the last atexit handler (AMD EPYC, 2 cores,
+    load 4; 0.01 s without torch), and a policy's exit 2.2 s under load 8: more than the
+    contract's 2 s from SIGTERM to exit, for a service whose own shutdown took 40 ms."""
+    for thread in threading.enumerate():
+        if thread is not threading.main_thread() and not thread.daemon:
+            thread.join()
+    atexit._run_exitfuncs()
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if isinstance(status, str):   # what sys.exit("message") does
+        print(status, file=sys.stderr, flush=True)
+        status = 1
+    os._exit(status or 0)
