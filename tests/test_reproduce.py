@@ -61,6 +61,9 @@ def test_quick_reproduction_writes_a_complete_report(tmp_path, capsys):
         for run in r["runs"]:
             assert (out / run["recording"]).exists()
     assert set(m["system"]["shipped"]) == {"turtlebot3_world", "house"}
+    # The shipped runs are labelled with the u they ran with: compose.yaml's `reference` (README).
+    assert m["system"]["shipped_estimator"] == "reference"
+    assert "(shield on, `--uncertainty reference`, as the runs recorded it)" in report
     for name in m["figures"]:
         assert (out / name).stat().st_size > 1000 and f"]({name})" in report
 

@@ -25,8 +25,24 @@ def stale_stops(out: Path) -> dict:
             "runs_with_any": {k: v for k, v in per_run.items() if v}}
 
 
+def shipped_estimator(out: Path, m: dict) -> str:
+    """The u the shipped model's runs computed, as each run's config.json recorded its policy's
+    command (compose.yaml's at the time of the run, which a later compose.yaml may not be)."""
+    from common.options import from_argv
+    from services.policy.config import PolicyConfig
+
+    used = set()
+    for world in m["system"]["shipped"].values():
+        for run in world["runs"]:
+            config = json.loads(((out / run["recording"]).parent / "config.json").read_text())
+            policy = next(c for c in config["services"] if "services.policy" in c)
+            used.add(from_argv(PolicyConfig, policy[policy.index("services.policy") + 1:])[0].uncertainty)
+    return ", ".join(sorted(used))
+
+
 def write(out: Path, m: dict, series: dict) -> None:
     m["stale_or_invalid_stops"] = stale_stops(out)
+    m["system"]["shipped_estimator"] = shipped_estimator(out, m)
     made = figures.all_figures(out, m, series)
     m["figures"] = [name for name, _ in made]
     (out / "metrics.json").write_text(json.dumps(m, indent=1, default=float))

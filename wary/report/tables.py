@@ -219,8 +219,9 @@ def table5(m: dict) -> str:
     verdict = [c for c in m["claims"][regimes(m)[0]] if c["claim"].startswith(("Table 5", "u ("))]
     return (f"## Phase 4: three worlds (the seed's Table 5)\n\nThe Phase 2.5 model, {m['plan']['env_spawns']} "
             f"seeded spawns x {m['plan']['deploy_s']:.0f} s per world per repetition, driven with MC dropout's u "
-            f"(the seed's). The `{DEFAULT_ESTIMATOR}` rows are the estimator the stack ships (`--uncertainty "
-            f"{DEFAULT_ESTIMATOR}`, chosen by `wary calibrate`), computed offline on the same states (open question 2). "
+            f"(the seed's). The `{DEFAULT_ESTIMATOR}` rows are the policy service's default estimator (`--uncertainty "
+            f"{DEFAULT_ESTIMATOR}`: MC dropout with novelty), computed offline on the same states (open question 2); "
+            f"the stack as compose.yaml runs it uses `{m['system']['shipped_estimator']}` (the shield section). "
             f"Orderings: see the verdicts ({', '.join(c['claim'] for c in verdict)}).\n\n"
             + table(["world", "quantity", "seed"] + regimes(m), rows) + "\n")
 
@@ -258,7 +259,7 @@ def shield(m: dict) -> str:
                   fmt(tmean(t["table"], "mean_final_speed"))] for w, t in ship.items()]
     return ("## The shield (issue #14): the shipped model, and the speed each configuration gives up to it\n\n"
             f"The shipped model (models/default.pt) with the stack as compose.yaml runs it (shield on, "
-            f"`--uncertainty combined`), {m['plan']['shipped_spawns']} seeded spawns x {m['plan']['deploy_s']:.0f} s "
+            f"`--uncertainty {m['system']['shipped_estimator']}`, as the runs recorded it), {m['plan']['shipped_spawns']} seeded spawns x {m['plan']['deploy_s']:.0f} s "
             "per world:\n\n" + table(["world", "runs", "collisions", "min clearance (m)", "speed given up to the shield %",
                                        "ticks the shield changed %", "final speed (m/s)"], ship_rows)
             + "\n\nIn the study's runs (speed given up % / ticks changed %, mean [95%] over repetitions; 0 by construction with the "

@@ -85,8 +85,9 @@ def table5_claims(reps: list[dict]) -> list[dict]:
 
 
 def unfamiliarity_claims(reps: list[dict]) -> list[dict]:
-    """Not a table of the seed's but its premise, as issue #15 measures it: u, from the estimator
-    the stack ships, is higher in the worlds the model never saw (Phase 4's states, offline)."""
+    """Not a table of the seed's but its premise, as issue #15 measures it: u, from the policy
+    service's default estimator, is higher in the worlds the model never saw (Phase 4's
+    states, offline)."""
     parts = ordering(reps, [("house", TB3), ("empty", TB3)],
                      lambda r, w: r["q2"]["sources"][DEFAULT_ESTIMATOR]["u_mean"][w])
     return [claim(f"u ({DEFAULT_ESTIMATOR}) is higher in house and empty, never trained on, than in {TB3}",
