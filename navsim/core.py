@@ -90,6 +90,20 @@ class _RobotIndex:
         return best, nearest
 
 
+def physics_step(dt: float, period: float) -> float:
+    """`dt` when it is a usable physics step for a control `period`: positive and a whole
+    number of steps to the period, so that a tick is still exactly one period; ValueError
+    saying what it wants otherwise."""
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= period):
+        raise ValueError(f"the physics step must be a positive number of seconds up to the control period "
+                         f"({period:g} s), got {dt!r}")
+    steps = period / dt
+    if abs(steps - round(steps)) > 1e-6 * steps:
+        raise ValueError(f"the physics step {dt:g} s does not divide the control period {period:g} s into whole "
+                         f"steps (e.g. 0.001, 0.002, 0.004, 0.005, 0.01)")
+    return float(dt)
+
+
 def _yaw(quat) -> float:
     w, x, y, z = quat
     return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
@@ -102,15 +116,17 @@ class Simulation:
     Raises WorldError for an unusable world and SpawnError for a spawn inside an obstacle.
     """
 
-    def __init__(self, world: str, spawn: tuple | None = None, seed: int = 0, rate: float = tb3.CONTROL_RATE):
+    def __init__(self, world: str, spawn: tuple | None = None, seed: int = 0, rate: float = tb3.CONTROL_RATE,
+                 physics_dt: float = worlds.TIMESTEP):
         if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
             raise ValueError(f"rate must be a positive number of Hz, got {rate!r}")
         self.world = str(world)
         self.model = worlds.build_model(world)
+        self.model.opt.timestep = physics_step(physics_dt, 1.0 / rate)
         self.data = mujoco.MjData(self.model)
         self.rate = float(rate)
         self.period = 1.0 / self.rate
-        self._substeps = max(1, round(self.period / self.model.opt.timestep))
+        self._substeps = round(self.period / self.model.opt.timestep)
         self._robot = _RobotIndex(self.model)
         self._rng = np.random.default_rng(seed)
         spawn = worlds.default_spawn(world) if spawn is None else spawn

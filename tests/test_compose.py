@@ -189,11 +189,13 @@ def test_print_config_shows_every_option_of_every_service_and_starts_nothing(tmp
     from services.sim.config import SimConfig
 
     done = subprocess.run([sys.executable, "-m", "wary.cli", "up", "--print-config", "--mode", "safety", "--lockstep",
-                           "--runs", str(tmp_path)], capture_output=True, text=True, timeout=120, cwd=ROOT)
+                           "--physics-dt", "0.005", "--runs", str(tmp_path)], capture_output=True, text=True,
+                          timeout=120, cwd=ROOT)
     assert done.returncode == 0, done.stderr
     shown = yaml.safe_load(done.stdout)
     assert list(shown) == [s.name for s in _plan()]
     assert (shown["arbiter"]["mode"], shown["arbiter"]["deadline"], shown["policy"]["uncertainty"]) == \
         ("safety", 0.5, "reference")
+    assert shown["sim"]["physics_dt"] == 0.005
     assert list(shown["sim"]) == [f.name for f in dataclasses.fields(SimConfig)]
     assert list(tmp_path.iterdir()) == [], "a run folder was made"

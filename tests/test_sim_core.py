@@ -113,6 +113,27 @@ def test_drives_straight_at_the_commanded_speed():
     assert sim.velocity()[0] == pytest.approx(0.2, rel=0.02)
 
 
+@pytest.mark.parametrize("dt", [0.005, 0.01])
+def test_a_coarser_physics_step_keeps_the_period_and_the_commanded_speed(dt):
+    sim = Simulation("turtlebot3_world", seed=1, physics_dt=dt)
+    assert sim.model.opt.timestep == dt
+    for _ in range(30):
+        assert sim.step(0.2, 0.0) == []
+    assert sim.data.time == pytest.approx(30 * 0.2)         # MuJoCo's clock: a tick is still one 5 Hz period
+    assert sim.velocity()[0] == pytest.approx(0.2, rel=0.02)
+
+
+@pytest.mark.parametrize("dt, says", [(0.003, "does not divide the control period"), (0.0, "positive"),
+                                      (0.25, "up to the control period"), (float("nan"), "positive")])
+def test_a_physics_step_that_does_not_fit_the_period_is_refused(dt, says):
+    from services.sim.config import SimConfig
+
+    with pytest.raises(ValueError, match=says):
+        Simulation("turtlebot3_world", physics_dt=dt)
+    with pytest.raises(ValueError, match="^--physics-dt: .*" + says):
+        SimConfig(physics_dt=dt)
+
+
 # The Burger's limits as the README gives them (ROBOTIS e-Manual; the seed's Gazebo model's
 # acceleration), written here rather than read from common.robot.
 MAX_V, MAX_W, MAX_ACCEL = 0.22, 2.84, 1.0

@@ -91,6 +91,7 @@ def test_bad_options_fail_before_anything_starts(tmp_path):
     (["--spawn=5,5,0"], "outside the walls"),             # beyond its hexagonal wall
     (["--duration", "-5"], "--duration"),
     (["--model", "GARBAGE"], "--model"),
+    (["--physics-dt", "0.003"], "--physics-dt: the physics step 0.003 s does not divide the control period 0.2 s"),
     # The secure router takes the run's own identities only; a ROS 2 graph's router is none.
     (["--secure", "--ros2", "--connect", "tcp/127.0.0.1:9"], "--secure and --ros2 together"),
 ])

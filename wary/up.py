@@ -90,6 +90,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds to run, then stop everything (0 = until Ctrl-C)")
     p.add_argument("--lockstep", action="store_true",
                    help="the sim waits for each command instead of running on the wall clock")
+    p.add_argument("--physics-dt", type=float, metavar="S",
+                   help="the sim's physics step, a whole divisor of the 0.2 s period: larger is faster and coarser "
+                        "(default: the sim's 0.002; docs/robot.md, \"The physics step\")")
     p.add_argument("--mode", choices=MODES,
                    help="the arbiter's mode: the seed's ablation configurations (default: compose's, full)")
     p.add_argument("--samples", type=int, help="MC-dropout passes T of the policy (default: the policy's, 20)")
@@ -215,8 +218,9 @@ def config_from(args: argparse.Namespace) -> StackConfig:
         if not sep or not host or not port.isdigit() or not 0 <= int(port) <= 65535:
             raise LaunchError(f"--foxglove {args.foxglove!r}: write HOST:PORT, e.g. 127.0.0.1:8765")
     return StackConfig(world=args.world, spawn=args.spawn, seed=args.seed, duration=args.duration,
-                       lockstep=args.lockstep, mode=args.mode, model=args.model, samples=args.samples,
-                       robot=args.robot, only=names(args.only), skip=names(args.skip), replace=replace,
+                       lockstep=args.lockstep, physics_dt=args.physics_dt, mode=args.mode, model=args.model,
+                       samples=args.samples, robot=args.robot, only=names(args.only), skip=names(args.skip),
+                       replace=replace,
                        compose=Path(args.compose), rerun=args.rerun, rerun_bind=args.bind, options=given,
                        secure=args.secure, ros2=tuple(args.connect or [ROS2_ROUTER]) if args.ros2 else (),
                        ros2_domain=args.domain, foxglove=args.foxglove)

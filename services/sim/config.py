@@ -8,7 +8,8 @@ from dataclasses import dataclass, replace
 from common import robot as tb3
 from common.contract import DEFAULT_WORLD
 from common.options import option
-from navsim.world import WORLDS
+from navsim.core import physics_step
+from navsim.world import TIMESTEP, WORLDS
 
 DRIVES = ("cmd_vel", "expert")
 
@@ -48,6 +49,9 @@ class SimConfig:
                                           "(none: run until stopped)", metavar="S")
     cmd_timeout: float = option(0.5, "wall-clock mode: stop the robot when no command came for this long",
                                 metavar="S")
+    physics_dt: float = option(TIMESTEP, "MuJoCo's physics step, a whole divisor of the control period: larger is "
+                                         "faster and coarser (docs/robot.md, \"The physics step\", measures both; "
+                                         "the study's figures are at the default)", metavar="S")
 
     def __post_init__(self):
         if self.drive not in DRIVES:
@@ -56,6 +60,10 @@ class SimConfig:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ValueError(f"--{name.replace('_', '-')} must be a positive number, got {value}")
+        try:
+            physics_step(self.physics_dt, 1 / self.rate)
+        except ValueError as exc:
+            raise ValueError(f"--physics-dt: {exc}") from None
         if self.fleet is not None:
             given = [name for name in ("world", "spawn", "seed", "duration") if getattr(self, name) is not None]
             if given:

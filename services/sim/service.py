@@ -318,12 +318,13 @@ def main(argv: list[str] | None = None) -> int:
             sims = []
             for e in read_fleet(config.fleet):
                 try:
-                    sims.append((e, Simulation(e.world, spawn=e.spawn, seed=e.seed, rate=config.rate)))
+                    sims.append((e, Simulation(e.world, spawn=e.spawn, seed=e.seed, rate=config.rate,
+                                                physics_dt=config.physics_dt)))
                 except (WorldError, SpawnError) as exc:
                     raise ValueError(f"--fleet {config.fleet}: robot {e.robot}: {exc}") from None
         else:
             sim = Simulation(config.world, spawn=parse_spawn(config.spawn) if config.spawn is not None else None,
-                             seed=config.seed, rate=config.rate)
+                             seed=config.seed, rate=config.rate, physics_dt=config.physics_dt)
     except (WorldError, SpawnError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

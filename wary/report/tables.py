@@ -259,7 +259,8 @@ def shield(m: dict) -> str:
                   fmt(tmean(t["table"], "mean_final_speed"))] for w, t in ship.items()]
     return ("## The shield (issue #14): the shipped model, and the speed each configuration gives up to it\n\n"
             f"The shipped model (models/default.pt) with the stack as compose.yaml runs it (shield on, "
-            f"`--uncertainty {m['system']['shipped_estimator']}`, as the runs recorded it), {m['plan']['shipped_spawns']} seeded spawns x {m['plan']['deploy_s']:.0f} s "
+            f"`--uncertainty {m['system']['shipped_estimator']}`, as the runs recorded it), "
+            f"{m['plan']['shipped_spawns']} seeded spawns x {m['plan']['deploy_s']:.0f} s "
             "per world:\n\n" + table(["world", "runs", "collisions", "min clearance (m)", "speed given up to the shield %",
                                        "ticks the shield changed %", "final speed (m/s)"], ship_rows)
             + "\n\nIn the study's runs (speed given up % / ticks changed %, mean [95%] over repetitions; 0 by construction with the "

@@ -41,6 +41,7 @@ class StackConfig:
     seed: int = 0                     # sim --seed (LiDAR noise) and policy --seed (dropout masks)
     duration: float = 60.0            # simulated seconds, then the sim ends the run; 0: until stopped
     lockstep: bool = False            # the sim waits for each command (and the arbiter's deadline is 0.5 s)
+    physics_dt: float | None = None   # sim --physics-dt (None: the sim's 2 ms)
     mode: str | None = None           # arbiter --mode (None: compose's)
     model: str | None = None          # policy --model (None: the shipped one)
     samples: int | None = None        # policy --samples
@@ -94,7 +95,8 @@ def _settings(config: StackConfig, service: str, run_dir: Path | None) -> dict[s
     the services run in the project's folder, not in the caller's."""
     c = config
     out: dict[str, dict[str, Any]] = {
-        "sim": dict(world=c.world, spawn=c.spawn, seed=c.seed, duration=c.duration or None, lockstep=c.lockstep or None),
+        "sim": dict(world=c.world, spawn=c.spawn, seed=c.seed, duration=c.duration or None, lockstep=c.lockstep or None,
+                    physics_dt=c.physics_dt),
         "policy": dict(seed=c.seed, samples=c.samples, model=str(Path(c.model).absolute()) if c.model else None),
         "arbiter": dict(mode=c.mode, deadline=LOCKSTEP_ARBITER_DEADLINE_S if c.lockstep else None),
         "recorder": dict(out=str(run_dir.absolute()) if run_dir is not None else None,
