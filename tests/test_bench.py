@@ -66,6 +66,9 @@ def test_profiling_scripts_run_and_report_each_figure():
     campaign = script("campaign_cost", "--duration", "2", "--runs", "2", "--workers", "2", "--fleets", "2")
     assert all(f"  {s} " in campaign for s in ("policy", "safety", "arbiter", "recorder"))
     assert "start-up " in campaign and "workers 2, fleet 2: 2 runs, 4 simulated s in" in campaign
+    physics = script("physics_dt", "--seconds", "2", "--worlds", "turtlebot3_world", "--steps", "0.002,0.01")
+    assert physics.splitlines()[0] == "3 runs of 2 simulated s a step, reference 2 ms", physics
+    assert "    2 ms: " in physics and "path 0.000 m (max 0.000)" in physics and "   10 ms: " in physics
 
 
 def test_a_policy_pass_with_kept_memory_maps_no_new_pages():
