@@ -40,8 +40,10 @@ def test_quick_reproduction_writes_a_complete_report(tmp_path, capsys):
 
     # The rows: the uniform labels and the ensemble, each beside the others, with verdicts.
     assert re.search(r"^\| uniform \| \d+", report, re.M) and re.search(r"^\| ensemble \| [\d.]+", report, re.M)
+    # ... and compose.yaml's own u (README: `--uncertainty reference`) beside MC dropout.
+    assert re.search(r"^\| reference \| [\d.]+", report, re.M)
     questions = m["questions"]["teleop-like"]
-    assert len(questions) == 4 and {q["verdict"] for q in questions} <= VERDICTS
+    assert len(questions) == 6 and {q["verdict"] for q in questions} <= VERDICTS
     claims = m["claims"]["teleop-like"]
     assert {c["verdict"] for c in claims} <= VERDICTS and len(claims) >= 12
     assert any(c["claim"].startswith("Table 6") and len(c["parts"]) == 5 for c in claims)
@@ -51,7 +53,7 @@ def test_quick_reproduction_writes_a_complete_report(tmp_path, capsys):
     assert reps[0]["phase1"]["card"]["data_sha256"] != reps[1]["phase1"]["card"]["data_sha256"]
     for r in reps:
         assert 0.9 * 16 * 5 <= r["phase2.5"]["labels"] <= 16 * 5 + 2   # one more a drive: its spawn tick
-        assert set(r["q2"]["sources"]) == {"mc", "novelty", "combined", "ensemble"}
+        assert set(r["q2"]["sources"]) == {"mc", "novelty", "combined", "reference", "ensemble"}
         # Open question 1 at equal labels: as many chosen by u as drawn uniformly, a quarter of the
         # rollout's states (docs/study.md), so that the two arms are different choices.
         arms = r["q1"]["arms"]

@@ -9,7 +9,7 @@ from common.contract import DEFAULT_WORLD as TB3
 from common.contract import U_HIGH, U_MEDIUM
 from wary.study import seed
 from wary.study.phases import SEED_ABLATIONS
-from wary.study.questions import ESTIMATORS, Q1_ARMS
+from wary.study.questions import Q1_ARMS, asked_estimators
 from wary.study.seed import U_GATE
 from wary.study.statistics import mean_ci
 
@@ -139,8 +139,9 @@ def q2_sources(out: Path, m: dict, series: dict):
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
     for ax, key in zip(axes, ("auroc_house_vs_tb3", "auroc_empty_vs_tb3")):
-        groups = {g: [[r["q2"]["sources"][e][key] for r in m["reps"][g]] for e in ESTIMATORS] for g in m["regimes"]}
-        _bars(ax, list(ESTIMATORS), groups)
+        asked = asked_estimators(m)
+        groups = {g: [[r["q2"]["sources"][e][key] for r in m["reps"][g]] for e in asked] for g in m["regimes"]}
+        _bars(ax, asked, groups)
         ax.axhline(0.5, color="k", ls=":", lw=0.8)
         ax.set_title(key.replace("_", " "), fontsize=9)
     axes[0].legend(fontsize=7)

@@ -10,7 +10,7 @@ from navpolicy.uncertainty import DEFAULT_ESTIMATOR
 from wary.report.format import NA, ci, clearance, fmt, over, seed_cell, table, tmean
 from wary.study import seed
 from wary.study.phases import ABLATIONS
-from wary.study.questions import ESTIMATORS, Q1_ARMS, THRESHOLD_QUANTILES
+from wary.study.questions import Q1_ARMS, THRESHOLD_QUANTILES, asked_estimators
 from wary.study.seed import MC_SAMPLES, U_GATE
 
 WORLD_ORDER = ("empty", "house", TB3)
@@ -352,14 +352,17 @@ def q1(m: dict) -> str:
 
 
 def q2(m: dict) -> str:
-    rows = []
-    for e in ESTIMATORS:
+    rows, asked = [], asked_estimators(m)
+    service = "|".join(e for e in asked if e != "ensemble")
+    shipped = " (compose.yaml's `reference` is not among them: the study ran before Q2 asked it)" \
+        if "reference" not in asked else ", `reference` compose.yaml's"
+    for e in asked:
         rows.append([e, *[" / ".join(over(m["reps"][g], (lambda k: lambda x: x["q2"]["sources"][e][k])(k), "{:.2f}")
                                      for k in ("auroc_house_vs_tb3", "auroc_empty_vs_tb3", "spearman_u_error_tb3"))
                           for g in regimes(m)]])
     return section("Open question 2: which uncertainty source?",
-                   "The policy service's estimators as they are (`--uncertainty mc|novelty|combined`, "
-                   "navpolicy/uncertainty.py; `mc` is the seed's), offline on the Phase 2.5 model and the Phase 4 states; "
+                   f"The policy service's estimators as they are (`--uncertainty {service}`, navpolicy/inference.py; "
+                   f"`mc` is the seed's{shipped}), offline on the Phase 2.5 model and the Phase 4 states; "
                    "`ensemble` is a 5-member deep ensemble trained alike on the Phase 2.5 model's data (member 1 is that "
                    "model; u is the members' spread on the policy's scale, its error that of their mean command). "
                    "Cells: AUROC house vs turtlebot3_world / AUROC empty vs turtlebot3_world / Spearman of u against the "

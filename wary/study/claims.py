@@ -147,7 +147,11 @@ QUESTION_COMPARISONS = (
     ("Q2: a 5-member ensemble ranks the error better than MC dropout (Spearman within turtlebot3_world)",
      ("ensemble", "mc"), lambda r, e: r["q2"]["sources"][e]["spearman_u_error_tb3"]),
     ("Q2: a 5-member ensemble tells house from turtlebot3_world better than MC dropout (AUROC)",
-     ("ensemble", "mc"), lambda r, e: r["q2"]["sources"][e]["auroc_house_vs_tb3"]))
+     ("ensemble", "mc"), lambda r, e: r["q2"]["sources"][e]["auroc_house_vs_tb3"]),
+    ("Q2: the shipped `reference` estimator ranks the error better than MC dropout (Spearman within turtlebot3_world)",
+     ("reference", "mc"), lambda r, e: r["q2"]["sources"][e]["spearman_u_error_tb3"]),
+    ("Q2: the shipped `reference` estimator ranks the error better than MC dropout (Spearman over the three worlds)",
+     ("reference", "mc"), lambda r, e: r["q2"]["sources"][e]["spearman_u_error_all"]))
 
 
 def question_verdicts(reps: list[dict]) -> list[dict]:
@@ -155,6 +159,10 @@ def question_verdicts(reps: list[dict]) -> list[dict]:
     claims no answer: `reproduced` here means the direction its method assumes holds)."""
     out = []
     for what, pair, value in QUESTION_COMPARISONS:
+        try:
+            [value(r, side) for r in reps for side in pair]
+        except KeyError:   # a study run before the estimator or arm was asked about
+            continue
         parts = ordering(reps, [pair], value)
         out.append(claim(what, "open question", {"pairs": 1}, parts[0]["verdict"],
                          "paired t on the difference per repetition", parts))

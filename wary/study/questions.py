@@ -8,7 +8,7 @@
       on the Phase 4 states of house and turtlebot3_world, which no model trained on (the Phase
       2.5 model drove them)
   Q2  which uncertainty source? the policy service's estimators as they are (`--uncertainty
-      mc|novelty|combined`, navpolicy/uncertainty.py) on the Phase 2.5 model, and a 5-member
+      mc|novelty|combined|reference`, navpolicy/inference.py) on the Phase 2.5 model, and a 5-member
       deep ensemble trained on the Phase 2.5 model's data (its member 1 is that model), offline
       on the Phase 4 states
   Q3  thresholds learned from data (u quantiles on the Phase 2.5 model's held-out split)
@@ -24,7 +24,9 @@ from wary.study.seed import MC_SAMPLES, U_GATE
 from wary.study.statistics import auroc, risk_coverage, spearman
 
 Q1_ARMS = ("none", "u > 0.20", "highest u", "uniform", "targeted")
-ESTIMATORS = ("mc", "novelty", "combined", "ensemble")
+# `reference` (compose.yaml's) where the model file carries a reference network, as `wary train`
+# gives it; `ensemble` from the 5-member model trained for Q2.
+ESTIMATORS = ("mc", "novelty", "combined", "reference", "ensemble")
 Q1_SHARE = 0.25         # the labels of Q1's equal-budget arms, as a share of the Phase 2 rollout
 ENSEMBLE_MEMBERS = 5     # Lakshminarayanan et al. 2017's usual size, as models/ensemble.pt
 THRESHOLD_QUANTILES = (0.90, 0.99)   # learned tau_m, tau_h: u quantiles on familiar states
@@ -101,12 +103,22 @@ def estimator_u(predictor, x: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndar
 
     pred, u_mc = mc_predict(predictor, x)
     xt, no_nan = torch.from_numpy(x), np.zeros(len(x))
-    out = {e: (pred, predictor.like(e).judge(xt, no_nan, pred, None, u_mc).u) for e in ESTIMATORS if e != "ensemble"}
+    from navpolicy.inference import available
+
+    out = {e: (pred, predictor.like(e).judge(xt, no_nan, pred, None, u_mc).u) for e in ESTIMATORS
+           if e != "ensemble" and e in available(predictor.model)}
     if predictor.model.members:
         ensemble = predictor.like("ensemble")
         rows = ensemble.summary(xt)
         out["ensemble"] = (rows[:, :2], ensemble.judge(xt, no_nan, rows[:, :2], rows[:, 2:4], rows[:, 4]).u)
     return out
+
+
+def asked_estimators(m: dict) -> list[str]:
+    """The ESTIMATORS every repetition of a study's metrics answered Q2 for (a study run before
+    one was asked has none of it)."""
+    reps = [r for g in m["regimes"] for r in m["reps"][g]]
+    return [e for e in ESTIMATORS if all(e in r["q2"]["sources"] for r in reps)]
 
 
 def q2_sources(rep) -> None:
