@@ -61,9 +61,12 @@ def exit_without_teardown(status: int | None = 0) -> None:
             thread.join()
     atexit._run_exitfuncs()
     logging.shutdown()
-    sys.stdout.flush()
-    sys.stderr.flush()
     if isinstance(status, str):   # what sys.exit("message") does
-        print(status, file=sys.stderr, flush=True)
+        sys.stderr.write(status + "\n")
         status = 1
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):   # its reader is gone (a launcher killed), or it is closed
+            pass
     os._exit(status or 0)

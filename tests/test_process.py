@@ -3,6 +3,7 @@ does (its threads finish, its atexit handlers run, its buffered output is writte
 status is kept), only without the interpreter's teardown."""
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -39,3 +40,16 @@ def test_none_is_success_and_a_message_is_printed_with_status_1(tmp_path):
     assert ended(tmp_path, "None").returncode == 0
     run = ended(tmp_path, "'wary: error: it broke'")
     assert run.returncode == 1 and run.stderr.strip() == "wary: error: it broke"
+
+
+def test_a_reader_gone_before_the_exit_is_no_traceback_and_no_other_status(tmp_path):
+    """`wary ... | head`, or a launcher killed: stdout's reader is gone when the program exits
+    with output still in its buffer."""
+    program = PROGRAM.replace("exit_without_teardown(", "sys.stdin.read(); exit_without_teardown(")
+    buffered = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}   # as a user's shell has it
+    proc = subprocess.Popen([sys.executable, "-c", program, str(tmp_path), "5"], cwd=ROOT, stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=buffered)
+    proc.stdout.close()     # the reader goes first ...
+    proc.stdin.close()      # ... then the program ends, "buffered, no newline" still in its buffer
+    assert proc.wait(60) == 5
+    assert proc.stderr.read() == ""

@@ -2,6 +2,9 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -298,3 +301,12 @@ def test_bad_worlds_are_named_in_the_error(tmp_path):
     bad_spawn.write_text('<mujoco><custom><numeric name="spawn" data="1 2"/></custom></mujoco>')
     with pytest.raises(worlds.WorldError, match="spawn"):
         worlds.default_spawn(str(bad_spawn))
+
+
+def test_the_simulation_loads_no_gl_library_and_starts_no_helper():
+    """navsim sets MUJOCO_GL=disable: `import mujoco` would otherwise import glfw, which starts
+    `python -c` helpers on pipes that print a traceback when their parent is killed."""
+    env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+    done = subprocess.run([sys.executable, "-c", "import sys, navsim.core; print('glfw' in sys.modules)"],
+                          capture_output=True, text=True, timeout=60, env=env)
+    assert done.returncode == 0 and done.stdout.strip() == "False", done.stderr
