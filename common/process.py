@@ -9,8 +9,9 @@ start, raised dynamically up to 32 MiB) with a fresh mmap, and returns freed mem
 top of the heap to the kernel once more than the trim threshold (128 KiB) is free: so every
 pass maps its buffers again and touches each new page once, a minor page fault per 4 KiB.
 Measured on this project's machine (AMD EPYC, 2 cores, under load; `wary bench` reports it):
-2,229 page faults and 23 ms of CPU per 8-robot pass with glibc's defaults, 4 faults and 11 ms
-with the thresholds below (`python -m wary.bench.profile.malloc_cost` reruns it).
+2,238-2,543 page faults and 19-23 ms of CPU per 8-robot pass with glibc's defaults, 0.1 faults
+and 12 ms with the thresholds below (docs/performance.md, "Memory churn";
+`python -m wary.bench.profile.malloc_cost` reruns it).
 
 The price is memory: a process keeps up to TRIM_THRESHOLD of freed heap mapped (its peak
 stays its RSS), which is what a service that runs the same pass five times a second wants.
