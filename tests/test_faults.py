@@ -323,15 +323,20 @@ def test_flood_of_garbage_every_service_keeps_answering_and_memory_is_bounded(st
     # one-off, the same for any flood. The rest, 3 to 5 MiB of RssAnon, came in the same
     # second. Whether the step fell before or after the old baseline (one round of garbage)
     # decided whether safety and expert met an absolute 20 MiB bound on RSS.
-    # What must not happen is memory that grows *with* the flood: after a first flood has
-    # paid the one-off costs, a second, longer one may grow a service's private memory by
-    # less than half of what keeping the garbage it received in it would.
-    flood(3.0)
+    # The policy keeps the heap its passes free (common/process.py: malloc's trim threshold
+    # raised), so its heap's high-water mark is a one-off cost too, and one that a busy
+    # machine makes larger: with a 3 s first flood, under load 7-9, the policy's private
+    # memory grew 5.4 MiB through the second (10 s) flood, against 9.1 MiB of garbage received.
+    # What must not happen is memory that grows *with* the flood: after a first flood as long
+    # as the measured one has paid the one-off costs, a second, longer one may grow a
+    # service's private memory by less than half of what keeping the garbage it received in it
+    # would.
+    flood(10.0)
     stack.driving()
     rejected0, received0 = counted("rejected"), counted("received")
     private0 = {n: private_rss(p) for n, p in pids.items()}
     stack.drain(stack.cmd)
-    flood(10.0)
+    flood(15.0)
     during = stack.drain(stack.cmd)
     # The real traffic went on: scans were answered with commands from the real inputs.
     assert sum(c["reason"] == "ok" for c in during) >= len(during) // 2 > 0, \
