@@ -1,5 +1,6 @@
 """The expert service over real Zenoh: one answer per scan, malformed scans rejected, clean exit."""
 import math
+import signal
 
 import msgpack
 import numpy as np
@@ -46,3 +47,21 @@ def test_answers_each_scan_rejects_malformed_and_exits_cleanly(bus, robot, start
     assert (st["rejected"], st["published"], st["last_seq"]) == (len(MALFORMED), 3, 12)
     assert st["mode"] == "scripted" and st["ready"] is True
     assert svc.stop() == 0
+
+
+def test_an_expert_that_falls_behind_still_labels_every_scan(bus, robot, start_service):
+    """Beside a lockstep stack the sim does not wait for the expert: every scan it missed
+    while it was held up (here: stopped outright) is still answered, in order."""
+    out = bus.listen(f"nav/{robot}/expert")
+    svc = start_service("expert")
+    assert bus.alive(f"nav/{robot}/alive/expert")
+    svc.proc.send_signal(signal.SIGSTOP)
+    try:
+        for seq in range(60):          # 12 s of scans at 5 Hz, 2.4 s of a lockstep stack's
+            bus.put(f"nav/{robot}/scan", scan(seq, OPEN if seq % 2 else WALL))
+    finally:
+        svc.proc.send_signal(signal.SIGCONT)
+    answered = []
+    while 59 not in answered and (m := take(out, timeout=30)) is not None:
+        answered.append(m["seq"])
+    assert answered == list(range(60)), answered

@@ -20,10 +20,13 @@ from services.expert.controller import ExpertParams, command_from_scan
 from services.expert.person import PersonLikeExpert
 from services.expert.teleop import BANNER, BANNER_EVERY, QUIT_KEYS, Keyboard, TeleopCommand, apply_key, say
 
-# A command for an old scan is of no use to a lockstep sim that has moved on, so the scan
-# input is a small ring: when the worker lags, the oldest scans go. Eight, not fewer, so a
-# burst of malformed payloads is still seen (and counted as rejected) rather than dropped.
-SCAN_RING = 8
+# The expert labels every scan: beside a lockstep stack (wary up --lockstep, dagger, the
+# study) the sim does not wait for it, and each label it drops is a scan the recording has no
+# label for. With a ring of 8 (63 ms of scans at a lockstep stack's x25) a quiet machine
+# running the suite on two workers lost 5 labels of 151. 256 scans are seconds of lag at any
+# lockstep speed, 0.4 MB at most. Driving the sim (--drive expert) the sim waits for each of
+# its commands, so there is never more than one scan to answer.
+SCAN_RING = 256
 
 NODE = Node("expert",
             inputs={"scan": Input("nav/{robot}/scan", SCAN, capacity=SCAN_RING)},
