@@ -152,6 +152,17 @@ class Predictor:
         return [self.streams[robot] for robot in robots]
 
     # -- inference -----------------------------------------------------------------------
+    def warm_up(self) -> None:
+        """One pass over the scan of a 3 m square room, with masks of its own. A process's first
+        pass costs 4-10 times a later one (20-51 against 5 ms on 2 AMD EPYC cores), and more
+        than the arbiter's deadline on a busy machine: paid here, before the first scan, it
+        cannot turn that scan's command into a stale stop. A scan of one range takes a shorter
+        path and warms less. The mask streams are untouched, so a seeded predictor answers
+        the same with or without it."""
+        bearing = np.linspace(0.0, 2 * np.pi, self.model.net.config.beams, endpoint=False)
+        room = 1.5 / np.maximum(np.abs(np.cos(bearing)), np.abs(np.sin(bearing)))
+        self.predict(room[None].astype(np.float32), [0.12], rng=mask_rng(0))
+
     def prepare(self, scans: np.ndarray, range_min) -> torch.Tensor:
         """Scans (B, beams) as the LiDAR gave them -> the network's input (B, beams)."""
         return torch.from_numpy(preprocess(scans, range_min, self.model.net.prep))

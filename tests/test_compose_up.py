@@ -229,7 +229,10 @@ services:
     # Before the swap: DRIVE_S s at 5 Hz, a command for each scan, no stale stop, moving.
     drive = [c for t, c in cmds if t < swap_at]
     assert len(drive) >= DRIVE_S * SCAN_HZ * 0.9, f"{len(drive)} commands in {DRIVE_S} s at {SCAN_HZ} Hz"
-    assert [c["reason"] for c in drive].count("stale") == 0
+    stale = [c["seq"] for c in drive if c["reason"] == "stale"]
+    assert not stale, f"stale stops before the swap for seqs {stale}: " + "; ".join(
+        f"{name} {[(m['seq'], round(m.get('infer_ms', 0), 1)) for _, m in msgs if m['seq'] in stale] or 'none'}"
+        for name, msgs in (("policy", policy), ("risk", [(r.log_time, r.decode()) for r in _records(rec, "risk")])))
     unanswered = {s.decode()["seq"] for s in scans if s.log_time < swap_at} - {c["seq"] for c in drive}
     assert len(unanswered) <= 1, f"scans without a command: {sorted(unanswered)}"  # the one in flight
     assert max(o["v"] for t, o in odom if t < swap_at) > 0.05

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from golden_inference import FIXTURE, answers, decode, load_models
 
@@ -74,3 +75,20 @@ def test_the_grep_finds_a_path_of_its_own():
     text = "from navpolicy.modelfile import load_model\nnet = load_model(p).net\nmc_forward_batch(net, x, 20, g)\n"
     assert offenders([("wary/new.py", text)]) == ["wary/new.py: load_model", "wary/new.py: mc_forward_batch("]
     assert offenders([("wary/train.py", "load_model(out)")]) == []
+
+
+@pytest.mark.parametrize("estimator", ["mc", "reference", "ensemble"])
+def test_a_warmed_up_predictor_answers_the_golden_scans_as_a_cold_one(golden, estimator):
+    """The policy service warms its predictor before the first scan; that pass draws masks of
+    its own, so a seeded policy's answers are those it gave without it."""
+    from golden_inference import DEFAULT, ENSEMBLE, SEED
+
+    from navpolicy.inference import Predictor
+    data, _ = golden
+    scans = decode(data["scans"])
+    path = ENSEMBLE if estimator == "ensemble" else DEFAULT
+    cold, warm = (Predictor.load(path, estimator=estimator, seed=SEED) for _ in range(2))
+    warm.warm_up()
+    for rows in (scans[:4], scans[4:]):      # two batches: the stream goes on the same after
+        a, b = cold.predict(rows, [0.12] * len(rows)), warm.predict(rows, [0.12] * len(rows))
+        assert np.array_equal(a.rows(), b.rows(), equal_nan=True)

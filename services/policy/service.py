@@ -256,6 +256,7 @@ def main(argv=None) -> None:
     try:
         model = load(config.model)   # before Zenoh opens: a bad file is a plain error
         policy = Policy(config, model, log)
+        policy.predictor.warm_up()
     except ModelError as exc:
         raise SystemExit(f"error: {exc}") from None
     log.info("model %s (%s, sha256 %s), %s", model.name, model.path, model.sha256[:12],
