@@ -292,6 +292,44 @@ def test_seqs_going_back_are_a_restart_even_without_its_episode_event():
     assert tick.complete
 
 
+def test_a_restarts_first_inputs_that_beat_its_episode_start_and_its_scan_are_its_own():
+    """wary soak, both cores busy: a new sim's scan 0 reached the arbiter after the policy's and
+    safety's answers to it (each comes over its own link) and before its episode start; taken
+    for late answers to the old episode's tick 0, they were dropped, and tick 0 was a stale stop."""
+    p = Pairing(0.5)
+    for seq in range(5):
+        p.scan(seq, seq * 0.2, t=seq)
+        p.expire(seq + 1.0)              # every tick of the old episode closes
+    assert p.policy(policy(0, stamp=0.0)) == [] and p.risk(risk(0, stamp=0.0)) == []
+    assert p.late == 2                   # as far as the arbiter can tell yet
+    [tick] = p.scan(0, 0.0, t=10.0)      # seqs going back: a restart, and these were its
+    assert tick.complete and tick.policy["seq"] == 0 and p.late == 0
+
+
+def test_an_old_episodes_late_answer_never_becomes_a_restarts_command():
+    p = Pairing(0.5)
+    p.scan(0, 0.0, t=0.0)
+    p.expire(1.0)
+    p.policy(policy(0, stamp=0.0))       # a late answer to tick 0 of this episode
+    p.risk(risk(0, stamp=0.0))
+    for seq in range(1, 5):              # the episode goes on
+        p.scan(seq, seq * 0.2, t=seq)
+        p.expire(seq + 1.0)
+    assert p.scan(0, 0.0, t=10.0) == [] and p.open_ticks == 1   # the restart's tick 0 waits
+    [tick] = p.expire(10.5)
+    assert tick.policy is None and tick.risk is None and p.late == 2
+
+
+def test_held_late_inputs_are_bounded():
+    p = Pairing(0.1, early_capacity=4)
+    for seq in range(100):
+        p.scan(seq, seq * 0.2, t=0.0)
+    p.expire(1.0)
+    for seq in range(100):
+        p.policy(policy(seq))
+    assert p.late == 100 and sum(len(h) for h in p._held.values()) == 4
+
+
 def test_expiry_closes_in_scan_order():
     p = Pairing(0.1)
     for seq in range(3):

@@ -336,11 +336,21 @@ def test_flood_of_garbage_every_service_keeps_answering_and_memory_is_bounded(st
     rejected0, received0 = counted("rejected"), counted("received")
     private0 = {n: private_rss(p) for n, p in pids.items()}
     stack.drain(stack.cmd)
+    time.sleep(5.0)
+    before = stack.drain(stack.cmd)
     flood(15.0)
     during = stack.drain(stack.cmd)
-    # The real traffic went on: scans were answered with commands from the real inputs.
-    assert sum(c["reason"] == "ok" for c in during) >= len(during) // 2 > 0, \
-        {r: sum(c["reason"] == r for c in during) for r in ("ok", "stale", "invalid")}
+    # The real traffic went on: every scan answered, in order, and garbage never taken for an
+    # input (no `invalid`). How many answers beat the arbiter's 0.1 s wall-clock deadline
+    # depends on the CPU left over, so the flood's share of `ok` is held to half of what the
+    # same stack gave just before it, on the same machine under the same load (quiet: all
+    # ok before and during; four test workers on 2 cores: 26 of 60 during).
+    reasons = lambda cmds: {r: sum(c["reason"] == r for c in cmds) for r in ("ok", "stale", "invalid")}  # noqa: E731
+    seqs = [c["seq"] for c in during]
+    assert during and seqs == list(range(seqs[0], seqs[0] + len(seqs))), "a scan without its one command"
+    assert reasons(during)["invalid"] == 0, reasons(during)
+    share = lambda cmds: reasons(cmds)["ok"] / len(cmds)  # noqa: E731
+    assert share(during) > 0 and share(during) >= share(before) / 2, (reasons(before), reasons(during))
     stack.driving()
     for name, pid in pids.items():
         st = stack.status(name)

@@ -30,6 +30,18 @@ def run(tmp_path_factory):
     return out / "run-00" / "run.mcap"
 
 
+def _bag_commands(bag) -> tuple[int, int]:
+    """(commands on /cmd_vel, those equal to the one before) as rosbags reads the bag. The
+    collected run's expert may leave a scan unlabelled on a busy machine, and then the bag's
+    teleop republishes a command fewer."""
+    from rosbags.rosbag2 import Reader
+    with Reader(bag) as reader:
+        twists = [TYPESTORE.deserialize_cdr(bytes(data), TWIST) for c, _, data in reader.messages()
+                  if c.topic == "/cmd_vel"]
+    vw = [(t.linear.x, t.angular.z) for t in twists]
+    return len(vw), sum(a == b for a, b in zip(vw, vw[1:]))
+
+
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 @pytest.mark.parametrize("transport", [0.003, 0.04])
 def test_a_robots_bag_of_a_collected_run_gives_the_recordings_own_samples(run, tmp_path, storage, transport):
@@ -71,7 +83,8 @@ def test_the_walkthrough_train_from_a_bag_then_drive_back_through_the_bridge(run
     assert cli.main(["train", str(bag / "bag.db3"), "--out", str(model), "--epochs", "1",
                      "--cache", str(tmp_path / "cache")]) == 0
     out = capsys.readouterr().out
-    assert "61 scans on /scan, 121 commands on /cmd_vel (60 repeats)" in out
+    commands, repeats = _bag_commands(bag)
+    assert commands >= 119 and f"61 scans on /scan, {commands} commands on /cmd_vel ({repeats} repeats)" in out
     assert "61 of 61 scans kept; dropped: none" in out
 
     endpoint = f"unixsock-stream/{tmp_path}/rmw_zenohd.sock"    # a stand-in for rmw_zenohd
@@ -249,7 +262,8 @@ def test_a_bag_replays_as_the_contracts_messages(run, tmp_path, capsys):
     by_topic = {}
     for rec in records:
         by_topic.setdefault(rec.key, []).append(decode(rec.key, rec.data))
-    assert {k: len(v) for k, v in by_topic.items()} == {"nav/tb3/scan": 61, "nav/tb3/odom": 61, "nav/tb3/expert": 121}
+    commands, _ = _bag_commands(bag)
+    assert {k: len(v) for k, v in by_topic.items()} == {"nav/tb3/scan": 61, "nav/tb3/odom": 61, "nav/tb3/expert": commands}
     recorded = [decode(r.key, r.data) for r in read_messages(run, keys="nav/*/scan")]
     for mine, theirs in zip(by_topic["nav/tb3/scan"], recorded):
         a, b = np.frombuffer(mine["ranges"], "<f4"), np.frombuffer(theirs["ranges"], "<f4")
@@ -259,4 +273,4 @@ def test_a_bag_replays_as_the_contracts_messages(run, tmp_path, capsys):
     assert [(o["x"], o["y"]) for o in by_topic["nav/tb3/odom"]] == [(o["x"], o["y"]) for o in odom]
     assert all(o["clearance_known"] is False for o in by_topic["nav/tb3/odom"])
     assert cli.main(["replay", str(bag), "--save", str(tmp_path / "bag.rrd")]) == 0
-    assert "121 expert, 61 odom, 61 scan" in capsys.readouterr().err and (tmp_path / "bag.rrd").stat().st_size > 0
+    assert f"{commands} expert, 61 odom, 61 scan" in capsys.readouterr().err and (tmp_path / "bag.rrd").stat().st_size > 0

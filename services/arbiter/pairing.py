@@ -8,7 +8,11 @@ bounded, so a flood of any input cannot grow memory:
 - early inputs beyond `early_capacity` per input are evicted oldest first (`dropped_seqs`);
 - open ticks beyond `tick_capacity` are closed at once, oldest first, as stale;
 - inputs for a seq already closed are dropped (`late`); closed seqs are remembered for the
-  last `closed_memory` ticks only.
+  last `closed_memory` ticks only. The newest `early_capacity` of them are held back for one
+  case: a restarted sim's seq 0 whose policy and risk beat both its episode start and its scan
+  to the arbiter (each comes over its own link). The first scan of a restart takes such an
+  input only if no scan came between them, so an old episode's late answer never becomes a
+  new scan's command.
 
 Times are `time.monotonic()` seconds supplied by the caller, so tests need no clock.
 """
@@ -47,6 +51,10 @@ class Pairing:
     _open: "OrderedDict[int, Tick]" = field(default_factory=OrderedDict)
     _early: dict = field(default_factory=lambda: {"policy": OrderedDict(), "risk": OrderedDict()})
     _closed: "OrderedDict[int, None]" = field(default_factory=OrderedDict)
+    # Inputs for closed seqs: (msg, scans seen when it came), for a restart's first scan.
+    _held: dict = field(default_factory=lambda: {"policy": OrderedDict(), "risk": OrderedDict()})
+    _scans: int = 0
+    _restarted: bool = False
     _last_scan: int | None = None
     _last_stamp: float = 0.0
 
@@ -76,9 +84,12 @@ class Pairing:
         self._last_scan, self._last_stamp = seq, stamp
         # A closed seq that comes again is a new scan (a restarted sim counts from 0 again).
         self._closed.pop(seq, None)
-        tick = Tick(seq, stamp, t + self.deadline_s,
-                    self._early["policy"].pop(seq, None), self._early["risk"].pop(seq, None), scan,
-                    period)
+        tick = Tick(seq, stamp, t + self.deadline_s, self._early_input("policy", seq),
+                    self._early_input("risk", seq), scan, period)
+        self._scans += 1
+        self._restarted = False
+        for buf in self._held.values():
+            buf.pop(seq, None)
         if tick.complete:
             self._remember(seq)
             return [tick]
@@ -112,6 +123,11 @@ class Pairing:
             return [self._close(seq)] if tick.complete else []
         if seq in self._closed:
             self.late += 1
+            held = self._held[name]
+            held.pop(seq, None)
+            held[seq] = (msg, self._scans)
+            if len(held) > self.early_capacity:
+                held.popitem(last=False)
             return []
         buf = self._early[name]
         buf.pop(seq, None)
@@ -126,6 +142,18 @@ class Pairing:
         Without this, a policy or risk that beats its scan to the arbiter would be taken
         for a late answer to the previous episode's tick of the same seq."""
         self._closed.clear()
+        self._restarted = True
+
+    def _early_input(self, name: str, seq: int) -> dict | None:
+        """The input kept for a scan of `seq` now arriving: an early one, or, for a restart's
+        first scan, one taken for late that came after the last scan (it was this one's)."""
+        msg = self._early[name].pop(seq, None)
+        if msg is None and self._restarted:
+            held, scans = self._held[name].pop(seq, (None, None))
+            if scans == self._scans:
+                self.late -= 1
+                return held
+        return msg
 
     def _close(self, seq: int) -> Tick:
         self._remember(seq)
