@@ -26,6 +26,7 @@ import ctypes
 import ctypes.util
 import logging
 import os
+import signal
 import sys
 import threading
 
@@ -48,6 +49,28 @@ def keep_freed_memory() -> bool:
         return False
     mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
     return bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)) and bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD))
+
+
+def exit_on_stop_until_ready() -> None:
+    """Until a service's runtime takes SIGTERM and SIGINT over, either one ends the process at
+    once with the contract's status 0 and no output: nothing is open yet (no session, no file)
+    that such an exit could lose. Without it a service stopped in its first seconds (a stack
+    whose run ended first; torch's import alone takes 2-4 s on a busy machine) died of the
+    signal (status -15) or printed a KeyboardInterrupt traceback (-2), and `wary up` counted
+    the run failed. Called before the service's own imports."""
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, _stop_before_ready)
+
+
+def _stop_before_ready(signum, frame) -> None:
+    os._exit(0)
+
+
+def handler_after_runtime(handler):
+    """The handler a service's runtime restores when it ends: the one it found, but never the
+    start-up one, as the process now has files to finish (a second signal then ends it as
+    the signal would)."""
+    return signal.SIG_DFL if handler is _stop_before_ready else handler
 
 
 def exit_without_teardown(status: int | None = 0) -> None:

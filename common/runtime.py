@@ -51,6 +51,7 @@ import zenoh
 
 from common import keys
 from common.messages import Message, MessageError, pack_map
+from common.process import handler_after_runtime
 
 # A worker waiting for input wakes at least this often to notice a stop request.
 _WAKE_S = 0.1
@@ -265,7 +266,7 @@ class ServiceRuntime:
 
     def __exit__(self, *exc) -> None:
         for sig, handler in self._old_handlers.items():
-            signal.signal(sig, handler)
+            signal.signal(sig, handler_after_runtime(handler))
         self.inbox.close()
         if self._token is not None:
             self._token.undeclare()

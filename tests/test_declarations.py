@@ -16,7 +16,7 @@ COMPOSE = yaml.safe_load((ROOT / "compose.yaml").read_text())
 # Where each service declares itself; wary.adversary stands in for the policy.
 MODULES = {"sim": "services.sim.service", "policy": "services.policy.service",
            "safety": "services.safety.service", "arbiter": "services.arbiter.service",
-           "expert": "services.expert.service", "recorder": "services.recorder.__main__",
+           "expert": "services.expert.service", "recorder": "services.recorder.service",
            "trainer": "services.trainer.service", "adversary": "wary.adversary"}
 NODES = {name: importlib.import_module(module).NODE for name, module in MODULES.items()}
 STACK = [n for n in NODES if n != "adversary"]

@@ -65,7 +65,7 @@ def test_the_command_line_overrides_the_config_file_and_to_argv_gives_the_config
 
 
 def test_a_required_option_may_come_from_the_file_and_is_named_when_missing(tmp_path):
-    from services.recorder.__main__ import parse_args as recorder_args
+    from services.recorder.service import parse_args as recorder_args
 
     path = tmp_path / "recorder.yaml"
     path.write_text("out: runs\nkeys: [nav/**, 0/**]\n")

@@ -4,8 +4,12 @@ status is kept), only without the interpreter's teardown."""
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
+import time
+
+import pytest
 
 from tests.conftest import ROOT
 
@@ -53,3 +57,22 @@ def test_a_reader_gone_before_the_exit_is_no_traceback_and_no_other_status(tmp_p
     proc.stdin.close()      # ... then the program ends, "buffered, no newline" still in its buffer
     assert proc.wait(60) == 5
     assert proc.stderr.read() == ""
+
+
+SERVICES = ("sim", "policy", "safety", "arbiter", "expert", "recorder", "trainer", "ros2")
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+@pytest.mark.parametrize("service", SERVICES)
+def test_a_service_stopped_while_it_starts_exits_0_without_a_traceback(bus, tmp_path, service, signum):
+    """The contract: on SIGTERM or SIGINT a service exits with status 0. A stack whose run ended
+    before its trainer had imported torch got -15 from it, and wary up called the run failed
+    (a suite with both cores busy); SIGINT printed a KeyboardInterrupt traceback."""
+    extra = ["--out", str(tmp_path / "out")] if service in ("recorder", "trainer") else []
+    proc = subprocess.Popen([sys.executable, "-m", f"services.{service}", "--connect", bus.endpoint,
+                             "--robot", "startstop", *extra], cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    time.sleep(0.2)      # inside its imports: python and numpy alone take longer
+    proc.send_signal(signum)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0 and "Traceback" not in out, out

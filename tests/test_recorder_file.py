@@ -126,7 +126,9 @@ def test_a_flush_writes_the_chunk_in_progress_and_only_then_is_it_on_disk(tmp_pa
 
 
 def test_rotation_starts_a_file_at_each_episode_start_but_not_an_empty_one(tmp_path):
-    rec = Recorder(str(tmp_path), "nav/**", ROBOT, rotate_per_episode=True)
+    # Named, as wary up names its recording: a time-named one would depend on whether the two
+    # files began in the same second (a busy machine crossed one; then no _002).
+    rec = Recorder(str(tmp_path), "nav/**", ROBOT, rotate_per_episode=True, name="run")
     rec.open()
     rec.record("nav/tb3/episode", episode("house", 1), time.monotonic())    # first message: same file
     rec.record("nav/tb3/scan", scan(0), time.monotonic())
@@ -137,8 +139,8 @@ def test_rotation_starts_a_file_at_each_episode_start_but_not_an_empty_one(tmp_p
     rec.close()
     assert len(rec.files) == 2 and rec.status()["files"] == 2
     first, second = rec.files
-    # Started in the same second: the second gets _002, so names sort in start order.
-    assert sorted(rec.files) == rec.files and os.path.basename(second).replace("_002", "") == os.path.basename(first)
+    # The same name again: the second gets _002, so names sort in start order.
+    assert [os.path.basename(f) for f in rec.files] == ["run.mcap", "run_002.mcap"]
     assert [m.data for _, m in messages(first)] == [episode("house", 1), scan(0)]
     assert [m.data for _, m in messages(second)][:2] == [episode("empty", 2), scan(1)]
     assert [name for name, _ in metadata(second)] == ["wary.recording", "wary.episode"]

@@ -284,6 +284,9 @@ def run(args: argparse.Namespace) -> int:
         console.close()
     if result.failure:
         print(f"wary up: error: {result.failure}", file=sys.stderr)
+    for name, code in result.exit_codes.items():
+        if code != 0:   # the run may look whole, and still the status says it failed: say why
+            print(f"wary up: error: {name} exited with status {code} (its output is above)", file=sys.stderr)
     print(f"\nwary up: run summary ({run_dir})\n{result.summary.table(what_ran(config, run_dir, result))}")
     if result.interrupted:
         kept = f"{result.recording} and " if result.recording.exists() else ""
