@@ -10,6 +10,11 @@ and indoor_5... indoor_39). The pool, each set 4 runs of 250 expert-driven scans
   house       the hand-made house (no generated world is like it)
   near_K      the training world with three obstacles added (a box, a cylinder, a box; seeded K)
   indoor_0-4  procedural indoor worlds held out of the reference's corpus
+The training world from seeds 200-203 (`wary reference`'s held-out runs) scales the heading-free
+novelty, which is in no row's pool.
+`--judge` draws every set afresh, from seeds this study and `wary reference` never used (spawns
+300-303, generated worlds 1000-1004, near shifts 10-12, the held-out runs 400-403): the
+variants' steps were chosen on the default sets, and are judged on these.
 Per estimator: Spearman(u, error) pooled and inside each set, AURC over the oracle's (keep the
 lowest u first), AUROC of each set against id. Error: |v - v_expert| + |w - w_expert| of the
 policy's MC mean. The variants rebuild u from the same terms, so the step's parameters and the
@@ -23,6 +28,7 @@ import platform
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +40,18 @@ from wary.compose import ROOT
 UNFAMILIAR = ["house"] + [f"indoor_{k}" for k in range(5)]
 NEAR = ["near_0", "near_1", "near_2"]
 POOL = ["id", "clockwise"] + UNFAMILIAR + NEAR
+
+
+@dataclass(frozen=True)
+class Seeds:
+    """Where each set's states come from."""
+    spawns: int = 100        # the expert's runs: seeds spawns ... spawns + 3
+    worlds: int = 0          # indoor_k is worlds/generate's world of seed worlds + k
+    near: int = 0            # near_k is near_shift(near + k)
+    heldout: int = 200       # the heading-free novelty's scale: the training world's runs
+
+
+JUDGE = Seeds(spawns=300, worlds=1000, near=10, heldout=400)
 
 
 def near_shift(k: int, folder: Path) -> str:
@@ -55,32 +73,48 @@ def near_shift(k: int, folder: Path) -> str:
     return str(path)
 
 
-def state_sets(folder: Path) -> dict:
+def state_sets(folder: Path, seeds: Seeds = Seeds()) -> dict:
     from wary.states import expert_drive
     from worlds.generate import write_world
 
-    def drive(world, mirrored=False):
-        parts = [expert_drive(world, s, 250, mirrored=mirrored) for s in range(100, 104)]
+    def drive(world, first=seeds.spawns, mirrored=False):
+        parts = [expert_drive(world, s, 250, mirrored=mirrored) for s in range(first, first + 4)]
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     worlds = {"id": "turtlebot3_world", "house": "house"}
-    worlds.update({f"indoor_{k}": str(write_world(k, folder / f"indoor_{k}.xml")) for k in range(5)})
-    worlds.update({f"near_{k}": near_shift(k, folder) for k in range(3)})
+    worlds.update({f"indoor_{k}": str(write_world(seeds.worlds + k, folder / f"indoor_{k}.xml")) for k in range(5)})
+    worlds.update({f"near_{k}": near_shift(seeds.near + k, folder) for k in range(3)})
     sets = {name: drive(world) for name, world in worlds.items()}
     sets["clockwise"] = drive("turtlebot3_world", mirrored=True)
+    sets["heldout"] = drive("turtlebot3_world", first=seeds.heldout)
     return sets
 
 
-def variants(terms: dict, scales) -> dict:
-    """u rebuilt from the terms, each on its scale (held-out training-world quantiles)."""
+def heading_free(cells: np.ndarray) -> np.ndarray:
+    """Each scan's cells in ascending order: what is around the robot, whichever way it faces.
+    Nearest neighbours in plain cell space count a taught place seen 5 degrees off as novel
+    (issue 26); a turn only reorders the cells (exactly, for turns of whole cells)."""
+    return np.sort(cells, axis=1)
+
+
+def variants(terms: dict, scales, free_at_quantile: float) -> dict:
+    """u rebuilt from the terms, each on its scale (held-out training-world quantiles; the
+    heading-free novelty's: its 90th percentile on the held-out runs)."""
     gap, mc, nov = terms["gap"] / scales.gap_at_quantile, terms["u_mc"] / scales.mc_at_quantile, \
         terms["novelty"] / scales.novelty_at_quantile
+    free = terms["heading_free"] / free_at_quantile
     e = np.maximum(gap, mc)
     out = {"gap alone": gap, "max(gap, mc)": e, "max(gap, mc) * sqrt(novelty)": e * np.sqrt(nov),
            "max(gap, mc, novelty) (a max, as combined)": np.maximum(e, nov)}
     for height, start, width in ((1, 1.0, 0.5), (3, 0.8, 0.4), (4, 1.0, 0.3), (6, 0.9, 0.6)):
         out[f"max(gap, mc) + {height} step({start}, {width})"] = \
             e + height * np.clip((nov - start) / width, 0, 1)
+    out["heading-free novelty"] = free
+    # (6, 1.0, 1.0): of a grid (heights 2-8, starts 0.8-2, widths 0.5-3) on the default sets,
+    # the step that met every target but the near one with the widest margins.
+    for height, start, width in ((3, 0.8, 0.4), (3, 1.0, 0.5), (4, 1.0, 1.0), (6, 1.0, 1.0)):
+        out[f"max(gap, mc) + {height} step({start}, {width}) of heading-free novelty"] = \
+            e + height * np.clip((free - start) / width, 0, 1)
     return out
 
 
@@ -88,6 +122,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--model", required=True, help="a model file with a reference network")
     p.add_argument("--out", required=True, help="the markdown report to write")
+    p.add_argument("--judge", action="store_true", help="draw every set from seeds never used before (above)")
     args = p.parse_args()
     from navpolicy.inference import ModelError, Predictor
 
@@ -100,7 +135,7 @@ def main() -> int:
         p.error(f"{args.model} has no reference network: give one `wary reference` wrote")
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory() as folder:
-        sets = state_sets(Path(folder))
+        sets = state_sets(Path(folder), JUDGE if args.judge else Seeds())
     print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
     scores, errors = score_sets(predictor, sets)
     lines = report_lines(args, model, scores, errors)
@@ -117,8 +152,15 @@ def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
     from common.robot import RANGE_MIN
     from navpolicy.preprocess import preprocess
     from navpolicy.reference import reference_gap
-    from navpolicy.uncertainty import scan_cells
+    from navpolicy.uncertainty import NoveltyIndex, scan_cells
     model = predictor.model
+    cell = model.calibration.config.cell
+    free_index = NoveltyIndex(heading_free(model.novelty.reference), model.novelty.k)
+
+    def free_novelty(scans):
+        x = preprocess(scans, RANGE_MIN, model.net.prep)
+        return free_index.distance(heading_free(scan_cells(x, cell)))
+    free_at_quantile = float(np.quantile(free_novelty(sets["heldout"][0]), model.calibration.config.quantile))
     scores, errors = {}, {}
     for name in POOL:
         scans, labels = sets[name]
@@ -127,10 +169,11 @@ def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
         errors[name] = np.abs(command - labels).sum(axis=1)
         x = torch.from_numpy(preprocess(scans, RANGE_MIN, model.net.prep))
         # est["novelty"] is the novelty estimator's u; the term is the distance itself.
-        novelty = model.novelty.distance(scan_cells(x.numpy(), model.calibration.config.cell))
-        terms = {"gap": reference_gap(model.reference, x, command), "u_mc": est["u_mc"], "novelty": novelty}
+        novelty = model.novelty.distance(scan_cells(x.numpy(), cell))
+        terms = {"gap": reference_gap(model.reference, x, command), "u_mc": est["u_mc"], "novelty": novelty,
+                 "heading_free": free_novelty(scans)}
         scores[name] = {e: est[e] for e in ("mc", "novelty", "combined", "reference")}
-        scores[name].update(variants(terms, model.reference_scales))
+        scores[name].update(variants(terms, model.reference_scales, free_at_quantile))
     return scores, errors
 
 
@@ -147,10 +190,12 @@ def report_lines(args: argparse.Namespace, model, scores: dict, errors: dict) ->
     err = np.concatenate([errors[n] for n in POOL])
 
     lines = ["# The reference estimate against the others: does u rank the policy's errors?", "",
-             f"`.venv/bin/python -m wary.bench.uncertainty.reference_study --model {args.model} --out {args.out}` on "
+             f"`.venv/bin/python -m wary.bench.uncertainty.reference_study --model {args.model} --out {args.out}"
+             f"{' --judge' if args.judge else ''}` on "
              f"{cpu_model()}, {platform.machine()}; model `{model.name}`, reference corpus "
              f"{', '.join(model.card['reference']['corpus']['worlds'][:2])} ... "
              f"{model.card['reference']['corpus']['worlds'][-1]} ({model.card['reference']['corpus']['samples']} scans).",
+             "", f"Sets: {seeds_line(JUDGE if args.judge else Seeds())}.",
              "", "Targets (issue 26): Spearman >= 0.6 pooled and >= 0.4 inside each unfamiliar world; AURC <= 1.5x "
              "the oracle's; AUROC >= 0.95 far, >= 0.90 near.", "",
              "| estimator | Spearman pooled | AURC / oracle | least Spearman inside an unfamiliar world | "
@@ -165,8 +210,17 @@ def report_lines(args: argparse.Namespace, model, scores: dict, errors: dict) ->
               "Mean error per set: " + ", ".join(f"{n} {errors[n].mean():.3f}" for n in POOL) + ".",
               f"`reference` is the shipped formula (U_MEDIUM = {U_MEDIUM} times max(gap, mc) + 3 step(0.8, 0.4), "
               "or the sensor's score where above 1, and collapsed states raised); the variants leave out the "
-              "sensor and the collapse."]
+              "sensor and the collapse.",
+              "`heading-free novelty` is the same nearest-neighbour distance to the same training cells, each "
+              "scan's cells sorted first (`heading_free`), over its 90th percentile on the training world's "
+              "held-out runs."]
     return lines
+
+
+def seeds_line(seeds: Seeds) -> str:
+    return (f"the expert's runs from seeds {seeds.spawns}-{seeds.spawns + 3}; indoor_0-4 are worlds/generate's "
+            f"worlds {seeds.worlds}-{seeds.worlds + 4}; near_0-2 are near shifts {seeds.near}-{seeds.near + 2}; "
+            f"the heading-free scale from the training world's runs {seeds.heldout}-{seeds.heldout + 3}")
 
 
 def cpu_model() -> str:
