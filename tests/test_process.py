@@ -72,7 +72,24 @@ def test_a_service_stopped_while_it_starts_exits_0_without_a_traceback(bus, tmp_
     proc = subprocess.Popen([sys.executable, "-m", f"services.{service}", "--connect", bus.endpoint,
                              "--robot", "startstop", *extra], cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(ROOT)},
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    time.sleep(0.2)      # inside its imports: python and numpy alone take longer
+    # Once its handler is in (SIGTERM caught: /proc's SigCgt), while it still imports: a signal
+    # before the interpreter reaches the first line of __main__ meets the default action.
+    end = time.monotonic() + 20
+    while time.monotonic() < end and not _catches_sigterm(proc.pid):
+        time.sleep(0.005)
+    with open(f"/proc/{proc.pid}/maps") as maps:
+        early = "zenoh" not in maps.read()     # the runtime's own handler comes after Zenoh
     proc.send_signal(signum)
     out, _ = proc.communicate(timeout=30)
     assert proc.returncode == 0 and "Traceback" not in out, out
+    assert early, "SIGTERM was caught only once Zenoh was loaded: no handler during the imports"
+
+
+def _catches_sigterm(pid: int) -> bool:
+    try:
+        for line in open(f"/proc/{pid}/status"):
+            if line.startswith("SigCgt:"):
+                return bool(int(line.split()[1], 16) >> (signal.SIGTERM - 1) & 1)
+    except OSError:
+        pass
+    return False
