@@ -32,6 +32,9 @@ from wary.stack import LaunchError, Stack, StackConfig, interrupt_on_signals, in
 # RSS is sampled this far into the first episode (imports done, buffers warm) and this far
 # before the end of the last one.
 WARM_S = 10.0
+# After an episode's sim has exited, how long the watch may hear nothing before the episode's
+# missing messages are given up on.
+END_QUIET_S = 2.0
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -129,6 +132,7 @@ class Soak:
         self.rss_end: dict[str, float | None] = {}
         self.sim_rejected: list[int | None] = []
         self.sampled = False     # this episode's sim has been asked for its status
+        self.episode = {"scans": 0, "commands": 0, "ended": False}    # what this episode's watch heard
 
     def run_episodes(self) -> str | None:
         """Each episode in turn, until the plan is done or a signal came: the failure, if a service failed."""
@@ -146,18 +150,29 @@ class Soak:
         return None
 
     def run_episode(self, n: int, duration: float) -> str | None:
-        """Count the stack's messages until episode n's sim exits at its --duration: the failure,
-        if a service exited otherwise."""
+        """Count the stack's messages until episode n's sim has exited at its --duration and its
+        last messages are in: the failure, if a service exited otherwise."""
         self.sampled = False
+        self.episode = {"scans": 0, "commands": 0, "ended": False}
+        quiet_since = None
         while not self.interrupted.is_set():
             got = self.stack.next_message(0.1)
             if got is not None:
                 key, payload, _ = got
                 self.count(n, duration, key, payload)
             gone = self.stack.exited()
-            if gone.get("sim") == 0 and got is None:
-                break     # the episode ran its --duration, and its last messages are counted
-            if gone:
+            if gone.get("sim") == 0:
+                # The sim exits after its episode end without waiting for its last scan's
+                # command, and on a busy machine the watch hears both late: the episode is
+                # over once its end and a command for each of its scans are in (a quiet
+                # END_QUIET_S bounds the wait when one never comes; it is then counted missing).
+                e = self.episode
+                if e["ended"] and e["commands"] >= e["scans"]:
+                    break
+                quiet_since = None if got is not None else quiet_since or time.monotonic()
+                if quiet_since is not None and time.monotonic() - quiet_since > END_QUIET_S:
+                    break
+            elif gone:
                 name, code = next(iter(gone.items()))
                 return f"{name} exited with status {code}"
         return None
@@ -174,9 +189,13 @@ class Soak:
         if msg is None:
             return
         if topic == "scan":
+            self.episode["scans"] += 1
             self.count_tick(n, duration, msg["stamp"])
         elif topic == "cmd_vel":
+            self.episode["commands"] += 1
             self.counts[msg["reason"]] += 1
+        elif topic == "episode" and msg["event"] == "end":
+            self.episode["ended"] = True
         elif topic == "collision":
             self.counts["collisions"] += 1
 
