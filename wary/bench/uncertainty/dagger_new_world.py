@@ -231,12 +231,14 @@ def main(argv=None) -> int:
     p.add_argument("--arms", default="reference,combined", help="estimators, comma-separated")
     p.add_argument("--rounds", type=int, default=2)
     p.add_argument("--budget", type=int, default=600)
-    p.add_argument("--spawns", type=int, default=2)
-    p.add_argument("--duration", type=float, default=150.0)
+    # 8 runs of 30 s a round: the same ~1,200 visited states as 2 of 120 s, from four times as
+    # many places (a learner that crawls labels only the neighbourhood of its spawns).
+    p.add_argument("--spawns", type=int, default=8, help="runs a round, from seeded spawns (default 8)")
+    p.add_argument("--duration", type=float, default=30.0, help="simulated seconds a run (default 30)")
     p.add_argument("--epochs", type=int, default=100)
     p.add_argument("--threads", type=int, default=1,
                    help="torch threads of the rounds' training (1: on a busy 2-core host two threads ran 8x slower)")
-    p.add_argument("--eval-spawns", type=int, default=4)
+    p.add_argument("--eval-spawns", type=int, default=3)
     p.add_argument("--eval-duration", type=float, default=90.0)
     p.add_argument("--every-round", action="store_true", help="evaluate round 1 too")
     p.add_argument("--report-only", action="store_true", help="rewrite the report from OUT/results.json")
