@@ -152,7 +152,7 @@ def run(args) -> dict:
         if not done.exists() or json.loads(done.read_text())["interrupted"]:   # an interrupted one writes it too
             wary("dagger", "--world", world, "--data", str(phase1), "--model", str(r0), "--rounds", str(args.rounds),
                  "--budget", str(args.budget), "--spawns", str(args.spawns), "--duration", str(args.duration),
-                 "--gate", "uncertainty", "--u-threshold", "0.20", "--uncertainty", estimator, "--seed", "0",
+                 "--gate", "uncertainty", "--u-threshold", "0.20", "--uncertainty", estimator, "--seed", str(args.seed),
                  "--epochs", str(args.epochs), "--threads", str(args.threads), "--name", f"new-world-{estimator}", "--out", str(folder))
         record = json.loads((folder / "dagger.json").read_text())
         models = [r0] + [Path(r["model"]["path"]) for r in record["rounds"]]
@@ -188,7 +188,7 @@ def report(results: dict, command: str) -> str:
         f"World `{results['world']}` (worlds/generate.py, seed {a['world_seed']}: not in the reference's corpus "
         f"indoor_5-39). Demonstrations: turtlebot3_world only (data/phase1). Round 0: the model trained on them "
         f"alone (models/default.pt's network, the reference carried with held-out-split scales). Then "
-        f"{a['rounds']} rounds of `wary dagger --gate uncertainty --u-threshold 0.20 --budget {a['budget']}` in "
+        f"{a['rounds']} rounds of `wary dagger --gate uncertainty --u-threshold 0.20 --budget {a['budget']} --seed {a.get('seed', 0)}` in "
         f"the new world ({a['spawns']} runs x {a['duration']:g} s a round, {a['epochs']} epochs on {a['threads']} "
         f"thread(s)), the learner's "
         f"policy running the arm's estimator. Evaluation: {a['eval_spawns']} spawns DAgger never used (seeds "
@@ -235,6 +235,8 @@ def main(argv=None) -> int:
     # many places (a learner that crawls labels only the neighbourhood of its spawns).
     p.add_argument("--spawns", type=int, default=8, help="runs a round, from seeded spawns (default 8)")
     p.add_argument("--duration", type=float, default=30.0, help="simulated seconds a run (default 30)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="wary dagger's --seed: its rounds' spawns and sims (a repetition of the same setting)")
     p.add_argument("--epochs", type=int, default=100)
     p.add_argument("--threads", type=int, default=1,
                    help="torch threads of the rounds' training (1: on a busy 2-core host two threads ran 8x slower)")
