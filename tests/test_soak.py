@@ -33,7 +33,7 @@ class LateWatch:
     exited 0 when its last scan, its episode end and that scan's command are heard, after
     `silent` empty polls."""
 
-    def __init__(self, silent: int):
+    def __init__(self, silent: int, gone: dict | None = None):
         import math
 
         import numpy as np
@@ -47,13 +47,13 @@ class LateWatch:
                               "risk_level": "low", "reason": "ok", "v_policy": 0.1, "w_policy": 0.0})
         self.polls = [None] * silent + [("nav/t/scan", scan, 0.0), ("nav/t/episode", end, 0.0),
                                         ("nav/t/cmd_vel", cmd, 0.0)]
-        self.procs = {}
+        self.procs, self.gone = {}, gone or {"sim": 0}
 
     def next_message(self, timeout):
         return self.polls.pop(0) if self.polls else None
 
     def exited(self):
-        return {"sim": 0}
+        return self.gone
 
     def status(self, service, timeout=2.0):
         return {"rejected": 0}
@@ -74,3 +74,8 @@ def test_an_episode_ends_when_its_last_scan_and_command_are_heard_not_when_its_s
                     Progress("soak", 20.0), threading.Event())
         assert soak.run_episode(0, 20.0) is None, "a sim that exited 0 at its duration is no failure"
         assert soak.counts["ticks"] == 1 and soak.counts["ok"] == 1, (silent, soak.counts)
+
+    # Another service that exits at the sim's end is a failure, however late the messages come.
+    soak = Soak(LateWatch(3, {"sim": 0, "arbiter": 1}), None, [("empty", (0, 0, 0), 20.0)],
+                argparse.Namespace(episode=20.0, seed=0), Progress("soak", 20.0), threading.Event())
+    assert soak.run_episode(0, 20.0) == "arbiter exited with status 1"

@@ -161,7 +161,11 @@ class Soak:
                 key, payload, _ = got
                 self.count(n, duration, key, payload)
             gone = self.stack.exited()
-            if gone.get("sim") == 0:
+            failed = {name: code for name, code in gone.items() if (name, code) != ("sim", 0)}
+            if failed:
+                name, code = next(iter(failed.items()))
+                return f"{name} exited with status {code}"
+            if gone:
                 # The sim exits after its episode end without waiting for its last scan's
                 # command, and on a busy machine the watch hears both late: the episode is
                 # over once its end and a command for each of its scans are in (a quiet
@@ -172,9 +176,6 @@ class Soak:
                 quiet_since = None if got is not None else quiet_since or time.monotonic()
                 if quiet_since is not None and time.monotonic() - quiet_since > END_QUIET_S:
                     break
-            elif gone:
-                name, code = next(iter(gone.items()))
-                return f"{name} exited with status {code}"
         return None
 
     def count(self, n: int, duration: float, key: str, payload: bytes) -> None:
