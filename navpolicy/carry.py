@@ -6,9 +6,11 @@ Training) takes the reference network of another file as it is: by default the s
 model's (`wary dagger`: the model it starts from). Only the scales are the new policy's own,
 and they must be cheap (the test suite trains many small models): they are fitted on the
 training run's held-out split, the in-distribution scans the policy was not trained on, like
-the uncertainty section's quantiles (navpolicy.reference.split_scales). `wary reference`
-fits them on held-out expert runs of the training world instead (20 s); docs/uncertainty.md
-("Carried to every new model") compares the two.
+the uncertainty section's quantiles (navpolicy.reference.split_scales), the novelty with each
+held-out scan's own run left out of the training cells it is measured against
+(navpolicy.uncertainty.held_out_run_novelty; data of one run: the plain split). `wary
+reference` fits them on held-out expert runs of the training world instead (20 s);
+docs/uncertainty.md ("Carried to every new model") compares them.
 """
 from __future__ import annotations
 
@@ -19,12 +21,15 @@ import torch
 
 from navpolicy.modelfile import ModelError, load_model
 from navpolicy.network import PolicyNet
-from navpolicy.reference import ReferenceScales, split_scales
+from navpolicy.reference import ReferenceConfig, ReferenceScales, split_scales, step_cells
 from navpolicy.training import held_out
+from navpolicy.uncertainty import NoveltyIndex, held_out_run_novelty, scan_cells
 
 SPLIT_SCALES_NOTE = ("the training run's held-out split ({n} scans): the 90th percentile of the MC-mean "
-                     "command's gap to the reference; MC u and novelty: the uncertainty section's quantiles "
-                     "(the same split)")
+                     "command's gap to the reference; MC u: the uncertainty section's quantile (the same split); "
+                     "novelty ({kind}): its 90th percentile {how}")
+RUN_LEFT_OUT = "with each scan's own run left out of the training cells"
+ONE_RUN = "against the training split's cells (the data holds one run: none could be left out)"
 
 
 @dataclass(frozen=True)
@@ -54,9 +59,23 @@ def reference_source(path, net_config, prep, explicit: bool) -> tuple[ReferenceS
     return ReferenceSource(model.reference, {**section, "taken_from": f"{path} (sha256 {model.sha256})"}), None
 
 
-def carried_section(source: ReferenceSource, scales: ReferenceScales, held_out: int) -> dict:
+def carried_section(source: ReferenceSource, scales: ReferenceScales, held_out: int, runs_left_out: bool) -> dict:
     """The card's reference section of a model carrying `source`'s network with `scales`."""
-    return {**source.section, "scales": scales.as_card(), "scales_fitted_on": SPLIT_SCALES_NOTE.format(n=held_out)}
+    note = SPLIT_SCALES_NOTE.format(n=held_out, kind=scales.config.novelty,
+                                    how=RUN_LEFT_OUT if runs_left_out else ONE_RUN)
+    return {**source.section, "scales": scales.as_card(), "scales_fitted_on": note}
+
+
+def held_out_step_novelty(data, train_idx: np.ndarray, test_idx: np.ndarray, calibration,
+                          config: ReferenceConfig) -> tuple[np.ndarray, bool]:
+    """(each held-out scan's novelty as the step reads it, whether its own run was left out)."""
+    cells = step_cells(scan_cells(data.x, calibration.config.cell), config)
+    runs = np.asarray(data.origin)
+    k = calibration.config.k
+    novelty = held_out_run_novelty(cells[train_idx], runs[train_idx], cells[test_idx], runs[test_idx], k)
+    if novelty is None:
+        return NoveltyIndex(cells[train_idx], k).distance(cells[test_idx]), False
+    return novelty, True
 
 
 def carry(source: ReferenceSource | None, result, data, config, card: dict) -> tuple[dict, PolicyNet | None]:
@@ -66,7 +85,8 @@ def carry(source: ReferenceSource | None, result, data, config, card: dict) -> t
     None without a source or without a calibration (no held-out split to fit on)."""
     if source is None or result.calibration is None:
         return card, None
-    _, test_idx = held_out(data, config, torch.Generator().manual_seed(config.seed))
-    x_held = np.ascontiguousarray(data.x)[test_idx.numpy()]
-    scales = split_scales(result.net, source.net, x_held, result.calibration, config.seed)
-    return {**card, "reference": carried_section(source, scales, len(x_held))}, source.net
+    train_idx, test_idx = (i.numpy() for i in held_out(data, config, torch.Generator().manual_seed(config.seed)))
+    x_held = np.ascontiguousarray(data.x)[test_idx]
+    novelty, runs_left_out = held_out_step_novelty(data, train_idx, test_idx, result.calibration, ReferenceConfig())
+    scales = split_scales(result.net, source.net, x_held, novelty, result.calibration, config.seed)
+    return {**card, "reference": carried_section(source, scales, len(x_held), runs_left_out)}, source.net

@@ -40,7 +40,7 @@ from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
 from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
-from navpolicy.reference import reference_gap
+from navpolicy.reference import reference_gap, step_cells
 from navpolicy.uncertainty import ESTIMATORS, collapsed_states, publish_u, raise_collapsed, scan_cells
 
 __all__ = ["DEFAULT_MODEL", "Model", "ModelError", "Prediction", "Predictor", "available", "check_estimator", "load",
@@ -206,7 +206,11 @@ class Predictor:
             components.update(u_mc=spread, collapsed=np.asarray(collapsed, bool))
         novelty = sensor = gap = None
         if cal is not None:
-            novelty = model.novelty.distance(scan_cells(x.numpy(), cal.config.cell))
+            cells = scan_cells(x.numpy(), cal.config.cell)
+            # `novelty` is the distance the estimator's u reads: the reference's step may read
+            # another (heading-free) one than the cells the other estimators compare.
+            novelty = model.step_novelty.distance(step_cells(cells, model.reference_scales.config)) \
+                if estimator == "reference" else model.novelty.distance(cells)
             sensor = cal.sensor_score(x.numpy(), nan_share)
             components.update(novelty=novelty, sensor=sensor)
         need_gap = estimator == "reference" or (self.bands is not None and self.bands.normaliser == "reference_gap")

@@ -40,7 +40,7 @@ import torch
 from common.files import atomic_write, file_sha256
 from navpolicy.network import NetConfig, PolicyNet, parameter_count
 from navpolicy.preprocess import Preprocessing
-from navpolicy.reference import ReferenceScales
+from navpolicy.reference import ReferenceScales, step_cells
 from navpolicy.uncertainty import Calibration, NoveltyIndex
 
 # The model `wary up` and the policy service load when given none (models/README.md).
@@ -64,6 +64,7 @@ class Model:
     members: list[PolicyNet] = field(default_factory=list)   # net first; empty without an ensemble
     reference: PolicyNet | None = None           # with a card's reference section only (`wary reference`)
     reference_scales: ReferenceScales | None = None
+    step_novelty: NoveltyIndex | None = None     # what the reference's novelty step reads (its config.novelty)
 
     @property
     def name(self) -> str:
@@ -157,8 +158,11 @@ def load_model(path: str | os.PathLike, sha256: str | None = None) -> Model:
         raise ModelError(f"{where}: weights contain NaN or inf")
     net.eval()
     novelty, calibration = _uncertainty(blob, card, net, where)
+    reference, scales = _reference(blob, card, net, where)
+    step = None if scales is None else novelty if scales.config.novelty == "cells" else \
+        NoveltyIndex(step_cells(novelty.reference, scales.config), novelty.k)
     return Model(net, card, str(path), digest, novelty, calibration, _members(blob, card, net, where),
-                 *_reference(blob, card, net, where))
+                 reference, scales, step)
 
 
 def _members(blob: dict, card: dict, net: PolicyNet, where: str) -> list[PolicyNet]:

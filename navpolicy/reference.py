@@ -23,11 +23,15 @@ The published score (estimator `reference`), on the matrix's scale, is
     u = U_MEDIUM * max(e + step(novelty), sensor)
     e = max(gap / gap_q, u_mc / mc_q)
     step(n) = height * clip((n / novelty_q - start) / width, 0, 1)
+    n: the nearest-neighbour distance of the scan's cells to the training scans' cells, each
+       row of cells sorted first (`heading_free`): what ranges lie around the robot, not which
+       way it faces, so a taught place seen at another heading or a few metres on is not new
     sensor: the scan's sensor score where it is above 1 (rougher, more stuck or blinder than
             every held-out training scan: a faulty LiDAR), else 0
 
-with gap_q, mc_q, novelty_q each term's 90th percentile over held-out runs of the training
-world (recorded in the card), so a held-out training-world state at the quantile gets
+with gap_q, mc_q, novelty_q each term's 90th percentile over held-out runs (recorded in the
+card: `wary reference` drives them in the training world; a newly trained model takes its
+held-out split, each scan's own run left out of the novelty's training cells), so a held-out training-world state at the quantile gets
 u = U_MEDIUM as with every estimator. The novelty term is a step, not a ramp: past the
 training data, *how* far a scan is says nothing of the error (inside the house its rank
 correlation is negative), but *that* it is far should keep the robot cautious; the step lifts
@@ -48,12 +52,18 @@ from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.network import PolicyNet, deterministic_forward, summarize
 
 
+NOVELTY_KINDS = ("cells", "heading_free")
+
+
 @dataclass(frozen=True)
 class ReferenceConfig:
     step_height: float = 3.0    # novelty step: what full unfamiliarity adds to e (u = 0.4 at e = 1)
     step_start: float = 0.8     # of the novelty quantile: where the step starts
     step_width: float = 0.4     # of the novelty quantile: how far it takes to climb
     quantile: float = 0.90      # of held-out training-world states: each term's scale
+    # The distance the step reads: "heading_free" (each scan's cells sorted) or "cells" (the
+    # uncertainty section's own, what a card written before this field meant).
+    novelty: str = "heading_free"
 
 
 @dataclass(frozen=True)
@@ -71,7 +81,9 @@ class ReferenceScales:
     @classmethod
     def from_card(cls, card: dict) -> "ReferenceScales":
         scales = cls(float(card["gap_at_quantile"]), float(card["mc_at_quantile"]),
-                     float(card["novelty_at_quantile"]), ReferenceConfig(**card["config"]))
+                     float(card["novelty_at_quantile"]), ReferenceConfig(**{"novelty": "cells", **card["config"]}))
+        if scales.config.novelty not in NOVELTY_KINDS:
+            raise ValueError(f"config.novelty must be one of {', '.join(NOVELTY_KINDS)}, got {scales.config.novelty!r}")
         for name in ("gap_at_quantile", "mc_at_quantile", "novelty_at_quantile"):
             value = getattr(scales, name)
             if not (np.isfinite(value) and value > 0):
@@ -86,6 +98,12 @@ def reference_gap(reference: PolicyNet, x: torch.Tensor, command: np.ndarray) ->
     """(B,) |v - v_ref| + |w - w_ref| of commands (B, 2) for preprocessed scans x (B, beams);
     a scan's gap is the same in any batch (a --fleet robot's u is the one it gets alone)."""
     return np.abs(np.asarray(command, dtype=np.float64) - deterministic_forward(reference, x).numpy()).sum(axis=1)
+
+
+def step_cells(cells: np.ndarray, config: ReferenceConfig) -> np.ndarray:
+    """The features the novelty step compares, of scan cells (B, D): sorted along each row
+    under `heading_free` (a scan turned by any angle gives the same row), else as they are."""
+    return np.sort(cells, axis=1) if config.novelty == "heading_free" else np.asarray(cells)
 
 
 def novelty_step(novelty: np.ndarray, scales: ReferenceScales) -> np.ndarray:
@@ -109,12 +127,13 @@ def fit_scales(gap: np.ndarray, u_mc: np.ndarray, novelty: np.ndarray,
     return ReferenceScales(*q, config)
 
 
-def split_scales(net: PolicyNet, reference: PolicyNet, x_held: np.ndarray, calibration, seed: int,
-                 samples: int = 20, config: ReferenceConfig = ReferenceConfig()) -> ReferenceScales:
+def split_scales(net: PolicyNet, reference: PolicyNet, x_held: np.ndarray, novelty_held: np.ndarray, calibration,
+                 seed: int, samples: int = 20, config: ReferenceConfig = ReferenceConfig()) -> ReferenceScales:
     """The scales of `net` on its held-out split x_held (preprocessed): the gap of its MC-mean
     command (`samples` passes, masks mask_rng(seed), as the calibration draws them) to the
-    reference at the quantile; MC u and novelty at the calibration's (navpolicy.uncertainty.fit,
-    the same split and masks)."""
+    reference at the quantile; MC u at the calibration's (navpolicy.uncertainty.fit, the same
+    split and masks); novelty at the quantile of `novelty_held`, the split's distances as the
+    step reads them (navpolicy.carry: each scan's own run left out)."""
     x = torch.from_numpy(np.ascontiguousarray(x_held, dtype=np.float32))
     threads = torch.get_num_threads()
     # One thread, as the policy service runs: the same bits on any machine of this torch build,
@@ -125,5 +144,5 @@ def split_scales(net: PolicyNet, reference: PolicyNet, x_held: np.ndarray, calib
         gap = reference_gap(reference, x, out[:, :2])
     finally:
         torch.set_num_threads(threads)
-    q = max(float(np.quantile(gap, config.quantile)), 1e-6)
-    return ReferenceScales(q, calibration.mc_at_quantile, calibration.novelty_at_quantile, config)
+    q = [max(float(np.quantile(v, config.quantile)), 1e-6) for v in (gap, novelty_held)]
+    return ReferenceScales(q[0], calibration.mc_at_quantile, q[1], config)

@@ -97,6 +97,25 @@ class NoveltyIndex:
         return np.sqrt(nearest).mean(axis=1).astype(np.float64)
 
 
+def held_out_run_novelty(train_cells: np.ndarray, train_runs: np.ndarray, held_cells: np.ndarray,
+                         held_runs: np.ndarray, k: int) -> np.ndarray | None:
+    """(B,) each held-out row's novelty against the training rows of *other* runs; None when
+    the training rows come from fewer than two runs (then no row has another run to be far from).
+
+    A scan held out at random has a neighbour 0.2 s away in its own run, so the plain split's
+    quantile is that of near-duplicates: every place of a world the robot was not driven
+    through lies past it (measured after DAgger in a new world: the step full on 77-100% of
+    the states from unused spawns). Leaving the run out asks how far a place the robot was not
+    driven through lies from the rest of what it was taught."""
+    if len(np.unique(train_runs)) < 2:
+        return None
+    out = np.empty(len(held_cells))
+    for run in np.unique(held_runs):
+        rows = held_runs == run
+        out[rows] = NoveltyIndex(train_cells[train_runs != run], k).distance(held_cells[rows])
+    return out
+
+
 # NaN beams a training-like scan may have: the simulated LiDAR always returns a reading.
 NAN_ALLOWANCE = 0.02
 # The least repeat share a scan may score against (a held-out split with no repeats at all

@@ -95,6 +95,37 @@ def test_the_model_file_holds_the_reference_and_refuses_a_bad_one(tmp_path):
         load_model(path)
 
 
+def test_the_step_reads_a_heading_free_novelty_and_an_older_card_its_cells(tmp_path):
+    """The step's novelty (docs/uncertainty.md): the scan's 90 cells (4 beams min-pooled)
+    sorted, so a taught scan turned by whole cells is as familiar as itself; a card written
+    before `config.novelty` existed meant the cells as they are."""
+    from navpolicy.inference import Predictor
+    net, ref = nets(0, 1)
+    rng = np.random.default_rng(1)
+    x_train = rng.random((60, 360), np.float32)
+    cells, cal = fit(net, x_train, rng.random((30, 360), np.float32), seed=0)
+    card = {**CARD, "uncertainty": cal.as_card("reference"), "reference": {"scales": SCALES.as_card()}}
+    save_model(tmp_path / "free.pt", net, card, cells, reference=ref)
+    old = {**card["reference"]["scales"], "config": {k: v for k, v in card["reference"]["scales"]["config"].items()
+                                                      if k != "novelty"}}
+    save_model(tmp_path / "old.pt", net, {**card, "reference": {"scales": old}}, cells, reference=ref)
+    # A taught scan (ranges 0.12-3.5 m: preprocessed, they are x_train's own values), turned by 8 cells.
+    taught = (x_train[:1] * 3.5).astype(np.float32)
+    turned = np.roll(taught, 32, axis=1)
+    for name, same in (("free.pt", True), ("old.pt", False)):
+        p = Predictor.load(tmp_path / name, estimator="reference", seed=0)
+        novelty = p.predict(np.concatenate([taught, turned]), [0.0]).components["novelty"]
+        if same:
+            assert novelty[1] == pytest.approx(novelty[0], abs=1e-5), novelty
+        else:          # in cell space the turned scan is not its own nearest neighbour any more
+            assert novelty[1] > novelty[0] + 0.1, novelty
+    assert load_model(tmp_path / "old.pt").reference_scales.config.novelty == "cells"
+    bad = {**old, "config": {**old["config"], "novelty": "sideways"}}
+    save_model(tmp_path / "bad.pt", net, {**card, "reference": {"scales": bad}}, cells, reference=ref)
+    with pytest.raises(ModelError, match="config.novelty must be one of cells, heading_free, got 'sideways'"):
+        load_model(tmp_path / "bad.pt")
+
+
 def test_the_policy_service_publishes_the_reference_u_and_its_gap(bus, robot, start_service, tmp_path):
     net, ref = nets(0, 1)
     path = reference_file(tmp_path / "r.pt", net, ref)

@@ -4,8 +4,10 @@ The spec (navpolicy/reference.py, docs/uncertainty.md "Carried to every new mode
 trained anew takes the reference network of another file as it is (by default the shipped
 models/default.pt's; wary dagger: --model's), --reference-from FILE another's, --no-reference
 none; its scales are fitted on the training run's held-out split: the gap of the MC-mean
-command (20 passes, masks mask_rng(seed)) to the reference at the 90th percentile, MC u and
-novelty at the uncertainty section's own quantiles."""
+command (20 passes, masks mask_rng(seed)) to the reference at the 90th percentile, MC u at the
+uncertainty section's own quantile, and the novelty the step reads (heading-free: each scan's
+90 cells, 4 beams min-pooled, sorted; the mean distance to the 5 nearest training scans) at
+its 90th percentile with each held-out scan's own run left out of the training scans."""
 from __future__ import annotations
 
 from types import SimpleNamespace
@@ -20,7 +22,6 @@ from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.modelfile import DEFAULT_MODEL, ModelError, load_model
 from navpolicy.network import NetConfig, PolicyNet, deterministic_forward, summarize
 from navpolicy.preprocess import Preprocessing
-from navpolicy.reference import split_scales
 from navpolicy.training import TrainConfig, held_out, model_card, train
 from services.policy.config import PolicyConfig
 from services.policy.service import Policy
@@ -33,27 +34,47 @@ def same_network(a: PolicyNet, b: PolicyNet) -> bool:
     return all(torch.equal(a.state_dict()[k], b.state_dict()[k]) for k in a.state_dict())
 
 
-def test_split_scales_are_the_held_out_splits_quantiles_the_mc_and_novelty_ones_the_calibrations():
+def heading_free_novelty_by_hand(x_train, x_held, train_runs, held_runs, k=5):
+    """The spec's distance, brute force: sorted 90 cells, mean of the k least Euclidean
+    distances to training rows of other runs (of every run where `train_runs` is None)."""
+    def feats(x):
+        return np.sort(x.reshape(len(x), 90, 4).min(axis=2), axis=1).astype(np.float64)
+    a, b = feats(x_held), feats(x_train)
+    out = []
+    for i, row in enumerate(a):
+        bank = b if train_runs is None else b[train_runs != held_runs[i]]
+        out.append(np.sort(np.sqrt(((bank - row) ** 2).sum(axis=1)))[:k].mean())
+    return np.array(out)
+
+
+@pytest.mark.parametrize("runs", [1, 3])
+def test_split_scales_are_the_held_out_splits_quantiles_the_novelty_with_each_scans_run_left_out(runs):
     data, config = toy(), TrainConfig(epochs=2, seed=4)
+    data.origin = (np.arange(len(data.x)) % runs).astype(np.int32)
     result = train(data, config)
-    _, test_idx = held_out(data, config, torch.Generator().manual_seed(config.seed))
-    x = torch.from_numpy(data.x[test_idx.numpy()])
+    train_idx, test_idx = (i.numpy() for i in held_out(data, config, torch.Generator().manual_seed(config.seed)))
+    x = torch.from_numpy(data.x[test_idx])
+    card, judge = carry(reference_source(DEFAULT_MODEL, NetConfig(), Preprocessing(), True)[0], result, data,
+                        config, model_card(result, data, config, "toy", "pytest"))
+    scales = card["reference"]["scales"]
     # By hand: 20 MC passes with the calibration's masks, their mean command, L1 to the reference.
     out = np.array(summarize(mc_forward_batch(result.net, x, 20, mask_rng(4))))
     gap = np.abs(out[:, :2] - deterministic_forward(SHIPPED.reference, x).numpy()).sum(axis=1)
-    scales = split_scales(result.net, SHIPPED.reference, x.numpy(), result.calibration, seed=4)
-    assert scales.gap_at_quantile == pytest.approx(np.quantile(gap, 0.9), rel=1e-9)
+    assert scales["gap_at_quantile"] == pytest.approx(np.quantile(gap, 0.9), rel=1e-9)
     # The calibration drew the same masks on the same split: its MC quantile is this one.
-    assert scales.mc_at_quantile == pytest.approx(np.quantile(out[:, 4], 0.9), rel=1e-9)
-    assert scales.mc_at_quantile == result.calibration.mc_at_quantile
-    assert scales.novelty_at_quantile == result.calibration.novelty_at_quantile
-    card, judge = carry(reference_source(DEFAULT_MODEL, NetConfig(), Preprocessing(), True)[0], result, data,
-                        config, model_card(result, data, config, "toy", "pytest"))
+    assert scales["mc_at_quantile"] == pytest.approx(np.quantile(out[:, 4], 0.9), rel=1e-9)
+    assert scales["mc_at_quantile"] == result.calibration.mc_at_quantile
+    one_run = runs == 1      # no run to leave out: the plain split's distances
+    novelty = heading_free_novelty_by_hand(data.x[train_idx], data.x[test_idx], None if one_run else
+                                           data.origin[train_idx], data.origin[test_idx])
+    assert scales["novelty_at_quantile"] == pytest.approx(np.quantile(novelty, 0.9), rel=1e-5)
+    assert scales["config"]["novelty"] == "heading_free"
+    note = card["reference"]["scales_fitted_on"]
+    assert "held-out split (19 scans)" in note                                      # 20% of 96
+    assert ("one run" in note) == one_run and ("own run left out" in note) == (not one_run)
     assert same_network(judge, SHIPPED.reference)
-    assert card["reference"]["scales"]["gap_at_quantile"] == scales.gap_at_quantile
     assert card["reference"]["taken_from"] == f"{DEFAULT_MODEL} (sha256 {SHIPPED.sha256})"
     assert card["reference"]["corpus"] == SHIPPED.card["reference"]["corpus"]
-    assert "held-out split (19 scans)" in card["reference"]["scales_fitted_on"]       # 20% of 96
     # No source: the card as it was, no network.
     plain = model_card(result, data, config, "toy", "pytest")
     assert carry(None, result, data, config, plain) == (plain, None)

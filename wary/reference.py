@@ -68,7 +68,7 @@ def corpus(args, progress) -> tuple:
 
 
 def held_out_terms(model, reference, ticks: int) -> tuple:
-    """(gap, u_mc, novelty) of the policy on held-out runs of the training world."""
+    """(gap, u_mc, novelty as the step reads it) of the policy on held-out runs of the training world."""
     import numpy as np
     import torch
 
@@ -77,15 +77,16 @@ def held_out_terms(model, reference, ticks: int) -> tuple:
     from navpolicy.mc_dropout import mask_rng, mc_forward_batch
     from navpolicy.network import summarize
     from navpolicy.preprocess import preprocess
-    from navpolicy.reference import reference_gap
-    from navpolicy.uncertainty import scan_cells
+    from navpolicy.reference import ReferenceConfig, reference_gap, step_cells
+    from navpolicy.uncertainty import NoveltyIndex, scan_cells
     from wary.states import expert_drive
 
     scans = np.concatenate([expert_drive(DEFAULT_WORLD, s, ticks)[0] for s in HELD_OUT_SEEDS])
     x = preprocess(scans, RANGE_MIN, model.net.prep)
     out = np.array(summarize(mc_forward_batch(model.net, torch.from_numpy(x), 20, mask_rng(0))))
     gap = reference_gap(reference, torch.from_numpy(x), out[:, :2])
-    return gap, out[:, 4], model.novelty.distance(scan_cells(x, model.calibration.config.cell))
+    step = NoveltyIndex(step_cells(model.novelty.reference, ReferenceConfig()), model.novelty.k)
+    return gap, out[:, 4], step.distance(step_cells(scan_cells(x, model.calibration.config.cell), ReferenceConfig()))
 
 
 def attach(args) -> str:

@@ -90,18 +90,11 @@ def state_sets(folder: Path, seeds: Seeds = Seeds()) -> dict:
     return sets
 
 
-def heading_free(cells: np.ndarray) -> np.ndarray:
-    """Each scan's cells in ascending order: what is around the robot, whichever way it faces.
-    Nearest neighbours in plain cell space count a taught place seen 5 degrees off as novel
-    (issue 26); a turn only reorders the cells (exactly, for turns of whole cells)."""
-    return np.sort(cells, axis=1)
-
-
-def variants(terms: dict, scales, free_at_quantile: float) -> dict:
-    """u rebuilt from the terms, each on its scale (held-out training-world quantiles; the
-    heading-free novelty's: its 90th percentile on the held-out runs)."""
+def variants(terms: dict, scales, cells_at_quantile: float, free_at_quantile: float) -> dict:
+    """u rebuilt from the terms, each on its scale (the card's held-out training-world
+    quantiles for gap and MC; each novelty's own 90th percentile on the held-out runs)."""
     gap, mc, nov = terms["gap"] / scales.gap_at_quantile, terms["u_mc"] / scales.mc_at_quantile, \
-        terms["novelty"] / scales.novelty_at_quantile
+        terms["novelty"] / cells_at_quantile
     free = terms["heading_free"] / free_at_quantile
     e = np.maximum(gap, mc)
     out = {"gap alone": gap, "max(gap, mc)": e, "max(gap, mc) * sqrt(novelty)": e * np.sqrt(nov),
@@ -151,16 +144,20 @@ def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
 
     from common.robot import RANGE_MIN
     from navpolicy.preprocess import preprocess
-    from navpolicy.reference import reference_gap
+    from navpolicy.reference import ReferenceConfig, reference_gap, step_cells
     from navpolicy.uncertainty import NoveltyIndex, scan_cells
     model = predictor.model
-    cell = model.calibration.config.cell
-    free_index = NoveltyIndex(heading_free(model.novelty.reference), model.novelty.k)
+    cell, quantile = model.calibration.config.cell, model.calibration.config.quantile
+    free = ReferenceConfig(novelty="heading_free")
+    free_index = NoveltyIndex(step_cells(model.novelty.reference, free), model.novelty.k)
+
+    def cells_of(scans):
+        return scan_cells(preprocess(scans, RANGE_MIN, model.net.prep), cell)
 
     def free_novelty(scans):
-        x = preprocess(scans, RANGE_MIN, model.net.prep)
-        return free_index.distance(heading_free(scan_cells(x, cell)))
-    free_at_quantile = float(np.quantile(free_novelty(sets["heldout"][0]), model.calibration.config.quantile))
+        return free_index.distance(step_cells(cells_of(scans), free))
+    cells_at_quantile = float(np.quantile(model.novelty.distance(cells_of(sets["heldout"][0])), quantile))
+    free_at_quantile = float(np.quantile(free_novelty(sets["heldout"][0]), quantile))
     scores, errors = {}, {}
     for name in POOL:
         scans, labels = sets[name]
@@ -173,7 +170,7 @@ def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
         terms = {"gap": reference_gap(model.reference, x, command), "u_mc": est["u_mc"], "novelty": novelty,
                  "heading_free": free_novelty(scans)}
         scores[name] = {e: est[e] for e in ("mc", "novelty", "combined", "reference")}
-        scores[name].update(variants(terms, model.reference_scales, free_at_quantile))
+        scores[name].update(variants(terms, model.reference_scales, cells_at_quantile, free_at_quantile))
     return scores, errors
 
 
