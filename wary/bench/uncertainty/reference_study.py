@@ -205,9 +205,11 @@ def report_lines(args: argparse.Namespace, model, scores: dict, errors: dict) ->
     lines += ["", f"A score that knew each set's mean error exactly: Spearman {spearman(world_mean, err):.3f}, "
                   f"AURC / oracle {aurc(world_mean, err) / aurc(err, err):.2f} (telling worlds apart alone).",
               "Mean error per set: " + ", ".join(f"{n} {errors[n].mean():.3f}" for n in POOL) + ".",
-              f"`reference` is the shipped formula (U_MEDIUM = {U_MEDIUM} times max(gap, mc) + 3 step(0.8, 0.4), "
-              "or the sensor's score where above 1, and collapsed states raised); the variants leave out the "
-              "sensor and the collapse.",
+              f"`reference` is the model file's formula (U_MEDIUM = {U_MEDIUM} times max(gap, mc) + 3 step(0.8, 0.4) "
+              f"of its card's novelty, `{model.reference_scales.config.novelty}`, or the sensor's score where above "
+              "1, and collapsed states raised); the variants leave out the sensor and the collapse; those without "
+              "`of heading-free novelty` step on the scan-cell distance, over its 90th percentile on the training "
+              "world's held-out runs.",
               "`heading-free novelty` is the same nearest-neighbour distance to the same training cells, each "
               "scan's cells sorted first (`heading_free`), over its 90th percentile on the training world's "
               "held-out runs."]
