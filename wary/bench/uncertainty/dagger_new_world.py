@@ -17,6 +17,10 @@ round, the learner's policy running that estimator. Each arm's models are then d
 speed (odometry), mean u, % of u above the matrix's high threshold, collisions, the on-policy
 error |v - v_expert| + |w - w_expert|, and each term of u over its scale (from the policy
 messages), so what keeps u up is named.
+
+`--gate uniform` asks the seed's open question 1 here: as many labels as the u-gate would
+keep, drawn uniformly at random from the same round's visited states (wary/dagger.py `gate`);
+`--repetitions OUT...` tables several runs (seeds, worlds, gates) side by side.
 """
 from __future__ import annotations
 
@@ -152,7 +156,7 @@ def run(args) -> dict:
         if not done.exists() or json.loads(done.read_text())["interrupted"]:   # an interrupted one writes it too
             wary("dagger", "--world", world, "--data", str(phase1), "--model", str(r0), "--rounds", str(args.rounds),
                  "--budget", str(args.budget), "--spawns", str(args.spawns), "--duration", str(args.duration),
-                 "--gate", "uncertainty", "--u-threshold", "0.20", "--uncertainty", estimator, "--seed", str(args.seed),
+                 "--gate", args.gate, "--u-threshold", "0.20", "--uncertainty", estimator, "--seed", str(args.seed),
                  "--epochs", str(args.epochs), "--threads", str(args.threads), "--name", f"new-world-{estimator}", "--out", str(folder))
         record = json.loads((folder / "dagger.json").read_text())
         models = [r0] + [Path(r["model"]["path"]) for r in record["rounds"]]
@@ -188,7 +192,7 @@ def report(results: dict, command: str) -> str:
         f"World `{results['world']}` (worlds/generate.py, seed {a['world_seed']}: not in the reference's corpus "
         f"indoor_5-39). Demonstrations: turtlebot3_world only (data/phase1). Round 0: the model trained on them "
         f"alone (models/default.pt's network, the reference carried with held-out-split scales). Then "
-        f"{a['rounds']} rounds of `wary dagger --gate uncertainty --u-threshold 0.20 --budget {a['budget']} --seed {a.get('seed', 0)}` in "
+        f"{a['rounds']} rounds of `wary dagger --gate {a.get('gate', 'uncertainty')} --u-threshold 0.20 --budget {a['budget']} --seed {a.get('seed', 0)}` in "
         f"the new world ({a['spawns']} runs x {a['duration']:g} s a round, {a['epochs']} epochs on {a['threads']} "
         f"thread(s)), the learner's "
         f"policy running the arm's estimator. Evaluation: {a['eval_spawns']} spawns DAgger never used (seeds "
@@ -223,6 +227,36 @@ def report(results: dict, command: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def repetitions(folders: list[str], estimator: str = "reference") -> str:
+    """One row a repetition (an --out folder's results.json) and their mean: what the docs' table
+    of seeds and worlds is made of."""
+    lines = [f"# DAgger in a world the model never saw: {len(folders)} repetitions (issue 26)", "",
+             "| world | --seed | --gate | machine, load average 1 / 5 min at the start, 5 min at the end | speed round 0 -> 2 m/s | speed ratio | mean u round 0 "
+             "-> 2 | u change | on-policy error | collisions | novelty/q after | step full % after | "
+             "u > 0.15 after |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    ratios, changes, collisions = [], [], 0
+    for folder in folders:
+        r = json.loads((Path(folder) / "results.json").read_text())
+        evs = list(r["arms"][estimator]["eval"].values())
+        first, last = evs[0]["mean"], evs[-1]["mean"]
+        ratio, change = last["mean_speed"] / first["mean_speed"], 100 * (last["u_mean"] / first["u_mean"] - 1)
+        ratios.append(ratio)
+        changes.append(change)
+        collisions += first["collisions"] + last["collisions"]
+        lines.append(f"| {r['world']} | {r['args'].get('seed', 0)} | {r['args'].get('gate', 'uncertainty')} | {r['machine'].split(',')[0]}, "
+                     f"{' / '.join(r['load_start'].replace('load average ', '').split(', ')[:2])}, "
+                     f"{r.get('load_end', '?, ?').replace('load average ', '').split(', ')[1]} | "
+                     f"{first['mean_speed']:.3f} -> {last['mean_speed']:.3f} | x{ratio:.2f} | "
+                     f"{first['u_mean']:.3f} -> {last['u_mean']:.3f} | {change:+.0f}% | "
+                     f"{fmt(first['error_mean'])} -> {fmt(last['error_mean'])} | "
+                     f"{first['collisions']} / {last['collisions']} | {fmt(last.get('novelty_over_q'), '{:.2f}')} | "
+                     f"{fmt(last.get('step_full_pct'), '{:.0f}')} | {fmt(last.get('u_high_pct'), '{:.0f}')} |")
+    lines += ["", f"Speed ratio: mean x{np.mean(ratios):.2f}, least x{min(ratios):.2f}, most x{max(ratios):.2f}; "
+              f"x2 or more in {sum(x >= 2 for x in ratios)} of {len(ratios)}. u change: mean {np.mean(changes):+.0f}%, "
+              f"least fall {max(changes):+.0f}%. Collisions (round 0 and round 2, every evaluation run): {collisions}.", ""]
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="runs/dagger_new_world", help="folder of the runs and models")
@@ -237,6 +271,8 @@ def main(argv=None) -> int:
     p.add_argument("--duration", type=float, default=30.0, help="simulated seconds a run (default 30)")
     p.add_argument("--seed", type=int, default=0,
                    help="wary dagger's --seed: its rounds' spawns and sims (a repetition of the same setting)")
+    p.add_argument("--gate", choices=("uncertainty", "uniform"), default="uncertainty",
+                   help="wary dagger's --gate: labels where u > 0.20 (the seed's), or as many drawn uniformly")
     p.add_argument("--epochs", type=int, default=100)
     p.add_argument("--threads", type=int, default=1,
                    help="torch threads of the rounds' training (1: on a busy 2-core host two threads ran 8x slower)")
@@ -247,7 +283,15 @@ def main(argv=None) -> int:
     p.add_argument("--merge", nargs="*", default=[], metavar="OUT",
                    help="with --report-only: add the arms of these --out folders' results.json (arms run as "
                         "separate invocations side by side)")
+    p.add_argument("--repetitions", nargs="+", metavar="OUT",
+                   help="instead of running: one table of these --out folders' results (repetitions: seeds, worlds)")
     args = p.parse_args(argv)
+    if args.repetitions:
+        text = repetitions(args.repetitions)
+        print(text)
+        if args.report:
+            Path(args.report).write_text(text)
+        return 0
     results = json.loads((Path(args.out) / "results.json").read_text()) if args.report_only else run(args)
     for other in args.merge:
         more = json.loads((Path(other) / "results.json").read_text())
