@@ -228,33 +228,66 @@ def report(results: dict, command: str) -> str:
 
 
 def repetitions(folders: list[str], estimator: str = "reference") -> str:
-    """One row a repetition (an --out folder's results.json) and their mean: what the docs' table
-    of seeds and worlds is made of."""
+    """One row a repetition (an --out folder's results.json) and their means with Student-t 95%
+    intervals (wary/study/statistics.py); where a world and --seed ran under both gates, the
+    paired difference u-gated - uniform of each figure and a verdict on the seed's open question
+    1 (labels chosen by u beat as many drawn uniformly)."""
+    from wary.study.statistics import direction_verdict, mean_ci, paired
+
+    def ci(c, spec="{:.2f}"):
+        return f"{spec.format(c['mean'])} [{spec.format(c['lo'])}, {spec.format(c['hi'])}]" if c["lo"] is not None \
+            else spec.format(c["mean"])
     lines = [f"# DAgger in a world the model never saw: {len(folders)} repetitions (issue 26)", "",
-             "| world | --seed | --gate | machine, load average 1 / 5 min at the start, 5 min at the end | speed round 0 -> 2 m/s | speed ratio | mean u round 0 "
-             "-> 2 | u change | on-policy error | collisions | novelty/q after | step full % after | "
-             "u > 0.15 after |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    ratios, changes, collisions = [], [], 0
+             "Each row: `python -m wary.bench.uncertainty.dagger_new_world --out OUT --world-seed W --seed S "
+             "--gate G --arms reference` (its defaults otherwise: 2 rounds of 8 runs x 30 s, at most 600 labels a "
+             "round, 3 evaluation spawns DAgger never used, 90 s each); this table: `python -m "
+             "wary.bench.uncertainty.dagger_new_world --repetitions OUT...`. Round 0 is the same model in every "
+             "row of a world.", "",
+             "| world | --seed | --gate | machine, load average 1 / 5 min at the start, 5 min at the end | speed "
+             "round 0 -> 2 m/s | speed ratio | mean u round 0 -> 2 | u change | on-policy error | collisions | "
+             "novelty/q after | step full % after | u > 0.15 after |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows, collisions = {}, 0
     for folder in folders:
         r = json.loads((Path(folder) / "results.json").read_text())
         evs = list(r["arms"][estimator]["eval"].values())
         first, last = evs[0]["mean"], evs[-1]["mean"]
-        ratio, change = last["mean_speed"] / first["mean_speed"], 100 * (last["u_mean"] / first["u_mean"] - 1)
-        ratios.append(ratio)
-        changes.append(change)
+        gate, seed = r["args"].get("gate", "uncertainty"), r["args"].get("seed", 0)
+        figures = {"ratio": last["mean_speed"] / first["mean_speed"],
+                   "change": 100 * (last["u_mean"] / first["u_mean"] - 1), "error": last["error_mean"]}
+        rows[(r["world"], gate, seed)] = figures
         collisions += first["collisions"] + last["collisions"]
-        lines.append(f"| {r['world']} | {r['args'].get('seed', 0)} | {r['args'].get('gate', 'uncertainty')} | {r['machine'].split(',')[0]}, "
-                     f"{' / '.join(r['load_start'].replace('load average ', '').split(', ')[:2])}, "
+        load = r["load_start"].replace("load average ", "").split(", ")
+        lines.append(f"| {r['world']} | {seed} | {gate} | {r['machine'].split(',')[0]}, {load[0]} / {load[1]}, "
                      f"{r.get('load_end', '?, ?').replace('load average ', '').split(', ')[1]} | "
-                     f"{first['mean_speed']:.3f} -> {last['mean_speed']:.3f} | x{ratio:.2f} | "
-                     f"{first['u_mean']:.3f} -> {last['u_mean']:.3f} | {change:+.0f}% | "
+                     f"{first['mean_speed']:.3f} -> {last['mean_speed']:.3f} | x{figures['ratio']:.2f} | "
+                     f"{first['u_mean']:.3f} -> {last['u_mean']:.3f} | {figures['change']:+.0f}% | "
                      f"{fmt(first['error_mean'])} -> {fmt(last['error_mean'])} | "
                      f"{first['collisions']} / {last['collisions']} | {fmt(last.get('novelty_over_q'), '{:.2f}')} | "
                      f"{fmt(last.get('step_full_pct'), '{:.0f}')} | {fmt(last.get('u_high_pct'), '{:.0f}')} |")
-    lines += ["", f"Speed ratio: mean x{np.mean(ratios):.2f}, least x{min(ratios):.2f}, most x{max(ratios):.2f}; "
-              f"x2 or more in {sum(x >= 2 for x in ratios)} of {len(ratios)}. u change: mean {np.mean(changes):+.0f}%, "
-              f"least fall {max(changes):+.0f}%. Collisions (round 0 and round 2, every evaluation run): {collisions}.", ""]
-    return "\n".join(lines)
+    lines += ["", f"Collisions (round 0 and round 2, every evaluation run): {collisions}. Means over repetitions "
+              "with 95% intervals:", "", "| world, gate | repetitions | speed ratio | x2 or more | u change % | "
+              "on-policy error after |", "|---|---|---|---|---|---|"]
+    groups = {}
+    for (world, gate, _), f in rows.items():
+        groups.setdefault(f"{world}, {gate}", []).append(f)
+    groups["all worlds, uncertainty"] = [f for (_, gate, _), f in rows.items() if gate == "uncertainty"]
+    for name, fs in groups.items():
+        if fs:
+            lines.append(f"| {name} | {len(fs)} | x{ci(mean_ci([f['ratio'] for f in fs]))} | "
+                         f"{sum(f['ratio'] >= 2 for f in fs)} of {len(fs)} | {ci(mean_ci([f['change'] for f in fs]), '{:+.0f}')} | "
+                         f"{ci(mean_ci([f['error'] for f in fs]), '{:.3f}')} |")
+    pairs = [(k, rows[(k[0], "uniform", k[2])]) for k in rows if k[1] == "uncertainty" and (k[0], "uniform", k[2]) in rows]
+    if pairs:
+        lines += ["", f"The seed's open question 1 at equal labels: u-gated - uniform, paired by world and --seed "
+                  f"({len(pairs)} pairs):", "", "| claim | paired difference, 95% interval | verdict |", "|---|---|---|"]
+        for key, label, sign in (("ratio", "labels chosen by u make the robot faster (speed ratio)", +1),
+                                 ("change", "labels chosen by u lower u more (u change, points)", -1),
+                                 ("error", "labels chosen by u leave a smaller on-policy error", -1)):
+            d = paired([rows[k][key] for k, _ in pairs], [k_uniform[key] for _, k_uniform in pairs])
+            d = {**d, **{x: (-d[x] if d.get(x) is not None else None) for x in ("mean", "lo", "hi")}}
+            d["lo"], d["hi"] = (d["hi"], d["lo"]) if d["lo"] is not None else (None, None)
+            lines.append(f"| {label} | {ci(d, '{:+.3f}')} | **{direction_verdict(d, sign)}** |")
+    return "\n".join(lines) + "\n"
 
 
 def main(argv=None) -> int:
