@@ -109,16 +109,19 @@ def test_the_step_reads_a_heading_free_novelty_and_an_older_card_its_cells(tmp_p
     old = {**card["reference"]["scales"], "config": {k: v for k, v in card["reference"]["scales"]["config"].items()
                                                       if k != "novelty"}}
     save_model(tmp_path / "old.pt", net, {**card, "reference": {"scales": old}}, cells, reference=ref)
-    # A taught scan (ranges 0.12-3.5 m: preprocessed, they are x_train's own values), turned by 8 cells.
+    # A taught scan (ranges 0.12-3.5 m: preprocessed, they are x_train's own values), turned by 8
+    # cells, and its cells shuffled: the blind spot docs/uncertainty.md names (a reordering of
+    # familiar ranges is familiar to the step; u then rests on the gap and MC spread).
     taught = (x_train[:1] * 3.5).astype(np.float32)
     turned = np.roll(taught, 32, axis=1)
+    shuffled = taught.reshape(90, 4)[np.random.default_rng(2).permutation(90)].reshape(1, 360)
     for name, same in (("free.pt", True), ("old.pt", False)):
         p = Predictor.load(tmp_path / name, estimator="reference", seed=0)
-        novelty = p.predict(np.concatenate([taught, turned]), [0.0]).components["novelty"]
+        novelty = p.predict(np.concatenate([taught, turned, shuffled]), [0.0]).components["novelty"]
         if same:
-            assert novelty[1] == pytest.approx(novelty[0], abs=1e-5), novelty
-        else:          # in cell space the turned scan is not its own nearest neighbour any more
-            assert novelty[1] > novelty[0] + 0.1, novelty
+            assert novelty[1:] == pytest.approx([novelty[0]] * 2, abs=1e-5), novelty
+        else:          # in cell space neither is its own nearest neighbour any more
+            assert (novelty[1:] > novelty[0] + 0.1).all(), novelty
     assert load_model(tmp_path / "old.pt").reference_scales.config.novelty == "cells"
     bad = {**old, "config": {**old["config"], "novelty": "sideways"}}
     save_model(tmp_path / "bad.pt", net, {**card, "reference": {"scales": bad}}, cells, reference=ref)
