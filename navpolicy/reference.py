@@ -51,7 +51,6 @@ from common.contract import U_MEDIUM
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch
 from navpolicy.network import PolicyNet, deterministic_forward, summarize
 
-
 NOVELTY_KINDS = ("cells", "heading_free")
 
 

@@ -192,7 +192,8 @@ def report(results: dict, command: str) -> str:
         f"World `{results['world']}` (worlds/generate.py, seed {a['world_seed']}: not in the reference's corpus "
         f"indoor_5-39). Demonstrations: turtlebot3_world only (data/phase1). Round 0: the model trained on them "
         f"alone (models/default.pt's network, the reference carried with held-out-split scales). Then "
-        f"{a['rounds']} rounds of `wary dagger --gate {a.get('gate', 'uncertainty')} --u-threshold 0.20 --budget {a['budget']} --seed {a.get('seed', 0)}` in "
+        f"{a['rounds']} rounds of `wary dagger --gate {a.get('gate', 'uncertainty')} --u-threshold 0.20 "
+        f"--budget {a['budget']} --seed {a.get('seed', 0)}` in "
         f"the new world ({a['spawns']} runs x {a['duration']:g} s a round, {a['epochs']} epochs on {a['threads']} "
         f"thread(s)), the learner's "
         f"policy running the arm's estimator. Evaluation: {a['eval_spawns']} spawns DAgger never used (seeds "
@@ -232,7 +233,7 @@ def repetitions(folders: list[str], estimator: str = "reference") -> str:
     intervals (wary/study/statistics.py); where a world and --seed ran under both gates, the
     paired difference u-gated - uniform of each figure and a verdict on the seed's open question
     1 (labels chosen by u beat as many drawn uniformly)."""
-    from wary.study.statistics import direction_verdict, mean_ci, paired
+    from wary.study.statistics import mean_ci
 
     def ci(c, spec="{:.2f}"):
         return f"{spec.format(c['mean'])} [{spec.format(c['lo'])}, {spec.format(c['hi'])}]" if c["lo"] is not None \
@@ -270,24 +271,34 @@ def repetitions(folders: list[str], estimator: str = "reference") -> str:
     groups = {}
     for (world, gate, _), f in rows.items():
         groups.setdefault(f"{world}, {gate}", []).append(f)
-    groups["all worlds, uncertainty"] = [f for (_, gate, _), f in rows.items() if gate == "uncertainty"]
+    for each in ("uncertainty", "uniform"):
+        groups[f"all worlds, {each}"] = [f for (_, gate, _), f in rows.items() if gate == each]
     for name, fs in groups.items():
         if fs:
             lines.append(f"| {name} | {len(fs)} | x{ci(mean_ci([f['ratio'] for f in fs]))} | "
                          f"{sum(f['ratio'] >= 2 for f in fs)} of {len(fs)} | {ci(mean_ci([f['change'] for f in fs]), '{:+.0f}')} | "
                          f"{ci(mean_ci([f['error'] for f in fs]), '{:.3f}')} |")
+    return "\n".join(lines + targeted_against_uniform(rows, ci)) + "\n"
+
+
+def targeted_against_uniform(rows: dict, ci) -> list[str]:
+    """The paired comparison of repetitions() where a world and --seed ran under both gates."""
+    from wary.study.statistics import direction_verdict, paired
+
     pairs = [(k, rows[(k[0], "uniform", k[2])]) for k in rows if k[1] == "uncertainty" and (k[0], "uniform", k[2]) in rows]
-    if pairs:
-        lines += ["", f"The seed's open question 1 at equal labels: u-gated - uniform, paired by world and --seed "
-                  f"({len(pairs)} pairs):", "", "| claim | paired difference, 95% interval | verdict |", "|---|---|---|"]
-        for key, label, sign in (("ratio", "labels chosen by u make the robot faster (speed ratio)", +1),
-                                 ("change", "labels chosen by u lower u more (u change, points)", -1),
-                                 ("error", "labels chosen by u leave a smaller on-policy error", -1)):
-            d = paired([rows[k][key] for k, _ in pairs], [k_uniform[key] for _, k_uniform in pairs])
-            d = {**d, **{x: (-d[x] if d.get(x) is not None else None) for x in ("mean", "lo", "hi")}}
-            d["lo"], d["hi"] = (d["hi"], d["lo"]) if d["lo"] is not None else (None, None)
-            lines.append(f"| {label} | {ci(d, '{:+.3f}')} | **{direction_verdict(d, sign)}** |")
-    return "\n".join(lines) + "\n"
+    if not pairs:
+        return []
+    lines = ["", f"The seed's open question 1 at equal labels: u-gated - uniform, paired by world and --seed "
+             f"({len(pairs)} pairs):", "", "| claim | paired difference, 95% interval | verdict |", "|---|---|---|"]
+    for key, label, sign in (("ratio", "labels chosen by u make the robot faster (speed ratio)", +1),
+                             ("change", "labels chosen by u lower u more (u change, points)", -1),
+                             ("error", "labels chosen by u leave a smaller on-policy error", -1)):
+        # paired() gives uniform - targeted; the table says targeted - uniform.
+        d = paired([rows[k][key] for k, _ in pairs], [uniform[key] for _, uniform in pairs])
+        d = {**d, "mean": -d["mean"], "lo": None if d["hi"] is None else -d["hi"],
+             "hi": None if d["lo"] is None else -d["lo"]}
+        lines.append(f"| {label} | {ci(d, '{:+.3f}')} | **{direction_verdict(d, sign)}** |")
+    return lines
 
 
 def main(argv=None) -> int:
