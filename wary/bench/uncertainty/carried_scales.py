@@ -25,23 +25,30 @@ def held_out_scans() -> np.ndarray:
     return np.concatenate([expert_drive(DEFAULT_WORLD, s, HELD_OUT_TICKS)[0] for s in HELD_OUT_SEEDS])
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("models", nargs="+", metavar="FILE", help="model files with a reference network")
-    args = p.parse_args(argv)
-    from common.contract import U_HIGH, U_MEDIUM
-    from common.robot import RANGE_MIN
+def reference_predictors(doc: str, argv) -> tuple[list[str], list]:
+    """(paths, a u `reference` predictor of each) from a command line of model files; a file
+    that cannot serve it is one line and exit 2."""
     from navpolicy.inference import ModelError, Predictor
 
+    p = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("models", nargs="+", metavar="FILE", help="model files with a reference network")
+    args = p.parse_args(argv)
     try:
-        predictors = [Predictor.load(path, estimator="reference", seed=0) for path in args.models]
+        return args.models, [Predictor.load(path, estimator="reference", seed=0) for path in args.models]
     except ModelError as exc:
         p.error(str(exc))
+
+
+def main(argv=None) -> int:
+    from common.contract import U_HIGH, U_MEDIUM
+    from common.robot import RANGE_MIN
+
+    paths, predictors = reference_predictors(__doc__, argv)
     scans = held_out_scans()
     print(f"{len(scans)} held-out states of the training world\n")
     print("| model | scales fitted on | gap_q | mc_q | novelty_q (kind) | mean u | u > 0.10 | u > 0.15 |")
     print("|---|---|---|---|---|---|---|---|")
-    for path, predictor in zip(args.models, predictors):
+    for path, predictor in zip(paths, predictors):
         s = predictor.model.reference_scales
         u = predictor.predict(scans, RANGE_MIN).u
         print(f"| {path} | {predictor.model.card['reference'].get('scales_fitted_on', '?')} | "

@@ -13,7 +13,6 @@ what the scan-cell step made of the same scans.
 """
 from __future__ import annotations
 
-import argparse
 import sys
 
 import numpy as np
@@ -28,22 +27,16 @@ def variants(scans: np.ndarray, seed: int = 0) -> dict[str, np.ndarray]:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("models", nargs="+", metavar="FILE", help="model files with a reference network")
-    args = p.parse_args(argv)
     from common.contract import DEFAULT_WORLD, U_HIGH
     from common.robot import RANGE_MIN
-    from navpolicy.inference import ModelError, Predictor
+    from wary.bench.uncertainty.carried_scales import reference_predictors
     from wary.states import expert_drive
 
-    try:
-        predictors = [Predictor.load(path, estimator="reference", seed=0) for path in args.models]
-    except ModelError as exc:
-        p.error(str(exc))
+    paths, predictors = reference_predictors(__doc__, argv)
     scans = expert_drive(DEFAULT_WORLD, 200, 200)[0]
     print("| model | step's novelty | scans | mean u | u > 0.15 | novelty / q (median) | gap / q (median) |")
     print("|---|---|---|---|---|---|---|")
-    for path, predictor in zip(args.models, predictors):
+    for path, predictor in zip(paths, predictors):
         scales = predictor.model.reference_scales
         for name, x in variants(scans).items():
             pred = predictor.predict(x, RANGE_MIN)
