@@ -1,6 +1,6 @@
 """A collected run as a ROS 2 bag a robot would have recorded, and the lag window measured on it.
 
-    robot_bag(RUN.mcap, OUT_DIR, storage="mcap" | "sqlite3", transport=0.003 | 0.04, seed=0)
+    robot_bag(RUN.mcap, OUT_DIR, storage="mcap" | "sqlite3", transport=0.003 | 0.04, seed=0) -> BagTruth
 
 What a TurtleBot3 and its operator give `ros2 bag record /scan /cmd_vel /odom`, made from a
 lockstep run whose true pairing is known (the expert answered scan N with the command of
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -51,25 +52,40 @@ def _run(recording: Path) -> tuple[dict, dict, list]:
     return scans, expert, odom
 
 
+@dataclass(frozen=True)
+class BagTruth:
+    """What the bag's writer knows and its reader must find out. Scans by header stamp (ns)."""
+    commands: dict[int, tuple[float, float]]   # the (v, w) the expert answered each scan with
+    scan_received: dict[int, float]            # s on the bag's clock
+    cmd_received: np.ndarray                   # (n,) s on the bag's clock, in order
+    cmd_vw: np.ndarray                         # (n, 2) each /cmd_vel's (v, w)
+
+    def in_force(self, stamp: int, after: float) -> tuple[float, float] | None:
+        """The command the recorder had last received `after` s past the scan's receipt."""
+        newest = int(np.searchsorted(self.cmd_received, self.scan_received[stamp] + after, side="right")) - 1
+        return tuple(self.cmd_vw[newest]) if newest >= 0 else None
+
+
 def robot_bag(recording: Path, out: Path, storage: str = "mcap", transport: float = 0.003,
-              seed: int = 0) -> dict[int, tuple[float, float]]:
-    """Write the bag (see the module docstring); the true (v, w) of each scan, by its header
-    stamp in nanoseconds."""
+              seed: int = 0) -> BagTruth:
+    """Write the bag (see the module docstring) and say what is true of it."""
     rng = np.random.default_rng(seed)
     scans, expert, odom = _run(recording)
     delay = lambda: transport * rng.uniform(0.5, 1.5)  # noqa: E731
-    messages, issued, truth = [], [], {}
+    messages, issued, truth, scan_received = [], [], {}, {}
     for seq, (scan, received) in sorted(scans.items()):
         t = EPOCH + scan["stamp"]
         ranges = scan_ranges(scan).copy()
         ranges[np.isposinf(ranges)] = 0.0                 # as the LDS driver writes no return
         msg = laser_scan({**scan, "stamp": t}, ranges)
-        messages.append((t + delay(), "/scan", LASER_SCAN, msg))
+        stamp = int(round(t * 1e9))
+        scan_received[stamp] = t + delay()
+        messages.append((scan_received[stamp], "/scan", LASER_SCAN, msg))
         if seq in expert:
             command, answered = expert[seq]
             reaction = float(np.clip(answered - received, 0.0, 0.05))
             issued.append((t + delay() + reaction, command["v"], command["w"]))
-            truth[int(round(t * 1e9))] = (command["v"], command["w"])
+            truth[stamp] = (command["v"], command["w"])
     for o in odom:
         t = EPOCH + o["stamp"]
         messages.append((t + delay(), "/odom", ODOMETRY, odometry({**o, "stamp": t})))
@@ -89,17 +105,18 @@ def robot_bag(recording: Path, out: Path, storage: str = "mcap", transport: floa
             connections[topic] = writer.add_connection(topic, ros_type, typestore=TYPESTORE)
         writer.write(connections[topic], int(round(received * 1e9)), TYPESTORE.serialize_cdr(msg, ros_type))
     writer.close()
-    return truth
+    cmd = sorted((m[0], m[3].linear.x, m[3].angular.z) for m in messages if m[1] == "/cmd_vel")
+    return BagTruth(truth, scan_received, np.array([c[0] for c in cmd]), np.array([c[1:] for c in cmd]))
 
 
-def pairing_error(log, truth: dict, lag: LagWindow) -> tuple[float, int]:
+def pairing_error(log, truth: BagTruth, lag: LagWindow) -> tuple[float, int]:
     """The share of labelled scans of a bag's RobotLog whose label is not their true command
     (1 when none is labelled), and how many were labelled."""
     labels = label_scans(log.scan_t, log.cmd_t, log.cmd_v, log.cmd_w, lag, idle_after=1.0)
     ok = labels.command >= 0
     if not ok.any():
         return 1.0, 0
-    true = np.array([truth[int(round(s * 1e9))] for s in log.scan_stamp[ok]])
+    true = np.array([truth.commands[int(round(s * 1e9))] for s in log.scan_stamp[ok]])
     got = np.stack([log.cmd_v[labels.command[ok]], log.cmd_w[labels.command[ok]]], 1)
     return float(np.mean(np.any(got != true, axis=1))), int(ok.sum())
 
@@ -115,7 +132,7 @@ def main(recording: str) -> None:
                 log = read_robot_log(bag)
                 for hi in latest:
                     error, labelled = pairing_error(log, truth, LagWindow(0.0, float(hi)))
-                    rows.setdefault(float(hi), []).append((transport, error, labelled, len(truth)))
+                    rows.setdefault(float(hi), []).append((transport, error, labelled, len(truth.commands)))
     print("lag window   worst error  mean error  (3 ms, 40 ms transport; 5 teleop phases each)  labelled")
     for hi, results in rows.items():
         errors = [r[1] for r in results]

@@ -47,16 +47,30 @@ def _bag_commands(bag) -> tuple[int, int]:
 def test_a_robots_bag_of_a_collected_run_gives_the_recordings_own_samples(run, tmp_path, storage, transport):
     bag = tmp_path / "bag"
     truth = robot_bag(run, bag, storage=storage, transport=transport, seed=1)
-    assert is_bag(bag) and len(truth) == 61
+    assert is_bag(bag) and len(truth.commands) == 61
     own, from_bag = extract(run, cache=None), extract(bag, cache=None)
-    # Every scan paired with the command that answered it, at 5 Hz scans against 10 Hz
-    # repeats and wall-clock stamps: the same inputs and labels as the seq-paired recording.
-    # (A scan the expert did not answer in time, on a busy machine, has no label in the
-    # recording; in the bag it has the command still in force, as on a robot.)
     assert len(from_bag) == 61 and len(own) >= 55 and from_bag.seq.tolist() == list(range(61))
-    assert np.array_equal(from_bag.x[own.seq], own.x) and np.array_equal(from_bag.y[own.seq], own.y)
+    assert np.array_equal(from_bag.x[own.seq], own.x)
     assert from_bag.report.kept == 61 and from_bag.report.dropped == {}
     assert "61 scans on /scan" in from_bag.report.notes[0] and "odometry" in from_bag.report.notes[0]
+    # Every scan whose answer was the command in force on the recorder's clock at the lag
+    # window's end (docs/ros2.md: 0 to 0.19 s after the scan's receipt) is paired with it, at
+    # 5 Hz scans against 10 Hz repeats and wall-clock stamps: the seq-paired recording's own
+    # label. With 3 ms of transport that is every scan the expert answered; with 40 ms (+-50 %),
+    # an answer the expert gave late on a busy machine can still be on its way, and a robot's
+    # bag then holds the command before it (one of 5 teleop phases measured at 0.19 s lost
+    # none in 986 scans: docs/ros2.md's table). (A scan the expert did not answer at all has no
+    # label in the recording; in the bag it has the command still in force, as on a robot.)
+    stamps = sorted(truth.commands)
+    in_time = [seq for seq in own.seq if truth.in_force(stamps[seq], 0.19) == truth.commands[stamps[seq]]]
+    if transport < 0.01:
+        assert len(in_time) == len(own)
+    assert len(in_time) >= 50
+    rows = np.searchsorted(own.seq, in_time)
+    assert np.array_equal(from_bag.y[in_time], own.y[rows])
+    late = sorted(set(range(61)) - set(in_time))
+    in_force = np.array([truth.in_force(stamps[seq], 0.19) for seq in late], np.float32).reshape(-1, 2)
+    assert np.array_equal(from_bag.y[late], in_force)
 
 
 def test_the_walkthrough_train_from_a_bag_then_drive_back_through_the_bridge(run, tmp_path, capsys):
