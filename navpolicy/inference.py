@@ -37,10 +37,11 @@ import torch
 from navpolicy.conformal import Bands
 from navpolicy.ensemble import ensemble_forward_batch
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
-from navpolicy.modelfile import DEFAULT_MODEL, Model, ModelError, load_model
+from navpolicy.modelfile import Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
 from navpolicy.reference import reference_gap, step_cells
+from navpolicy.shipped import DEFAULT_MODEL
 from navpolicy.uncertainty import ESTIMATORS, collapsed_states, publish_u, raise_collapsed, scan_cells
 
 __all__ = ["DEFAULT_MODEL", "Model", "ModelError", "Prediction", "Predictor", "available", "check_estimator", "load",

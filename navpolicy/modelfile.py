@@ -43,8 +43,6 @@ from navpolicy.preprocess import Preprocessing
 from navpolicy.reference import ReferenceScales, step_cells
 from navpolicy.uncertainty import Calibration, NoveltyIndex
 
-# The model `wary up` and the policy service load when given none (models/README.md).
-DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "models" / "default.pt"
 FORMAT = "wary-policy/1"
 REQUIRED = ("name", "architecture", "parameters", "preprocessing", "data", "metrics", "command")
 

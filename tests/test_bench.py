@@ -50,6 +50,15 @@ def test_quick_bench_writes_every_section_with_numbers(tmp_path):
     assert fleet["processes"] == result["machine"]["cores"] and fleet["robots_each"] >= 2
     assert fleet["value"] == pytest.approx(fleet["sim_s"] / fleet["wall_s"], rel=0.01)
     assert floor["collisions"]["value"] == 0, "the stack's own code drove into an obstacle with no bus in the way"
+    # The campaign beside the floor, as the campaign section's docstring defines each figure.
+    campaign = result["sections"]["campaign"]["figures"]
+    rtf = campaign["real_time_factor"]
+    assert campaign["robot_ticks"]["value"] == rtf["runs"] * (result["plan"]["campaign_s"] * 5 + 1)
+    assert campaign["floor_ratio"]["value"] == pytest.approx(rtf["value"] / fleet["value"])
+    assert campaign["cpu_vs_floor"]["value"] == pytest.approx(
+        campaign["cpu_ms_per_robot_tick"]["value"] / floor["fleet_ms_per_robot_tick"]["value"])
+    assert all(campaign[f"ticking_ms.{s}"]["value"] > 0 for s in ("sim", "policy", "safety", "arbiter", "recorder"))
+    assert campaign["ticking_vs_floor.policy"]["floor_ms"] == pytest.approx(floor["policy_ms"]["median"], abs=1e-3)
 
 
 def test_profiling_scripts_run_and_report_each_figure():

@@ -5,7 +5,8 @@ import numpy as np
 from test_trainer import toy
 
 from navpolicy.dataset import load
-from navpolicy.modelfile import DEFAULT_MODEL, load_model
+from navpolicy.modelfile import load_model
+from navpolicy.shipped import DEFAULT_MODEL
 from wary import cli
 from wary.dagger import compose_estimator, gate
 

@@ -5,6 +5,8 @@ bit for bit those of the same run in a stack of its own (issue 16's rule for sev
 per process)."""
 from __future__ import annotations
 
+import json
+
 import msgpack
 import pytest
 from mcap.reader import make_reader
@@ -55,6 +57,15 @@ def test_each_run_of_a_fleet_is_the_run_of_a_stack_of_its_own(tmp_path):
         assert figures == {k: v for k, v in alone.figures.items() if k != "real_time_factor"}
         assert figures["collisions"] == 0 and figures["distance_m"] > 0.1
     assert recorded(fleet[0].recording)["odom"] != recorded(fleet[1].recording)["odom"]
+    # Where the fleet's CPU went (cpu.json, for `wary bench`): every process of the fleet, the
+    # robot-ticks of both runs (5 Hz: 21 and 16 odometry messages), and the sim, started
+    # once the others were ready, with no start-up before the mark.
+    cpu = json.loads((tmp_path / "fleet" / "cpu.json").read_text())
+    assert cpu["robot_ticks"] == 21 + 16 and cpu["launcher_s"] > 0
+    assert set(cpu["start_up_s"]) == set(cpu["ticking_s"]) == set(cpu["teardown_s"]) == set(fleet[0].exit_codes)
+    assert cpu["start_up_s"]["sim"] == 0 and cpu["start_up_s"]["policy"] > 0
+    assert all(cpu["ticking_s"][s] > 0 for s in ("sim", "policy"))
+    assert all(v >= 0 for part in ("start_up_s", "ticking_s", "teardown_s") for v in cpu[part].values())
 
 
 def test_a_fleet_refuses_what_it_cannot_share_before_starting_anything(tmp_path):

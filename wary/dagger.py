@@ -219,7 +219,8 @@ def reference_of_rounds(args: argparse.Namespace, prep):
     """The reference network every round's model carries (navpolicy.carry.ReferenceSource,
     or None): --reference-from's, none with --no-reference, else --model's where it holds one,
     else the shipped model's. ValueError when the learner's estimator needs one and it has none."""
-    from navpolicy.inference import DEFAULT_MODEL, ModelError, load
+    from navpolicy.inference import ModelError, load
+    from navpolicy.shipped import DEFAULT_MODEL
 
     default = DEFAULT_MODEL
     if args.model and not args.reference_from and not args.no_reference:

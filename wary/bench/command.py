@@ -13,7 +13,7 @@ from pathlib import Path
 from common.host import machine
 from wary.bench.harness import Bench, Stack
 from wary.bench.plan import EXTRA_SECTIONS, FULL, QUICK, ROBOT, RUN_ORDER, SECTIONS, STACK_SECTIONS
-from wary.bench.results import evaluate_targets, table, versions
+from wary.bench.results import evaluate_targets, side_by_side, table, versions
 from wary.bench.stats import SectionProgress, expected_seconds
 from wary.compose import ROOT
 from wary.places import check_output_place
@@ -81,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
                 stack.close()
             progress.done()
     result["sections"] = {name: result["sections"][name] for name in known if name in result["sections"]}
+    side_by_side(result)
     result["targets"] = evaluate_targets(result)
     result["wall_s"] = round(time.monotonic() - progress.t0, 1)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -2,7 +2,6 @@
 recorder share: compose's services, up once, a fresh sim per run."""
 from __future__ import annotations
 
-import os
 import subprocess
 import time
 from dataclasses import dataclass
@@ -40,11 +39,6 @@ class Stack(launcher.Stack):
             raise
         return self
 
-    def cpu_seconds(self) -> dict[str, float]:
-        """CPU time (user + system) each running service has used so far, from /proc (Linux)."""
-        used = {name: process_cpu_seconds(proc.pid) for name, proc in self.procs.items()}
-        return {name: seconds for name, seconds in used.items() if seconds is not None}
-
     def run_sim(self, options: list[str], timeout: float, cpu: dict | None = None) -> list[tuple[str, bytes, float]]:
         """One sim run to its --duration; every message on nav/<robot>/** meanwhile. With
         `cpu` (a dict), fills it with each service's CPU seconds from the first message of
@@ -60,17 +54,15 @@ class Stack(launcher.Stack):
         try:
             if cpu is None:
                 sim.wait(timeout)
-            else:   # polled: a process's /proc entry is gone once it has been waited for
-                first = last = None
-                while sim.poll() is None:
+            else:   # polled, to mark the first message
+                first = None
+                while self.poll("sim") is None:
                     if time.monotonic() > end:
                         raise subprocess.TimeoutExpired(sim.args, timeout)
-                    now = self.cpu_seconds()
                     if first is None and not self.inbox.empty():
-                        first = now
-                    last = now if "sim" in now else last
+                        first = self.cpu_seconds()
                     time.sleep(0.02)
-                after = {**self.cpu_seconds(), "sim": (last or {}).get("sim", 0.0)}
+                after = self.cpu_seconds()
                 cpu.update({k: after[k] - v for k, v in (first or {}).items() if k in after})
         except subprocess.TimeoutExpired:
             raise RuntimeError(f"sim {' '.join(options)} did not finish within {timeout:.0f} s "
@@ -79,26 +71,6 @@ class Stack(launcher.Stack):
             raise RuntimeError(f"sim exited with {self.procs['sim'].returncode} (see {self.run_dir / 'sim.log'})")
         time.sleep(0.5)   # the answers to the last scan are still on their way
         return self.drain()
-
-
-def _proc_stat(pid: int) -> list[str] | None:
-    """/proc/PID/stat's fields from the third (state) on; None when the process is gone."""
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return None
-
-
-def process_cpu_seconds(pid: int) -> float | None:
-    """CPU time (user + system) process `pid` has used so far, from /proc; None when it is gone."""
-    fields = _proc_stat(pid)
-    return None if fields is None else (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def process_minor_faults(pid: int) -> int | None:
-    """Minor page faults process `pid` has taken so far, from /proc; None when it is gone."""
-    fields = _proc_stat(pid)
-    return None if fields is None else int(fields[7])
 
 
 def summarize_run(messages) -> tuple:

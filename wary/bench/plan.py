@@ -29,6 +29,7 @@ TARGETS = [
     ("recorder", "messages_per_s", "value", ">=", 20000.0, ""),
     ("fleet", "robots_held", "value", ">=", 50.0, "1 robot"),
     ("campaign", "real_time_factor", "value", ">=", 100.0, ""),
+    ("campaign", "floor_ratio", "value", ">=", 0.75, ""),
 ]
 
 

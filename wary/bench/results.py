@@ -5,6 +5,7 @@ import platform
 import subprocess
 
 from wary.bench.plan import TARGETS
+from wary.bench.stats import value
 from wary.compose import ROOT
 
 
@@ -30,6 +31,34 @@ def versions() -> dict:
 def _measured(section: dict, figure: str, stat: str):
     f = section.get("figures", {}).get(figure)
     return None if f is None else f.get(stat)
+
+
+# Each service of a robot-tick in the stack, and the floor's stages that run its code in one
+# process (wary/bench/sections/floor.py).
+FLOOR_STAGES = {"sim": ("physics_ms", "sensing_ms"), "policy": ("policy_ms",), "safety": ("safety_ms",),
+                "arbiter": ("arbiter_ms",)}
+
+
+def side_by_side(result: dict) -> None:
+    """With the floor and the campaign measured in the same run, the campaign's figures against
+    the floor's, added to the campaign's section: its aggregate over the floor's ceiling
+    (`floor_ratio`), its CPU per robot-tick over the floor's fleet process's
+    (`cpu_vs_floor`), and each service's ticking CPU over its stages' in-process cost."""
+    floor, campaign = (result["sections"].get(s, {}).get("figures") for s in ("floor", "campaign"))
+    if not floor or not campaign:
+        return
+    added = {"floor_ratio": value(campaign["real_time_factor"]["value"] / floor["aggregate_ceiling_x"]["value"], "x",
+                                  note="campaign real_time_factor / floor aggregate_ceiling_x, this run")}
+    if "cpu_ms_per_robot_tick" in campaign:
+        added["cpu_vs_floor"] = value(campaign["cpu_ms_per_robot_tick"]["value"]
+                                      / floor["fleet_ms_per_robot_tick"]["value"], "x",
+                                      note="campaign cpu_ms_per_robot_tick / floor fleet_ms_per_robot_tick")
+    for service, stages in FLOOR_STAGES.items():
+        if f"ticking_ms.{service}" in campaign:
+            in_process = sum(floor[s]["median"] for s in stages)
+            added[f"ticking_vs_floor.{service}"] = value(campaign[f"ticking_ms.{service}"]["value"] / in_process, "x",
+                                                         floor_ms=round(in_process, 3), note=" + ".join(stages))
+    campaign.update(added)
 
 
 def evaluate_targets(result: dict) -> list[dict]:

@@ -25,7 +25,16 @@ from common import keys
 from common.contract import DEFAULT_WORLD
 from services.sim.config import parse_spawn
 from wary.stack.config import LaunchError, Service, StackConfig, check, plan_services
-from wary.stack.launch import RunResult, _stops_verdict, interruption_record, start_and_watch, told_of, write_run_config
+from wary.stack.launch import (
+    RunResult,
+    _stops_verdict,
+    interruption_record,
+    own_cpu_s,
+    start_and_watch,
+    told_of,
+    write_cpu,
+    write_run_config,
+)
 from wary.stack.processes import Stack, interrupt_on_signals
 
 FLEET_ROBOT = "fleet"                  # the shared services' status and liveliness go under nav/fleet/
@@ -126,7 +135,7 @@ def fleet_run(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path,
                 for s in services]
     commands = [s.command for s in services] + [sim.command]
     summaries = {c.robot: RunSummary(measure_latency=False) for c in configs}
-    t0 = time.monotonic()
+    t0, own0 = time.monotonic(), own_cpu_s()
 
     def take(key: str, payload: bytes, t_recv: float) -> None:
         summary = summaries.get(keys.robot_of(key))
@@ -151,6 +160,8 @@ def fleet_run(configs: list[StackConfig], run_dirs: list[Path], fleet_dir: Path,
     with interrupt_on_signals() as interrupted, Stack(FLEET_ROBOT, fleet_dir, say, watch="nav/**") as stack:
         failure = start_and_watch(stack, start, take, interrupted)      # the sim ends once every robot has
     wall = time.monotonic() - t0
+    write_cpu(fleet_dir / "cpu.json", stack, own_cpu_s() - own0,
+              sum(s.figures().get("ticks", 0) for s in summaries.values()))
     results = []
     for c, d in zip(configs, run_dirs):
         figures = summaries[c.robot].figures()

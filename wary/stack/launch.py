@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import resource
 import shutil
 import signal
 import time
@@ -20,6 +21,7 @@ if TYPE_CHECKING:
     from wary.summary import RunSummary
 
 STATUS_S = 0.5                       # how often a run's status line is renewed
+EXIT_CHECK_S = 0.02                  # how often the watch looks for a service that exited, while messages come
 # A run in which more than this share of the ticks were stops did not drive: it fails.
 MOST_TICKS = 0.5
 
@@ -86,6 +88,25 @@ class _LiveView:
         self.logger = None
 
 
+def own_cpu_s() -> float:
+    """This process's CPU s so far (every thread: the watch, the pumps, the summaries)."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def write_cpu(path: Path, stack: Stack, launcher_s: float, robot_ticks: int) -> None:
+    """Where a stack's CPU went (cpu.json; `wary bench`'s campaign section adds these up):
+    each service's CPU s until the sim started (`start_up_s`; every other service was
+    ready by then, and the sim's own start-up is in its ticking), from then to the stop
+    (`ticking_s`), and from the stop to its exit (`teardown_s`); the launcher's own."""
+    ready, stop, end = stack.cpu_at_sim_start, stack.cpu_at_stop, stack.cpu_seconds()
+    path.write_text(json.dumps({
+        "robot_ticks": robot_ticks, "launcher_s": round(launcher_s, 3),
+        "start_up_s": {n: round(ready.get(n, 0.0), 3) for n in stop},
+        "ticking_s": {n: round(c - ready.get(n, 0.0), 3) for n, c in stop.items()},
+        "teardown_s": {n: round(end.get(n, c) - c, 3) for n, c in stop.items()}}, indent=1))
+
+
 def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     """One run of the stack to the sim's --duration (or until SIGINT/SIGTERM) into run_dir.
 
@@ -103,7 +124,7 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     shout = say or (lambda name, line: None)
     summary = RunSummary(measure_latency=not config.lockstep)
     views = _views(config, run_dir, shout)
-    t0 = time.monotonic()
+    t0, own0 = time.monotonic(), own_cpu_s()
     with interrupt_on_signals() as interrupted, Stack(config.robot, run_dir, say, config.secure, config.ros2) as stack:
         _announce(config, services, run_dir, stack, shout)
         seconds = config.duration if config.ros2 and config.duration else math.inf
@@ -113,6 +134,7 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     if len(recordings) == 1 and recordings[0].name != RECORDING.name:
         recordings[0].rename(run_dir / RECORDING)   # a --replace'd recorder names files its own way
     figures = summary.figures()
+    write_cpu(run_dir / "cpu.json", stack, own_cpu_s() - own0, figures.get("ticks", 0))
     failure = failure or _stops_verdict(figures)
     (run_dir / "summary.json").write_text(json.dumps(
         {"figures": figures, "exit_codes": stack.codes, "failure": failure, "seeds": config.seeds(),
@@ -213,12 +235,18 @@ def watch(stack: Stack, take, interrupted, ends: float = math.inf, each=None) ->
     """Hand `take(key, payload, t_recv)` every watched message until the sim exits 0 (the
     run is over), `ends` (time.monotonic()) or an interrupt; `each()` after every wait.
     The failure, when another service exited first; else None."""
+    checked = 0.0
     while not interrupted.is_set() and time.monotonic() < ends:
         got = stack.next_message(0.1)
         if got is not None:
             take(*got)
         if each is not None:
             each()
+        # The services' exits at most every EXIT_CHECK_S: a fleet's messages come by the
+        # thousand a second, and a look is a system call a process.
+        if got is not None and time.monotonic() - checked < EXIT_CHECK_S:
+            continue
+        checked = time.monotonic()
         gone = stack.exited()
         if gone:
             if gone.get("sim") == 0:

@@ -26,6 +26,35 @@ STOP_TIMEOUT_S = 5.0
 RECORDS_TO_THE_END = ("recorder",)   # stopped after every other service
 
 
+def _proc_stat(pid: int) -> list[str] | None:
+    """/proc/PID/stat's fields from the third (state) on; None when the process is gone."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
+def process_cpu_seconds(pid: int) -> float | None:
+    """CPU time (user + system) process `pid` has used so far, from /proc; None when it is gone.
+    An exited child not yet waited for (a zombie) still shows all it used."""
+    fields = _proc_stat(pid)
+    return None if fields is None else (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def process_minor_faults(pid: int) -> int | None:
+    """Minor page faults process `pid` has taken so far, from /proc; None when it is gone."""
+    fields = _proc_stat(pid)
+    return None if fields is None else int(fields[7])
+
+
+def _has_exited(pid: int) -> bool:
+    """Whether child `pid` has exited, without reaping it (its /proc entry stays readable)."""
+    try:
+        return os.waitid(os.P_PID, pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
+    except ChildProcessError:   # reaped already
+        return True
+
+
 def die_with_parent(parent: int):
     """A preexec_fn: the child gets SIGTERM when the process that started it dies, even by
     SIGKILL (Linux's PR_SET_PDEATHSIG; elsewhere nothing). The signal follows the thread that
@@ -112,6 +141,9 @@ class Stack:
         self.watch = watch or f"nav/{robot}/**"
         self.procs: dict[str, subprocess.Popen] = {}
         self.codes: dict[str, int | None] = {}
+        self._cpu_at_exit: dict[str, float] = {}
+        self.cpu_at_sim_start: dict[str, float] = {}   # each service's CPU s when the sim was started
+        self.cpu_at_stop: dict[str, float] = {}        # ... and when the stop began
         self._say = say
         self._print_lock = threading.Lock()
         self.inbox: queue.SimpleQueue = queue.SimpleQueue()
@@ -182,6 +214,8 @@ class Stack:
                 self._say(name, line)
 
     def start(self, spec: Service | ServiceSpec) -> None:
+        if spec.name == "sim":
+            self.cpu_at_sim_start = self.cpu_seconds()
         env = dict(os.environ)
         env.update(spec.environment)
         env.update(NAV_ROBOT=self.robot, NAV_CONNECT=self.endpoint, PYTHONUNBUFFERED="1")
@@ -214,7 +248,7 @@ class Stack:
         key = f"nav/{robot or self.robot}/alive/{service or name}"
         end = time.monotonic() + timeout
         while time.monotonic() < end:
-            if self.procs[name].poll() is not None:
+            if self.poll(name) is not None:
                 raise LaunchError(f"{name} exited with status {self.procs[name].returncode} before it was "
                                   f"ready: see {self.run_dir / (name + '.log')}")
             if any(r.ok is not None for r in self.session.liveliness().get(key, timeout=0.5)):
@@ -235,7 +269,7 @@ class Stack:
     def restart(self, spec: Service | ServiceSpec) -> None:
         """SIGTERM the running one, then start `spec` in its place and wait until it is alive."""
         old = self.procs.get(spec.name)
-        if old is not None and old.poll() is None:
+        if old is not None and self.poll(spec.name) is None:
             old.send_signal(signal.SIGTERM)
             old.wait(STOP_TIMEOUT_S)
         self.start(spec)
@@ -254,8 +288,35 @@ class Stack:
             out.append(self.inbox.get())
         return out
 
+    def poll(self, name: str) -> int | None:
+        """Service `name`'s exit status, None while it runs. Its CPU at exit is read before
+        the exit is reaped, for cpu_seconds."""
+        proc = self.procs[name]
+        if proc.returncode is None and _has_exited(proc.pid):
+            self._cpu_at_exit[name] = process_cpu_seconds(proc.pid) or 0.0
+        return proc.poll()
+
+    def _wait(self, name: str, timeout: float) -> bool:
+        """Whether service `name` exited within `timeout` s; polled, so that its CPU at exit
+        (teardown included) is read before the reap."""
+        end = time.monotonic() + timeout
+        while self.poll(name) is None:
+            if time.monotonic() > end:
+                return False
+            time.sleep(0.005)
+        return True
+
     def exited(self) -> dict[str, int]:
-        return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
+        return {n: code for n in self.procs if (code := self.poll(n)) is not None}
+
+    def cpu_seconds(self) -> dict[str, float]:
+        """CPU time (user + system) each service has used so far, from /proc (Linux); one that
+        has exited, what it had used then."""
+        used = {}
+        for name, proc in self.procs.items():
+            seconds = process_cpu_seconds(proc.pid) if proc.returncode is None else None
+            used[name] = seconds if seconds is not None else self._cpu_at_exit.get(name)
+        return {name: seconds for name, seconds in used.items() if seconds is not None}
 
     def status(self, service: str, timeout: float = 2.0) -> dict | None:
         from common.health import query_status
@@ -266,15 +327,15 @@ class Stack:
         """SIGTERM in reverse start order (the sim first, so nothing ticks on half a stack),
         except that the recorder goes last, so it keeps the answers to the sim's last scan."""
         codes: dict[str, int | None] = {}
+        self.exited()
+        self.cpu_at_stop = self.cpu_seconds()
         # A fleet's recorders are "recorder.<robot>".
         order = sorted(reversed(list(self.procs.items())),
                        key=lambda item: item[0].partition(".")[0] in RECORDS_TO_THE_END)
         for name, proc in order:
-            if proc.poll() is None:
+            if self.poll(name) is None:
                 proc.send_signal(signal.SIGTERM)
-                try:
-                    proc.wait(timeout=STOP_TIMEOUT_S)
-                except subprocess.TimeoutExpired:
+                if not self._wait(name, STOP_TIMEOUT_S):
                     self.say(name, f"did not stop within {STOP_TIMEOUT_S:.0f} s of SIGTERM: killed")
                     proc.kill()
                     proc.wait()

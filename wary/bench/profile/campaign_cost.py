@@ -4,9 +4,9 @@
     .venv/bin/python -m wary.bench.profile.campaign_cost --duration 60 --runs 8 --workers 2 --fleets 1,2,4,8 --repeat 2
 
 1. One run of the campaign's stack (the shipped model, turtlebot3_world, lockstep) with
-   each service's CPU (user + system, /proc) split at two instants: the sim ready (start-up
-   done) and the stack's stop (ticking done); teardown is the rest of every process's CPU
-   (getrusage of the reaped children), the launcher's own CPU apart.
+   each service's CPU (user + system, /proc) split as its cpu.json splits it
+   (wary/stack/launch.py `write_cpu`): start-up until the sim starts, ticking to the stop,
+   teardown to its exit; beside every reaped child's CPU (getrusage) and the launcher's own.
 2. The same matrix (turtlebot3_world and house, seeds 0..) on the pool at each --workers and
    --fleets (runs per stack, wary campaign --fleet), the passes interleaved (every
    combination once, then again with --repeat 2) so that a machine whose load drifts skews
@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import argparse
 import io
+import json
 import resource
 import tempfile
 import time
 from pathlib import Path
 
 from wary import stack as launcher
-from wary.bench.harness import process_cpu_seconds
 from wary.campaign import matrix
 from wary.campaign.command import run_campaign
 
@@ -38,39 +38,19 @@ def self_cpu() -> float:
 
 
 def one_run_breakdown(duration: float, folder: Path) -> None:
-    marks: dict[str, dict[str, float]] = {}
-    start, stop_all = launcher.Stack.start, launcher.Stack.stop_all
-
-    def snapshot(stack) -> dict[str, float]:
-        return {n: process_cpu_seconds(p.pid) or 0.0 for n, p in stack.procs.items() if p.poll() is None}
-
-    def started(stack, spec):
-        if spec.name == "sim":     # started last, once every other service is ready
-            marks["ready"] = snapshot(stack)
-        start(stack, spec)
-
-    def stop(stack):
-        marks["stop"] = snapshot(stack)
-        return stop_all(stack)
-
-    launcher.Stack.start, launcher.Stack.stop_all = started, stop
     row = matrix.rows({"worlds": "turtlebot3_world", "seeds": "0", "duration": duration})[0]
     c0, s0, t0 = children_cpu(), self_cpu(), time.monotonic()
-    try:
-        result = launcher.one_run(matrix.stack_config(row, "tb3"), folder)
-    finally:
-        launcher.Stack.start, launcher.Stack.stop_all = start, stop_all
+    result = launcher.one_run(matrix.stack_config(row, "tb3"), folder)
     wall, total, own = time.monotonic() - t0, children_cpu() - c0, self_cpu() - s0
-    ready, stopped = marks["ready"], marks["stop"]
+    cpu = json.loads((folder / "cpu.json").read_text())
     print(f"one run: {duration:g} simulated s, {result.figures['ticks']} ticks, {wall:.1f} wall s, "
           f"{total:.2f} CPU s in the services, {own:.2f} in the launcher")
-    print(f"  {'service':<9} {'start-up':>9} {'ticking':>9}")
-    for name in sorted(ready):
-        print(f"  {name:<9} {ready[name]:9.2f} {stopped.get(name, ready[name]) - ready[name]:9.2f}")
-    up, ticking = sum(ready.values()), sum(stopped.get(n, c) - c for n, c in ready.items())
-    # The sim ends the run, so its /proc entry is gone by the stop: it is in the rest.
-    print(f"  start-up {up:.2f} CPU s, ticking {ticking:.2f} (the sim apart), "
-          f"the sim and every teardown {total - up - ticking:.2f}")
+    print(f"  {'service':<9} {'start-up':>9} {'ticking':>9} {'teardown':>9}")
+    for name in sorted(cpu["ticking_s"]):
+        print(f"  {name:<9} {cpu['start_up_s'][name]:9.2f} {cpu['ticking_s'][name]:9.2f} {cpu['teardown_s'][name]:9.2f}")
+    parts = {k: sum(cpu[f"{k}_s"].values()) for k in ("start_up", "ticking", "teardown")}
+    print(f"  start-up {parts['start_up']:.2f} CPU s, ticking {parts['ticking']:.2f} (the sim's start-up in its "
+          f"ticking), teardown {parts['teardown']:.2f}, not accounted {total - sum(parts.values()):.2f}")
 
 
 def passes(duration: float, runs: int, workers: list[int], fleets: list[int], repeat: int, folder: Path) -> None:

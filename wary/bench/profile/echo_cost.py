@@ -18,7 +18,7 @@ import time
 import zenoh
 
 from common.bus import zenoh_config
-from wary.bench.harness import process_cpu_seconds as cpu_seconds
+from wary.stack.processes import process_cpu_seconds as cpu_seconds
 
 MESSAGES = 3000
 PAYLOAD = bytes(1600)

@@ -17,8 +17,8 @@ import threading
 import time
 from pathlib import Path
 
-from wary.bench.harness import process_cpu_seconds
 from wary.compose import ROOT
+from wary.stack.processes import process_cpu_seconds
 
 RATE = 5.0   # control periods per simulated second (compose's default)
 

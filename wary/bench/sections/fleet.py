@@ -7,10 +7,11 @@ import time
 
 import numpy as np
 
-from wary.bench.harness import Bench, Stack, process_minor_faults
+from wary.bench.harness import Bench, Stack
 from wary.bench.plan import BEAMS
 from wary.bench.sections.transport import scan_payload
 from wary.bench.stats import stats, value
+from wary.stack.processes import process_minor_faults
 
 
 def _fleet_run(stack: Stack, robots: int, seconds: float, deadline_s: float) -> dict:
