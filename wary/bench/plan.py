@@ -22,6 +22,7 @@ TARGETS = [
     ("inference", "speedup", "value", ">=", 3.0, ""),
     ("safety", "shield_ms", "median", "<=", 0.3, ""),
     ("safety", "policy_u_combined_ms", "median", "<=", 1.5, ""),
+    ("safety", "reference_over_combined_ms", "median", "<=", 1.5, ""),
     ("latency", "latency_5hz_ms", "p99", "<=", 10.0, "5 Hz"),
     ("latency", "highest_rate_hz", "value", ">=", 50.0, "5 Hz"),
     ("lockstep", "real_time_factor", "value", ">=", 50.0, ""),

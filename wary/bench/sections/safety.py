@@ -1,5 +1,8 @@
 """The shield's cost per scan (its sweep on real scans of turtlebot3_world, where points are
-near) and the policy's whole per-scan cost with each uncertainty estimator."""
+near) and the policy's whole per-scan cost with each uncertainty estimator: mc (the seed's),
+combined (the stack's before issue 26) and reference (compose.yaml's now), and what the
+reference costs a scan over combined, paired round by round (`reference_over_combined_ms`;
+issue 26 allows 1.5 ms)."""
 from __future__ import annotations
 
 import time
@@ -23,12 +26,13 @@ def measure(bench: Bench) -> dict:
     # The policy service's whole pass for one scan (Predictor.predict: the MC passes, the
     # collapse check, the novelty distance, the sensor's score and the bands), by estimator.
     mc = Predictor.load(seed=0)
-    combined = mc.like("combined")
+    combined, reference = mc.like("combined"), mc.like("reference")
 
     paths = {"shield_ms": lambda k: shield_command(float(labels[k][0]) + 0.05, float(labels[k][1]), scans[k],
                                                    ANGLE_MIN, ANGLE_INCREMENT),
              "policy_u_mc_ms": lambda k: mc.predict(scans[k][None], RANGE_MIN),
-             "policy_u_combined_ms": lambda k: combined.predict(scans[k][None], RANGE_MIN)}
+             "policy_u_combined_ms": lambda k: combined.predict(scans[k][None], RANGE_MIN),
+             "policy_u_reference_ms": lambda k: reference.predict(scans[k][None], RANGE_MIN)}
     times = {name: [] for name in paths}
     for k in range(len(scans)):
         for f in paths.values():
@@ -41,4 +45,7 @@ def measure(bench: Bench) -> dict:
             times[name].append((time.perf_counter() - t0) * 1e3)
         if i % 200 == 0:
             progress.step(f"{i}/{rounds} rounds")
-    return {name: stats(v, "ms") for name, v in times.items()}
+    figures = {name: stats(v, "ms") for name, v in times.items()}
+    figures["reference_over_combined_ms"] = stats(
+        [r - c for r, c in zip(times["policy_u_reference_ms"], times["policy_u_combined_ms"])], "ms")
+    return figures
