@@ -27,7 +27,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import xxhash
-from rosbags.typesys import Stores, get_typestore
 
 ADMIN_SPACE = "@ros2_lv"
 NODE, PUBLISHER, SUBSCRIPTION = "NN", "MP", "MS"
@@ -61,7 +60,14 @@ RMW_ZENOH_DEFAULT = Qos()
 SENSOR_QOS = Qos(reliability=BEST_EFFORT, durability=VOLATILE, depth=5)
 DEFAULT_QOS = Qos(reliability=RELIABLE, durability=VOLATILE, depth=10)
 
-TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+@lru_cache(maxsize=None)
+def typestore():
+    """rosbags' Jazzy type store, built on first use: the recorder takes this module's key
+    rules for every run and needs the store (0.2 CPU s to build) only for a ROS 2 key."""
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
 
 
 def dds_type_name(ros_type: str) -> str:
@@ -74,7 +80,7 @@ def dds_type_name(ros_type: str) -> str:
 @lru_cache(maxsize=None)
 def type_hash(ros_type: str) -> str:
     """REP 2011's `RIHS01_<sha256 of the type description>`."""
-    return TYPESTORE.hash_rihs01(ros_type)
+    return typestore().hash_rihs01(ros_type)
 
 
 def topic_key(domain: int, topic: str, ros_type: str) -> str:
@@ -149,6 +155,6 @@ def ros_type_of(key: str) -> str | None:
 def message_definition(ros_type: str) -> str | None:
     """The ros2msg text of a type (its fields, then each type it uses), as rosbag2 stores it
     in an MCAP schema; None for a type the Jazzy type store does not know."""
-    if ros_type not in TYPESTORE.types:
+    if ros_type not in typestore().types:
         return None
-    return TYPESTORE.generate_msgdef(ros_type, ros_version=2)[0]
+    return typestore().generate_msgdef(ros_type, ros_version=2)[0]

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 from common.messages import MAX_BEAMS, MessageError
-from common.rmw_zenoh import TYPESTORE
+from common.rmw_zenoh import typestore
 from common.rosbag import yaw
 from common.scan_pairing import ANGLE_INCREMENT, resample
 from navsim.core import CLEARANCE_CAP
@@ -30,7 +30,8 @@ CMD_TYPES = {"Twist": TWIST, "TwistStamped": TWIST_STAMPED}
 # TwistStamped's frame: the TurtleBot3's root link, whose x axis is the robot's forward.
 CMD_FRAME = "base_footprint"
 
-_T = TYPESTORE.types
+_STORE = typestore()
+_T = _STORE.types
 Header, Time = _T["std_msgs/msg/Header"], _T["builtin_interfaces/msg/Time"]
 Vector3, Twist, TwistStamped = _T["geometry_msgs/msg/Vector3"], _T[TWIST], _T[TWIST_STAMPED]
 
@@ -39,7 +40,7 @@ def decode(payload: bytes, ros_type: str, key: str):
     """The rosbags message in `payload`; MessageError naming the key when it is not CDR of
     that type (rosbags raises several unrelated types for a short or corrupt buffer)."""
     try:
-        return TYPESTORE.deserialize_cdr(payload, ros_type)
+        return _STORE.deserialize_cdr(payload, ros_type)
     except Exception as exc:
         raise MessageError(key, None, f"not CDR of {ros_type} ({type(exc).__name__}: {exc})") from None
 
@@ -101,5 +102,5 @@ def twist_cdr(v: float, w: float, ros_type: str, stamp: float) -> bytes:
         sec = math.floor(stamp)
         header = Header(stamp=Time(sec=sec, nanosec=min(int(round((stamp - sec) * 1e9)), 999_999_999)),
                         frame_id=CMD_FRAME)
-        return bytes(TYPESTORE.serialize_cdr(TwistStamped(header=header, twist=twist), ros_type))
-    return bytes(TYPESTORE.serialize_cdr(twist, ros_type))
+        return bytes(_STORE.serialize_cdr(TwistStamped(header=header, twist=twist), ros_type))
+    return bytes(_STORE.serialize_cdr(twist, ros_type))
