@@ -185,6 +185,11 @@ class Simulation:
         ranges[(noisy > tb3.RANGE_MAX) | (self._ray_dist < 0)] = np.inf
         return ranges
 
+    def beam_hits(self) -> tuple[np.ndarray, np.ndarray]:
+        """(the geom id, the distance in m) each beam of the newest cast hit, -1 for both where
+        it hit nothing: which body a range came from."""
+        return self._ray_geom.copy(), self._ray_dist.copy()
+
     def pose(self) -> tuple[float, float, float]:
         """(x, y, yaw) of the wheel-axle centre."""
         q = self.data.qpos[self._robot.qpos:self._robot.qpos + 7]

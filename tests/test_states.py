@@ -34,3 +34,39 @@ def test_a_mirrored_drive_goes_elsewhere_and_keeps_the_expert_s_own_labels():
     assert not np.allclose(scans[-1], plain[-1], atol=0.05)
     expert = np.array([command_from_scan(r, ANGLE_MIN, ANGLE_INCREMENT, RANGE_MIN, RANGE_MAX) for r in scans])
     assert np.allclose(labels, expert, atol=1e-6)
+
+
+def _with_box(tmp_path, pos: str) -> str:
+    """turtlebot3_world with one box named as near shifts name theirs (shift_0) at `pos`."""
+    from conftest import ROOT
+
+    text = (ROOT / "worlds" / "turtlebot3_world.xml").read_text().replace(
+        "</worldbody>", f'<geom name="shift_0" type="box" size="0.15 0.15 0.25" pos="{pos}"/>\n</worldbody>', 1)
+    path = tmp_path / f"box-{pos.replace(' ', '_')}.xml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_a_drive_sees_an_added_obstacle_only_where_a_beam_hits_it(tmp_path):
+    """reference_study's ceiling for near shifts rests on this: a state sees an added
+    obstacle when a beam of its scan hit it within the LiDAR's range, and only then."""
+    import mujoco
+
+    from wary.bench.uncertainty.reference_study import sees_added
+
+    # 0.6 m ahead of the spawn (-2, -0.5) facing +x: beam 0 (straight ahead) hits its near face.
+    seen, hits = [], []
+    ahead = _with_box(tmp_path, "-1.4 -0.5 0.25")
+    scans, _ = expert_drive(ahead, 0, 3, spawn=(-2.0, -0.5, 0.0),
+                            watch=lambda sim: (seen.append(sees_added(sim)), hits.append(sim.beam_hits())))
+    geoms, distances = hits[0]
+    model = mujoco.MjModel.from_xml_path(ahead)
+    assert geoms[0] == mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "shift_0")
+    assert abs(distances[0] - 0.45) < 0.05 and seen[0]
+    finite = np.isfinite(scans[0])
+    assert np.all(np.abs(scans[0][finite] - distances[finite]) < 0.05)   # the noise, nothing more
+    # The same box lifted above the scan plane: no beam meets it, so no state sees it.
+    seen.clear()
+    expert_drive(_with_box(tmp_path, "-1.4 -0.5 2.0"), 0, 20, spawn=(-2.0, -0.5, 0.0),
+                 watch=lambda sim: seen.append(sees_added(sim)))
+    assert len(seen) == 20 and not any(seen)

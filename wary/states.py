@@ -5,6 +5,8 @@ pure function of (world, seed, ticks). `wary calibrate` and `wary stress` draw f
 """
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from common.robot import RANGE_MAX, RANGE_MIN
@@ -19,18 +21,21 @@ def mirror_scan(ranges: np.ndarray) -> np.ndarray:
 
 
 def expert_drive(world: str, seed: int, ticks: int, spawn: tuple | None = None, mirrored: bool = False,
-                 ) -> tuple[np.ndarray, np.ndarray]:
+                 watch: Callable[[Simulation], None] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(scans (ticks, beams) float32, expert labels (ticks, 2) float32) of the expert
     driving in `world` from `spawn`, or a pose drawn with `seed` (which also seeds the LiDAR).
 
     `mirrored`: the robot drives the expert's mirror image (the expert's command for the
     reflected scan, its turn negated), which takes its tie-breaks the other way and so goes
-    round a circuit the other way (clockwise); the labels stay the expert's own commands."""
+    round a circuit the other way (clockwise); the labels stay the expert's own commands.
+    `watch(sim)` sees the simulation after each scan (e.g. which bodies its beams hit)."""
     pose = random_spawn(world, np.random.default_rng(seed)) if spawn is None else spawn
     sim = Simulation(world, pose, seed=seed)
     scans, labels = [], []
     for _ in range(ticks):
         ranges = sim.scan()
+        if watch is not None:
+            watch(sim)
         v, w = command_from_scan(ranges, ANGLE_MIN, ANGLE_INCREMENT, RANGE_MIN, RANGE_MAX)
         scans.append(ranges)
         labels.append((v, w))

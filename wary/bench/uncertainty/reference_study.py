@@ -19,6 +19,13 @@ Per estimator: Spearman(u, error) pooled and inside each set, AURC over the orac
 lowest u first), AUROC of each set against id. Error: |v - v_expert| + |w - w_expert| of the
 policy's MC mean. The variants rebuild u from the same terms, so the step's parameters and the
 combination can be compared; the shipped formula is navpolicy/reference.py's.
+
+What a near shift can show: a state of near_K whose beams hit none of the added obstacles
+(within the LiDAR's range) has the scan the training world gives at that pose, ray for ray, so
+no function of the scan tells it from the training world but by where the robot is. With f
+the share of near_K's states that see an added obstacle, a u that ranked every such state
+above every id state and the rest at chance reaches AUROC 0.5 + f / 2; the report gives f,
+that bound, and each estimator's AUROC on the seeing states alone.
 """
 from __future__ import annotations
 
@@ -77,17 +84,30 @@ def state_sets(folder: Path, seeds: Seeds = Seeds()) -> dict:
     from wary.states import expert_drive
     from worlds.generate import write_world
 
-    def drive(world, first=seeds.spawns, mirrored=False):
-        parts = [expert_drive(world, s, 250, mirrored=mirrored) for s in range(first, first + 4)]
+    def drive(world, first=seeds.spawns, mirrored=False, watch=None):
+        parts = [expert_drive(world, s, 250, mirrored=mirrored, watch=watch) for s in range(first, first + 4)]
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     worlds = {"id": "turtlebot3_world", "house": "house"}
     worlds.update({f"indoor_{k}": str(write_world(seeds.worlds + k, folder / f"indoor_{k}.xml")) for k in range(5)})
-    worlds.update({f"near_{k}": near_shift(seeds.near + k, folder) for k in range(3)})
     sets = {name: drive(world) for name, world in worlds.items()}
+    sight = {}
+    for k in range(3):
+        sight[f"near_{k}"] = seen = []
+        sets[f"near_{k}"] = drive(near_shift(seeds.near + k, folder), watch=lambda sim: seen.append(sees_added(sim)))
     sets["clockwise"] = drive("turtlebot3_world", mirrored=True)
     sets["heldout"] = drive("turtlebot3_world", first=seeds.heldout)
-    return sets
+    return sets, {name: np.array(seen) for name, seen in sight.items()}
+
+
+def sees_added(sim) -> bool:
+    """Whether a beam of the newest scan hit one of near_shift's obstacles within the range."""
+    import mujoco
+
+    from common.robot import RANGE_MAX
+    added = [mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_GEOM, f"shift_{j}") for j in range(3)]
+    geoms, distances = sim.beam_hits()
+    return bool(np.any(np.isin(geoms, added) & (distances <= RANGE_MAX)))
 
 
 def variants(terms: dict, scales, cells_at_quantile: float, free_at_quantile: float) -> dict:
@@ -128,10 +148,10 @@ def main() -> int:
         p.error(f"{args.model} has no reference network: give one `wary reference` wrote")
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory() as folder:
-        sets = state_sets(Path(folder), JUDGE if args.judge else Seeds())
+        sets, sight = state_sets(Path(folder), JUDGE if args.judge else Seeds())
     print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
     scores, errors = score_sets(predictor, sets)
-    lines = report_lines(args, model, scores, errors)
+    lines = report_lines(args, model, scores, errors) + sight_lines(scores, sight)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -213,6 +233,20 @@ def report_lines(args: argparse.Namespace, model, scores: dict, errors: dict) ->
               "`heading-free novelty` is the same nearest-neighbour distance to the same training cells, each "
               "scan's cells sorted first (`heading_free`), over its 90th percentile on the training world's "
               "held-out runs."]
+    return lines
+
+
+def sight_lines(scores: dict, sight: dict) -> list[str]:
+    """The near shifts' ceiling (the module's docstring, last paragraph)."""
+    lines = ["", "## What a near shift can show", "",
+             "| set | states | seeing an added obstacle | AUROC ceiling 0.5 + f/2 | "
+             + " | ".join(f"AUROC {e}, seeing / all" for e in ("reference", "heading-free novelty")) + " |",
+             "|---|---|---|---|---|---|"]
+    for name in NEAR:
+        seen = sight[name]
+        cells = [f"{auroc(scores[name][e][seen], scores['id'][e]):.3f} / {auroc(scores[name][e], scores['id'][e]):.3f}"
+                 for e in ("reference", "heading-free novelty")]
+        lines.append(f"| {name} | {seen.size} | {seen.mean():.1%} | {0.5 + seen.mean() / 2:.3f} | " + " | ".join(cells) + " |")
     return lines
 
 
