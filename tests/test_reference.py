@@ -129,6 +129,46 @@ def test_the_step_reads_a_heading_free_novelty_and_an_older_card_its_cells(tmp_p
         load_model(tmp_path / "bad.pt")
 
 
+def test_a_world_dagger_taught_leaves_the_step_and_a_world_it_did_not_stays_in_it(tmp_path):
+    """What lets DAgger in a new building make the robot fast there (docs/uncertainty.md):
+    the step's novelty (heading-free cells, k = 5 neighbours) over its scale (the 90th
+    percentile of held-out scans' distance to the training scans of other runs). Taught only
+    the training world, a generated world's states lie past the step's top (1.2 scales:
+    step(0.8, 0.4)); taught that world from 16 spawns, as a DAgger round of 16 runs sees it,
+    its states from two spawns it was not taught from lie below the step's start (0.8), and
+    the house, which it was never taught, stays past the top. Taught as many states from 4
+    spawns, the unused spawns stay past the top: what docs/training.md means by spreading a
+    round's runs over many spawns."""
+    from common.robot import RANGE_MIN
+    from navpolicy.preprocess import Preprocessing, preprocess
+    from navpolicy.reference import ReferenceConfig, step_cells
+    from navpolicy.uncertainty import NoveltyIndex, held_out_run_novelty, scan_cells
+    from wary.states import expert_drive
+    from worlds.generate import write_world
+
+    def cells(world, seeds, ticks=100):
+        return [step_cells(scan_cells(preprocess(expert_drive(world, s, ticks)[0], RANGE_MIN, Preprocessing()), 4),
+                           ReferenceConfig(novelty="heading_free")) for s in seeds]
+
+    def taught(runs):      # the model's index and scale, on a random 80/20 split as training makes it
+        x, run = np.concatenate(runs), np.concatenate([np.full(len(r), i) for i, r in enumerate(runs)])
+        order = np.random.default_rng(0).permutation(len(x))
+        test, train = order[:len(x) // 5], order[len(x) // 5:]
+        scale = np.quantile(held_out_run_novelty(x[train], run[train], x[test], run[test], 5), 0.9)
+        return lambda states: NoveltyIndex(x[train], 5).distance(states) / scale
+
+    new_world = str(write_world(101, tmp_path / "indoor_101.xml"))
+    demonstrations = cells("turtlebot3_world", range(4))
+    unused_spawns, house = np.concatenate(cells(new_world, (5000, 5001))), np.concatenate(cells("house", (5000,)))
+    before = taught(demonstrations)
+    after = taught(demonstrations + cells(new_world, range(16), ticks=50))
+    assert np.mean(before(unused_spawns) >= 1.2) >= 0.9
+    assert np.mean(after(unused_spawns) < 0.8) >= 0.75
+    assert np.mean(after(house) >= 1.2) >= 0.75
+    few_spawns = taught(demonstrations + cells(new_world, range(4), ticks=200))
+    assert np.mean(few_spawns(unused_spawns) >= 1.2) >= 0.75
+
+
 def test_the_policy_service_publishes_the_reference_u_and_its_gap(bus, robot, start_service, tmp_path):
     net, ref = nets(0, 1)
     path = reference_file(tmp_path / "r.pt", net, ref)
