@@ -136,6 +136,8 @@ def main() -> int:
     p.add_argument("--model", required=True, help="a model file with a reference network")
     p.add_argument("--out", required=True, help="the markdown report to write")
     p.add_argument("--judge", action="store_true", help="draw every set from seeds never used before (above)")
+    p.add_argument("--frontier", metavar="PNG", help="also score a grid of steps on the heading-free novelty "
+                   "(heights x starts x widths) and plot AURC against the least far AUROC: the trade the step makes")
     args = p.parse_args()
     from navpolicy.inference import ModelError, Predictor
 
@@ -150,8 +152,10 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as folder:
         sets, sight = state_sets(Path(folder), JUDGE if args.judge else Seeds())
     print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
-    scores, errors = score_sets(predictor, sets)
+    scores, errors, terms = score_sets(predictor, sets)
     lines = report_lines(args, model, scores, errors) + sight_lines(scores, sight)
+    if args.frontier:
+        lines += frontier_lines(frontier(terms, errors), args.frontier)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -159,7 +163,8 @@ def main() -> int:
 
 
 def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
-    """Each set's u by estimator and variant, and its error: (scores, errors) by set name."""
+    """Each set's u by estimator and variant, its error, and its (max(gap, mc), heading-free
+    novelty) on their scales: (scores, errors, terms) by set name."""
     import torch
 
     from common.robot import RANGE_MIN
@@ -178,7 +183,7 @@ def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
         return free_index.distance(step_cells(cells_of(scans), free))
     cells_at_quantile = float(np.quantile(model.novelty.distance(cells_of(sets["heldout"][0])), quantile))
     free_at_quantile = float(np.quantile(free_novelty(sets["heldout"][0]), quantile))
-    scores, errors = {}, {}
+    scores, errors, e_and_free = {}, {}, {}
     for name in POOL:
         scans, labels = sets[name]
         est = estimate(predictor, scans, seed=0)
@@ -191,7 +196,10 @@ def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
                  "heading_free": free_novelty(scans)}
         scores[name] = {e: est[e] for e in ("mc", "novelty", "combined", "reference")}
         scores[name].update(variants(terms, model.reference_scales, cells_at_quantile, free_at_quantile))
-    return scores, errors
+        scales = model.reference_scales
+        e_and_free[name] = (np.maximum(terms["gap"] / scales.gap_at_quantile, terms["u_mc"] / scales.mc_at_quantile),
+                            terms["heading_free"] / free_at_quantile)
+    return scores, errors, e_and_free
 
 
 def report_lines(args: argparse.Namespace, model, scores: dict, errors: dict) -> list[str]:
@@ -234,6 +242,84 @@ def report_lines(args: argparse.Namespace, model, scores: dict, errors: dict) ->
               "scan's cells sorted first (`heading_free`), over its 90th percentile on the training world's "
               "held-out runs."]
     return lines
+
+
+# The frontier's grid: max(gap, mc) + HEIGHT step(START, WIDTH) of the heading-free novelty.
+HEIGHTS = (1, 2, 3, 4, 6, 8)
+STARTS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2, 1.5, 2.0)
+WIDTHS = (0.2, 0.4, 0.7, 1.0, 1.5, 2.0, 3.0)
+SHIPPED = (3, 0.8, 0.4)
+
+
+def frontier(terms: dict, errors: dict) -> list[dict]:
+    """Every grid step's figures against issue 26's targets."""
+    err = np.concatenate([errors[n] for n in POOL])
+    oracle = aurc(err, err)
+    points = []
+    for height in HEIGHTS:
+        for start in STARTS:
+            for width in WIDTHS:
+                u = {n: e + height * np.clip((free - start) / width, 0, 1) for n, (e, free) in terms.items()}
+                pooled = np.concatenate([u[n] for n in POOL])
+                points.append({"step": (height, start, width), "spearman": spearman(pooled, err),
+                               "aurc": aurc(pooled, err) / oracle,
+                               "inside": min(spearman(u[n], errors[n]) for n in UNFAMILIAR),
+                               "far": min(auroc(u[n], u["id"]) for n in UNFAMILIAR),
+                               "near": min(auroc(u[n], u["id"]) for n in NEAR)})
+    return points
+
+
+def frontier_lines(points: list[dict], png: str) -> list[str]:
+    """The frontier's section of the report, and its plot at `png`."""
+    ranking = [p for p in points if p["spearman"] >= 0.6 and p["inside"] >= 0.4 and p["aurc"] <= 1.5]
+    best = sorted(points, key=lambda p: (p["aurc"], -p["far"]))
+    pareto = [p for i, p in enumerate(best) if all(q["far"] < p["far"] for q in best[:i])]
+    plot_frontier(points, pareto, png)
+    with open(Path(png).with_suffix(".csv"), "w") as f:     # every step, for comparing pools
+        f.write("height,start,width,spearman,aurc_over_oracle,least_inside,least_far,least_near\n")
+        for p in points:
+            f.write(",".join(f"{v:g}" for v in p["step"]) + "," + ",".join(
+                f"{p[k]:.4f}" for k in ("spearman", "aurc", "inside", "far", "near")) + "\n")
+    row = lambda p: (f"| {p['step'][0]} step({p['step'][1]}, {p['step'][2]}) | {p['spearman']:.3f} | "  # noqa: E731
+                     f"{p['aurc']:.2f} | {p['inside']:.3f} | {p['far']:.3f} | {p['near']:.3f} |")
+    return ["", "## The step's trade: a grid", "",
+            f"max(gap, mc) + HEIGHT step(START, WIDTH) of the heading-free novelty for HEIGHT in {HEIGHTS}, START "
+            f"in {STARTS}, WIDTH in {WIDTHS} ({len(points)} steps; plot: `{png}`, every step's "
+            f"figures beside it in `{Path(png).with_suffix('.csv')}`). Meeting the ranking targets "
+            f"(Spearman >= 0.6 pooled, >= 0.4 inside, AURC <= 1.5): {len(ranking)}; of those, far AUROC >= 0.95: "
+            f"{sum(p['far'] >= 0.95 for p in ranking)}, near >= 0.90 as well: "
+            f"{sum(p['far'] >= 0.95 and p['near'] >= 0.90 for p in ranking)}. Best far AUROC among them: "
+            f"{max((p['far'] for p in ranking), default=float('nan')):.3f}; best near: "
+            f"{max((p['near'] for p in ranking), default=float('nan')):.3f}. The frontier (no step has both a lower "
+            "AURC and a higher least far AUROC):", "",
+            "| step | Spearman pooled | AURC / oracle | least Spearman inside | least AUROC far | least AUROC near |",
+            "|---|---|---|---|---|---|"] + [row(p) for p in pareto]
+
+
+def plot_frontier(points: list[dict], pareto: list[dict], png: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ok = np.array([p["spearman"] >= 0.6 and p["inside"] >= 0.4 for p in points])
+    x, y = np.array([p["aurc"] for p in points]), np.array([p["far"] for p in points])
+    ax.scatter(x[~ok], y[~ok], s=8, c="0.7", label="Spearman pooled < 0.6 or inside < 0.4")
+    ax.scatter(x[ok], y[ok], s=8, c="tab:blue", label="Spearman targets met")
+    ax.plot([p["aurc"] for p in pareto], [p["far"] for p in pareto], "k-", lw=1, label="frontier")
+    shipped = next(p for p in points if p["step"] == SHIPPED)
+    ax.scatter([shipped["aurc"]], [shipped["far"]], s=60, marker="*", c="tab:red", label="shipped: 3 step(0.8, 0.4)")
+    ax.axvline(1.5, ls=":", c="k")
+    ax.axhline(0.95, ls=":", c="k")
+    ax.fill_between([ax.get_xlim()[0], 1.5], 0.95, 1.0, color="tab:green", alpha=0.15, label="issue 26's targets")
+    ax.set_xlabel("AURC / oracle (lower: errors ranked better)")
+    ax.set_ylabel("least AUROC over the far worlds")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("the novelty step: ranking against detection")
+    fig.tight_layout()
+    Path(png).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
 
 
 def sight_lines(scores: dict, sight: dict) -> list[str]:
