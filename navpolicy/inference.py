@@ -37,11 +37,11 @@ import torch
 from navpolicy.conformal import Bands
 from navpolicy.ensemble import ensemble_forward_batch
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch, robot_stream
+from navpolicy.modelcard import DEFAULT_MODEL, estimator_problem
 from navpolicy.modelfile import Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
 from navpolicy.reference import reference_gap, step_cells
-from navpolicy.shipped import DEFAULT_MODEL
 from navpolicy.uncertainty import ESTIMATORS, collapsed_states, publish_u, raise_collapsed, scan_cells
 
 __all__ = ["DEFAULT_MODEL", "Model", "ModelError", "Prediction", "Predictor", "available", "check_estimator", "load",
@@ -55,17 +55,10 @@ def load(path: str | os.PathLike | None = None, sha256: str | None = None) -> Mo
 
 def check_estimator(requested: str, model: Model) -> str:
     """`requested`, checked against `model`: ModelError when the model lacks what it needs."""
-    if requested not in ESTIMATORS:
-        raise ModelError(f"unknown estimator {requested!r} (known: {', '.join(ESTIMATORS)})")
-    if requested != "mc" and model.calibration is None:
-        raise ModelError(f"model {model.name} ({model.path}) has no novelty reference, which --uncertainty "
-                         f"{requested} needs: retrain it with this version (wary train), or use --uncertainty mc")
-    if requested == "reference" and model.reference is None:
-        raise ModelError(f"model {model.name} ({model.path}) holds no reference network, which --uncertainty "
-                         f"reference needs: add one with `wary reference`, or use another --uncertainty")
-    if requested == "ensemble" and not model.members:
-        raise ModelError(f"model {model.name} ({model.path}) holds one network, --uncertainty ensemble needs "
-                         f"several: train one with `wary train --ensemble 5`, or use another --uncertainty")
+    problem = estimator_problem(requested, model.name, model.path, calibrated=model.calibration is not None,
+                                reference=model.reference is not None, ensemble=bool(model.members))
+    if problem is not None:
+        raise ModelError(problem)
     return requested
 
 

@@ -38,17 +38,13 @@ import numpy as np
 import torch
 
 from common.files import atomic_write, file_sha256
+from navpolicy.modelcard import FORMAT, ModelError
 from navpolicy.network import NetConfig, PolicyNet, parameter_count
 from navpolicy.preprocess import Preprocessing
 from navpolicy.reference import ReferenceScales, step_cells
 from navpolicy.uncertainty import Calibration, NoveltyIndex
 
-FORMAT = "wary-policy/1"
 REQUIRED = ("name", "architecture", "parameters", "preprocessing", "data", "metrics", "command")
-
-
-class ModelError(ValueError):
-    """A model file that cannot be used; the message is one line naming the file."""
 
 
 @dataclass

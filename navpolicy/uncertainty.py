@@ -51,10 +51,10 @@ import torch
 
 from common.contract import U_HIGH, U_MEDIUM  # the scale every estimator publishes on
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+from navpolicy.modelcard import ESTIMATORS
 from navpolicy.network import PolicyNet, summarize
 from navpolicy.reference import ReferenceScales, reference_u
 
-ESTIMATORS = ("mc", "novelty", "combined", "ensemble", "reference")
 # Chosen by `wary calibrate` (README, "Uncertainty"): what a model trained now records.
 DEFAULT_ESTIMATOR = "combined"
 # The least a calibration quantile may be: far below any real spread or distance.

@@ -5,8 +5,8 @@ import numpy as np
 from test_trainer import toy
 
 from navpolicy.dataset import load
+from navpolicy.modelcard import DEFAULT_MODEL
 from navpolicy.modelfile import load_model
-from navpolicy.shipped import DEFAULT_MODEL
 from wary import cli
 from wary.dagger import compose_estimator, gate
 

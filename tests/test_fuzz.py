@@ -153,8 +153,8 @@ class _Runtime:
 
 @pytest.fixture(scope="module")
 def policy():
+    from navpolicy.modelcard import DEFAULT_MODEL
     from navpolicy.modelfile import load_model
-    from navpolicy.shipped import DEFAULT_MODEL
     from services.policy.config import PolicyConfig
     from services.policy.service import Policy
     # The stack's estimator, so the novelty and sensor paths are fuzzed too.

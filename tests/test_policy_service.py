@@ -175,9 +175,9 @@ def test_the_command_is_the_mean_of_the_mc_passes_not_one_of_them(bus, robot, st
     give the 20 passes, and v, w must be their mean (README: "the mean is the command"),
     sigma their population spread, u the hypot of the two."""
     from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+    from navpolicy.modelcard import DEFAULT_MODEL
     from navpolicy.modelfile import load_model
     from navpolicy.preprocess import preprocess
-    from navpolicy.shipped import DEFAULT_MODEL
 
     out = bus.listen(f"nav/{robot}/policy")
     svc = start_service("policy", "--seed", "11")

@@ -19,10 +19,10 @@ from test_trainer import toy
 
 from navpolicy.carry import carry, reference_source
 from navpolicy.mc_dropout import mask_rng, mc_forward_batch
+from navpolicy.modelcard import DEFAULT_MODEL
 from navpolicy.modelfile import ModelError, load_model
 from navpolicy.network import NetConfig, PolicyNet, deterministic_forward, summarize
 from navpolicy.preprocess import Preprocessing
-from navpolicy.shipped import DEFAULT_MODEL
 from navpolicy.training import TrainConfig, held_out, model_card, train
 from services.policy.config import PolicyConfig
 from services.policy.service import Policy

@@ -10,8 +10,8 @@ from test_trainer import toy
 
 from common.files import file_sha256
 from common.messages import MODEL
+from navpolicy.modelcard import DEFAULT_MODEL
 from navpolicy.modelfile import load_model, save_model
-from navpolicy.shipped import DEFAULT_MODEL
 from navpolicy.training import TrainConfig, model_card, train
 
 

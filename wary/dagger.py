@@ -220,7 +220,7 @@ def reference_of_rounds(args: argparse.Namespace, prep):
     or None): --reference-from's, none with --no-reference, else --model's where it holds one,
     else the shipped model's. ValueError when the learner's estimator needs one and it has none."""
     from navpolicy.inference import ModelError, load
-    from navpolicy.shipped import DEFAULT_MODEL
+    from navpolicy.modelcard import DEFAULT_MODEL
 
     default = DEFAULT_MODEL
     if args.model and not args.reference_from and not args.no_reference:

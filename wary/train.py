@@ -135,8 +135,8 @@ def train_model(inputs: list, out: str | Path, config, options=None, name: str |
     reference). ValueError or DatasetError names unusable inputs."""
     from navpolicy import dataset
     from navpolicy.carry import carry
+    from navpolicy.modelcard import DEFAULT_MODEL
     from navpolicy.modelfile import load_model, save_model
-    from navpolicy.shipped import DEFAULT_MODEL
     from navpolicy.training import ConsoleProgress, model_card, summary_line, train, train_ensemble
 
     if ensemble < 1:

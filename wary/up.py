@@ -228,7 +228,7 @@ def config_from(args: argparse.Namespace) -> StackConfig:
 
 def what_ran(config: StackConfig, run_dir: Path, result: RunResult) -> list[tuple[str, str]]:
     """The summary's first rows: what was run, how long it took, where its files are."""
-    from navpolicy.shipped import DEFAULT_MODEL
+    from navpolicy.modelcard import DEFAULT_MODEL
 
     planned = {s.name: service_config(s) for s in plan_services(config, run_dir)}
 

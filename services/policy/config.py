@@ -6,8 +6,7 @@ from dataclasses import dataclass
 
 from common.keys import check_robot
 from common.options import option
-from navpolicy.shipped import DEFAULT_MODEL
-from navpolicy.uncertainty import ESTIMATORS
+from navpolicy.modelcard import DEFAULT_MODEL, ESTIMATORS
 
 
 @dataclass(frozen=True)

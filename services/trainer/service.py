@@ -41,9 +41,9 @@ from common.process import keep_freed_memory
 from common.runtime import Node, Output, ServiceRuntime
 from navpolicy import dataset
 from navpolicy.carry import carry, reference_source
+from navpolicy.modelcard import DEFAULT_MODEL
 from navpolicy.modelfile import save_model
 from navpolicy.network import NetConfig
-from navpolicy.shipped import DEFAULT_MODEL
 from navpolicy.training import Cancelled, Epoch, TrainConfig, model_card, train
 from services.trainer.config import TrainerConfig
 

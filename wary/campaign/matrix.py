@@ -121,7 +121,7 @@ def rows(spec: dict) -> list[Row]:
         if not Path(m).is_file():
             raise MatrixError(f"model {m!r}: no such file")
     if not models and not policies:
-        from navpolicy.shipped import DEFAULT_MODEL
+        from navpolicy.modelcard import DEFAULT_MODEL
         models = [str(DEFAULT_MODEL)]
     drivers = models + [f"policy:{p}" for p in policies]
     modes = _names(spec.get("modes") or "full", "modes")

@@ -78,9 +78,9 @@ class Training:
     def run(self, folder: None) -> dict:
         from navpolicy import dataset
         from navpolicy.carry import carry, reference_source
+        from navpolicy.modelcard import DEFAULT_MODEL
         from navpolicy.modelfile import save_model
         from navpolicy.network import NetConfig
-        from navpolicy.shipped import DEFAULT_MODEL
         from navpolicy.training import TrainConfig, model_card, train
 
         config = self.config or TrainConfig()

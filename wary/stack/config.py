@@ -259,14 +259,18 @@ def check(config: StackConfig, services: list[Service]) -> None:
             _check_options(by_name[name].command, name)
     policy = service_config(by_name["policy"]) if "policy" in by_name else None
     if policy is not None and config.model:
-        from navpolicy.inference import ModelError, check_estimator, load
+        from navpolicy.modelcard import ModelError, estimator_problem, read_card
 
-        # As the policy will take it: readable, and holding what its u needs (compose's
-        # `reference` needs a reference network), so a run never starts to stand still.
+        # Readable, and its card promising what its u needs (compose's `reference` needs a
+        # reference network), so a run never starts to stand still; read without torch
+        # (navpolicy/modelcard.py: the policy checks the weights themselves when it starts).
         try:
-            check_estimator(policy[0].uncertainty, load(config.model))
-        except (ModelError, OSError) as exc:
+            card = read_card(config.model)
+        except ModelError as exc:
             raise LaunchError(f"--model: {exc}") from None
+        problem = estimator_problem(policy[0].uncertainty, card.name, card.path, **card.holds())
+        if problem is not None:
+            raise LaunchError(f"--model: {problem}")
 
 
 def _check_options(command: list[str], name: str) -> None:

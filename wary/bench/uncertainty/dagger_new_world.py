@@ -53,8 +53,8 @@ def round_zero(phase1: Path, out: Path) -> Path:
     carries it (scales on the held-out split of the seed's recipe on data/phase1)."""
     from navpolicy import dataset
     from navpolicy.carry import carry, reference_source
+    from navpolicy.modelcard import DEFAULT_MODEL
     from navpolicy.modelfile import load_model, save_model
-    from navpolicy.shipped import DEFAULT_MODEL
     from navpolicy.training import TrainConfig
 
     shipped = load_model(DEFAULT_MODEL)
