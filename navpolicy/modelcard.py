@@ -9,7 +9,7 @@ that a run never starts to stand still; importing torch to do it cost 2.5 CPU s 
 wall seconds before the first service started, in every `wary up` and every campaign worker.
 The card and the names of the file's entries are enough for that check. The weights, their
 shapes against the card and their finiteness are the policy's own loader's to check
-(navpolicy/modelfile.py `load_model`), when the policy starts: a file whose card promises
+(navpolicy/modelfile.py), when the policy starts: a file whose card promises
 what its tensors do not hold is refused there, in one line, before the robot moves.
 
 A model file is torch.save's zip: its pickle is read here with every torch object left as a
