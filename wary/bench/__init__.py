@@ -10,7 +10,9 @@
   5 training    the seed's recipe on 2,100 samples vs the textbook DataLoader loop
   6 recorder    sustained messages/s written without loss; bytes per simulated second
   7 fleet       robots nav/tb3_0 ... served by one --fleet policy at 5 Hz
-  8 campaign    wary campaign's fleet stacks in parallel: simulated seconds per wall second
+  8 campaign    wary campaign's fleet stacks in parallel: simulated seconds per wall second,
+                CPU per robot-tick by service; with floor in the run, both side by side
+                (floor_ratio, each service over the floor's cost of its code)
   + secure      only with --only secure: latency and lockstep speed, --secure beside plain
 
 Sections 3, 4, 6 and 7 start the real services with the stack launcher (wary/stack/,
@@ -23,6 +25,7 @@ harness, not to measure.
 examples:
   wary bench                                 the full run (under 10 minutes)
   wary bench --quick --out /tmp/q.json
+  wary bench --only floor,campaign           the campaign against its floor, in one run
   wary bench --only inference,training
   wary bench --only secure --quick           what wary up --secure costs
 """
