@@ -70,3 +70,20 @@ def test_a_drive_sees_an_added_obstacle_only_where_a_beam_hits_it(tmp_path):
     expert_drive(_with_box(tmp_path, "-1.4 -0.5 2.0"), 0, 20, spawn=(-2.0, -0.5, 0.0),
                  watch=lambda sim: seen.append(sees_added(sim)))
     assert len(seen) == 20 and not any(seen)
+
+
+def test_the_bounds_tell_a_ranking_term_that_cannot_rank_from_a_perfect_one():
+    """reference_study's bounds: the true error with a perfect detector puts every unfamiliar
+    state above every training-world one (AUROC 1 by definition) and ranks each set
+    perfectly, so it meets every target; a ranking term of pure noise meets none of the
+    ranking targets whatever the detector, and the step grid still scores all 378 steps."""
+    from wary.bench.uncertainty.reference_study import POOL, bounds
+
+    rng = np.random.default_rng(4)
+    errors = {n: rng.uniform(0, 0.1 if n in ("id", "clockwise") else 1.0, 200) for n in POOL}
+    noise = {n: (rng.uniform(0, 1, 200), rng.uniform(0, 0.5 if n in ("id", "clockwise") else 3.0, 200)) for n in POOL}
+    rows = {(ranking.split(",")[0], detector.split(" ")[0]): points for ranking, detector, points in bounds(noise, errors)}
+    assert len(rows[("the estimate", "the")]) == 378 and len(rows[("the true error", "the")]) == 378
+    assert not any(p["spearman"] >= 0.6 or p["inside"] >= 0.4 for p in rows[("the estimate", "perfect")])
+    best = max(rows[("the true error", "perfect")], key=lambda p: p["step"][0])   # the tallest flag
+    assert best["far"] == 1.0 and best["near"] == 1.0 and best["inside"] > 0.999 and best["aurc"] < 1.5

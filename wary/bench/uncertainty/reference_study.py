@@ -155,7 +155,7 @@ def main() -> int:
     scores, errors, terms = score_sets(predictor, sets)
     lines = report_lines(args, model, scores, errors) + sight_lines(scores, sight)
     if args.frontier:
-        lines += frontier_lines(frontier(terms, errors), args.frontier)
+        lines += frontier_lines(frontier(terms, errors), args.frontier) + bound_lines(terms, errors)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
@@ -251,27 +251,72 @@ WIDTHS = (0.2, 0.4, 0.7, 1.0, 1.5, 2.0, 3.0)
 SHIPPED = (3, 0.8, 0.4)
 
 
-def frontier(terms: dict, errors: dict) -> list[dict]:
-    """Every grid step's figures against issue 26's targets."""
+def frontier(terms: dict, errors: dict, steps=None) -> list[dict]:
+    """Every grid step's figures against issue 26's targets (`steps`: (height, start, width)
+    triples, by default the grid's)."""
     err = np.concatenate([errors[n] for n in POOL])
     oracle = aurc(err, err)
     points = []
-    for height in HEIGHTS:
-        for start in STARTS:
-            for width in WIDTHS:
-                u = {n: e + height * np.clip((free - start) / width, 0, 1) for n, (e, free) in terms.items()}
-                pooled = np.concatenate([u[n] for n in POOL])
-                points.append({"step": (height, start, width), "spearman": spearman(pooled, err),
-                               "aurc": aurc(pooled, err) / oracle,
-                               "inside": min(spearman(u[n], errors[n]) for n in UNFAMILIAR),
-                               "far": min(auroc(u[n], u["id"]) for n in UNFAMILIAR),
-                               "near": min(auroc(u[n], u["id"]) for n in NEAR)})
+    for height, start, width in steps or [(h, s, w) for h in HEIGHTS for s in STARTS for w in WIDTHS]:
+        u = {n: e + height * np.clip((free - start) / width, 0, 1) for n, (e, free) in terms.items()}
+        pooled = np.concatenate([u[n] for n in POOL])
+        points.append({"step": (height, start, width), "spearman": spearman(pooled, err),
+                       "aurc": aurc(pooled, err) / oracle,
+                       "inside": min(spearman(u[n], errors[n]) for n in UNFAMILIAR),
+                       "far": min(auroc(u[n], u["id"]) for n in UNFAMILIAR),
+                       "near": min(auroc(u[n], u["id"]) for n in NEAR)})
     return points
+
+
+def meets_ranking(p: dict) -> bool:
+    return p["spearman"] >= 0.6 and p["inside"] >= 0.4 and p["aurc"] <= 1.5
+
+
+# A perfect detector's step: HEIGHT on every state of an unfamiliar world or near shift, none
+# on id and clockwise (the training world), for these heights.
+DETECTOR_HEIGHTS = (0.1, 0.25, 0.5, 0.75, 1, 1.5, 2, 3, 4, 6, 8, 12, 16)
+
+
+def bounds(terms: dict, errors: dict) -> list[tuple[str, str, list[dict]]]:
+    """What limits the trade: the step grid again with the ranking term, the detector or both
+    replaced by a perfect one. The true error on the estimate's scale (over its 90th
+    percentile on id, as the gap is over the training world's) ranks every set perfectly; a
+    perfect detector flags exactly the unfamiliar states. (ranking term, detector, points)."""
+    scale = float(np.quantile(errors["id"], 0.9))
+    unfamiliar = {n: np.full(len(errors[n]), 0.0 if n in ("id", "clockwise") else 1.0) for n in POOL}
+    true_error = {n: (errors[n] / scale, free) for n, (_, free) in terms.items()}
+    flagged = lambda ranking: {n: (r, unfamiliar[n]) for n, (r, _) in ranking.items()}  # noqa: E731
+    perfect = [(h, 0.5, 0.5) for h in DETECTOR_HEIGHTS]   # step(0.5, 0.5) of a 0/1 flag: H on, 0 off
+    return [("the estimate, max(gap, mc)", "the heading-free novelty's step (the grid)", frontier(terms, errors)),
+            ("the estimate, max(gap, mc)", "perfect", frontier(flagged(terms), errors, perfect)),
+            ("the true error", "the heading-free novelty's step (the grid)", frontier(true_error, errors)),
+            ("the true error", "perfect", frontier(flagged(true_error), errors, perfect))]
+
+
+def bound_lines(terms: dict, errors: dict) -> list[str]:
+    """The bounds' section of the report."""
+    lines = ["", "## What limits the trade: the ranking term and the detector, each made perfect", "",
+             "The same steps with the estimate's ranking term (max(gap, mc) on its scales) or the detector (the "
+             "heading-free novelty) replaced by a perfect one: the true error over its 90th percentile on id, and a "
+             "flag that is 1 on exactly the unfamiliar worlds' and near shifts' states (then HEIGHT x the flag, "
+             f"HEIGHT in {DETECTOR_HEIGHTS}). A row that reaches the targets where the shipped terms do not says "
+             "which term is short.", "",
+             "| ranking term | detector | steps | meeting the ranking targets | of those, least far AUROC >= 0.95 "
+             "| best least far AUROC among them | best least near AUROC among them | with far >= 0.95: best Spearman pooled, least AURC / oracle |",
+             "|---|---|---|---|---|---|---|---|"]
+    for ranking, detector, points in bounds(terms, errors):
+        ok = [p for p in points if meets_ranking(p)]
+        far_ok = [p for p in points if p["far"] >= 0.95]
+        best = lambda key, ps: f"{max(p[key] for p in ps):.3f}" if ps else "none"  # noqa: E731
+        least_aurc = f"{min(p['aurc'] for p in far_ok):.2f}" if far_ok else "none"
+        lines.append(f"| {ranking} | {detector} | {len(points)} | {len(ok)} | {sum(p['far'] >= 0.95 for p in ok)} | "
+                     f"{best('far', ok)} | {best('near', ok)} | {best('spearman', far_ok)}, {least_aurc} |")
+    return lines
 
 
 def frontier_lines(points: list[dict], png: str) -> list[str]:
     """The frontier's section of the report, and its plot at `png`."""
-    ranking = [p for p in points if p["spearman"] >= 0.6 and p["inside"] >= 0.4 and p["aurc"] <= 1.5]
+    ranking = [p for p in points if meets_ranking(p)]
     best = sorted(points, key=lambda p: (p["aurc"], -p["far"]))
     pareto = [p for i, p in enumerate(best) if all(q["far"] < p["far"] for q in best[:i])]
     plot_frontier(points, pareto, png)
