@@ -87,3 +87,22 @@ def test_the_bounds_tell_a_ranking_term_that_cannot_rank_from_a_perfect_one():
     assert not any(p["spearman"] >= 0.6 or p["inside"] >= 0.4 for p in rows[("the estimate", "perfect")])
     best = max(rows[("the true error", "perfect")], key=lambda p: p["step"][0])   # the tallest flag
     assert best["far"] == 1.0 and best["near"] == 1.0 and best["inside"] > 0.999 and best["aurc"] < 1.5
+
+
+def test_patch_novelty_scores_a_scans_least_familiar_arc_whatever_its_heading():
+    """patch_novelty's detector: every arc of a taught scan is in the bank, at every heading, so
+    a taught scan turned by any number of cells scores 0; one cell far off what any training
+    scan holds makes the scan as novel as that cell's arc, however familiar the rest."""
+    from wary.bench.uncertainty.patch_novelty import PatchNovelty, arcs
+
+    ring = np.arange(6, dtype=np.float32)[None]
+    assert arcs(ring, 3)[0, 4].tolist() == [4.0, 5.0, 0.0]            # round the ring
+    assert arcs(ring, 3, stride=2).shape == (1, 3, 3)
+    training = np.random.default_rng(2).uniform(0, 1, (5, 12)).astype(np.float32)
+    patch = PatchNovelty(training, 3, grid=None)                       # every arc kept
+    assert np.allclose(patch.distance(training), 0, atol=1e-3)
+    assert np.allclose(patch.distance(np.roll(training, 5, axis=1)), 0, atol=1e-3)
+    odd = training[:1].copy()
+    odd[0, 4] = 10.0
+    assert patch.distance(odd)[0] > 8.9                                # 10 against cells in [0, 1)
+    assert len(PatchNovelty(np.concatenate([training, training + 1e-6]), 3).bank) == len(patch.bank)   # near-copies kept once

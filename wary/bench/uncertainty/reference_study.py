@@ -139,19 +139,9 @@ def main() -> int:
     p.add_argument("--frontier", metavar="PNG", help="also score a grid of steps on the heading-free novelty "
                    "(heights x starts x widths) and plot AURC against the least far AUROC: the trade the step makes")
     args = p.parse_args()
-    from navpolicy.inference import ModelError, Predictor
-
-    try:
-        predictor = Predictor.load(args.model, seed=0)
-    except ModelError as exc:
-        p.error(str(exc))
+    predictor = study_predictor(p, args.model)
     model = predictor.model
-    if model.reference is None:
-        p.error(f"{args.model} has no reference network: give one `wary reference` wrote")
-    t0 = time.monotonic()
-    with tempfile.TemporaryDirectory() as folder:
-        sets, sight = state_sets(Path(folder), JUDGE if args.judge else Seeds())
-    print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
+    sets, sight = drive_sets(JUDGE if args.judge else Seeds())
     scores, errors, terms = score_sets(predictor, sets)
     lines = report_lines(args, model, scores, errors) + sight_lines(scores, sight)
     if args.frontier:
@@ -160,6 +150,29 @@ def main() -> int:
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
+
+
+def study_predictor(parser: argparse.ArgumentParser, path: str):
+    """The predictor (seed 0) of the model file at `path`; the parser's one-line error when
+    the file is not a model or holds no reference network and novelty reference."""
+    from navpolicy.inference import ModelError, Predictor
+
+    try:
+        predictor = Predictor.load(path, seed=0)
+    except ModelError as exc:
+        parser.error(str(exc))
+    if predictor.model.reference is None or predictor.model.novelty is None:
+        parser.error(f"{path} has no reference network or novelty reference: give one `wary reference` wrote")
+    return predictor
+
+
+def drive_sets(seeds: Seeds) -> tuple[dict, dict]:
+    """state_sets in a folder of its own, saying on stderr how many states and how long."""
+    t0 = time.monotonic()
+    with tempfile.TemporaryDirectory() as folder:
+        sets, sight = state_sets(Path(folder), seeds)
+    print(f"states: {sum(len(s[1]) for s in sets.values())} in {time.monotonic() - t0:.0f} s", file=sys.stderr)
+    return sets, sight
 
 
 def score_sets(predictor, sets: dict) -> tuple[dict, dict]:
@@ -302,7 +315,8 @@ def bound_lines(terms: dict, errors: dict) -> list[str]:
              f"HEIGHT in {DETECTOR_HEIGHTS}). A row that reaches the targets where the shipped terms do not says "
              "which term is short.", "",
              "| ranking term | detector | steps | meeting the ranking targets | of those, least far AUROC >= 0.95 "
-             "| best least far AUROC among them | best least near AUROC among them | with far >= 0.95: best Spearman pooled, least AURC / oracle |",
+             "| best least far AUROC among them | best least near AUROC among them "
+             "| with far >= 0.95: best Spearman pooled, least AURC / oracle |",
              "|---|---|---|---|---|---|---|---|"]
     for ranking, detector, points in bounds(terms, errors):
         ok = [p for p in points if meets_ranking(p)]
