@@ -4,7 +4,7 @@
         --out docs/results/uncertainty/patch_novelty.md [--judge]
 
 OPENBLAS_NUM_THREADS=1 as the services run numpy (services/__init__.py): a scan's product is
-too small to split, and on two threads one busy core slowed it 7-10 times here.
+too small to split, and on two threads, with the other core busy, it ran several times slower.
 
 A near shift (reference_study's near_K: the training world with a box, a cylinder and a box
 added) changes a few of a scan's 90 cells; a nearest-neighbour distance over the whole scan
@@ -15,8 +15,7 @@ cell) each take their distance to the nearest arc of the bank, and the scan scor
 largest, over its 90th percentile on the training world's held-out runs, as the heading-free
 novelty is scaled. The bank is the model file's novelty reference cells' (its training
 scans') arcs, one kept of those that round to the same point of a GRID grid (consecutive
-scans give near-copies: 151,470 arcs of 4 cells become 22,840 for default.pt; the full bank
-gave the same AUROC to 0.003 at 23 times the cost).
+scans give near-copies: 151,470 arcs of 4 cells become 22,840 for default.pt).
 
 On reference_study's sets (its state sets and seeds, `--judge` its sets never used before):
 each detector's AUROC against id, far (least over the unfamiliar worlds) and near (each
