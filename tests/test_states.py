@@ -106,3 +106,33 @@ def test_patch_novelty_scores_a_scans_least_familiar_arc_whatever_its_heading():
     odd[0, 4] = 10.0
     assert patch.distance(odd)[0] > 8.9                                # 10 against cells in [0, 1)
     assert len(PatchNovelty(np.concatenate([training, training + 1e-6]), 3).bank) == len(patch.bank)   # near-copies kept once
+
+
+def test_the_study_scripts_refuse_to_write_over_their_model_and_end_an_interrupt_in_one_line(tmp_path):
+    """reference_study and patch_novelty: --out naming the model file is refused in one line
+    before any work (the model untouched); Ctrl-C while the states are driven ends with one
+    line, status 130, and no report (it is written whole or not at all)."""
+    import shutil
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from conftest import ROOT
+
+    model = tmp_path / "m.pt"
+    shutil.copy(ROOT / "models" / "default.pt", model)
+    before = model.read_bytes()
+    for script in ("reference_study", "patch_novelty"):
+        done = subprocess.run([sys.executable, "-m", f"wary.bench.uncertainty.{script}", "--model", str(model),
+                               "--out", str(model)], cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 2 and "is the model file" in done.stderr.strip().splitlines()[-1], done.stderr
+        assert "Traceback" not in done.stderr and model.read_bytes() == before
+    report = tmp_path / "report.md"
+    proc = subprocess.Popen([sys.executable, "-m", "wary.bench.uncertainty.patch_novelty", "--model", str(model),
+                             "--out", str(report)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(15)            # past the imports and the model's load: driving the first set (60 s and more)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and err.strip().splitlines() == ["patch_novelty: interrupted: the report was not written"], err
+    assert not report.exists() and not list(tmp_path.glob(".report.md*"))

@@ -31,7 +31,6 @@ import os
 import platform
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -44,9 +43,11 @@ from wary.bench.uncertainty.reference_study import (
     drive_sets,
     frontier,
     meets_ranking,
+    run_study,
     score_sets,
     seeds_line,
     study_predictor,
+    write_report,
 )
 from wary.calibrate import auroc
 
@@ -121,7 +122,7 @@ def main() -> int:
     p.add_argument("--out", required=True, help="the markdown report to write")
     p.add_argument("--judge", action="store_true", help="reference_study's sets never used before")
     args = p.parse_args()
-    predictor = study_predictor(p, args.model)
+    predictor = study_predictor(p, args.model, args.out)
     model = predictor.model
     seeds = JUDGE if args.judge else Seeds()
     sets, sight = drive_sets(seeds)
@@ -153,11 +154,10 @@ def main() -> int:
     lines += ["", "Seeing: the shift's states with a beam on an added obstacle within the LiDAR's range "
                   "(reference_study's `sees_added`). ms a scan: the arcs' distances alone, one scan at a time "
                   "(200 of id); the shipped u's novelty is not counted."]
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text("\n".join(lines) + "\n")
+    write_report(args.out, lines)
     print("\n".join(lines))
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_study(main, "patch_novelty")

@@ -139,23 +139,26 @@ def main() -> int:
     p.add_argument("--frontier", metavar="PNG", help="also score a grid of steps on the heading-free novelty "
                    "(heights x starts x widths) and plot AURC against the least far AUROC: the trade the step makes")
     args = p.parse_args()
-    predictor = study_predictor(p, args.model)
+    predictor = study_predictor(p, args.model, args.out)
     model = predictor.model
     sets, sight = drive_sets(JUDGE if args.judge else Seeds())
     scores, errors, terms = score_sets(predictor, sets)
     lines = report_lines(args, model, scores, errors) + sight_lines(scores, sight)
     if args.frontier:
         lines += frontier_lines(frontier(terms, errors), args.frontier) + bound_lines(terms, errors)
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text("\n".join(lines) + "\n")
+    write_report(args.out, lines)
     print("\n".join(lines))
     return 0
 
 
-def study_predictor(parser: argparse.ArgumentParser, path: str):
+def study_predictor(parser: argparse.ArgumentParser, path: str, out: str):
     """The predictor (seed 0) of the model file at `path`; the parser's one-line error when
-    the file is not a model or holds no reference network and novelty reference."""
+    the file is not a model or holds no reference network and novelty reference, or when the
+    report `out` would be written over it, before any state is driven."""
     from navpolicy.inference import ModelError, Predictor
+
+    if Path(out).resolve() == Path(path).resolve():
+        parser.error(f"--out {out} is the model file: give the report a path of its own")
 
     try:
         predictor = Predictor.load(path, seed=0)
@@ -164,6 +167,23 @@ def study_predictor(parser: argparse.ArgumentParser, path: str):
     if predictor.model.reference is None or predictor.model.novelty is None:
         parser.error(f"{path} has no reference network or novelty reference: give one `wary reference` wrote")
     return predictor
+
+
+def write_report(out: str, lines: list[str]) -> None:
+    """The markdown report at `out`, whole or not at all (an interrupted run leaves none)."""
+    from common.files import atomic_write
+
+    with atomic_write(out, text=True) as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def run_study(main, name: str) -> None:
+    """main() as the command runs it: its exit status, or one line and 130 on Ctrl-C."""
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted: the report was not written", file=sys.stderr)
+        sys.exit(130)
 
 
 def drive_sets(seeds: Seeds) -> tuple[dict, dict]:
@@ -412,4 +432,4 @@ def cpu_model() -> str:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_study(main, "reference_study")
