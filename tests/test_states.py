@@ -129,8 +129,10 @@ def test_the_study_scripts_refuse_to_write_over_their_model_and_end_an_interrupt
         assert done.returncode == 2 and "is the model file" in done.stderr.strip().splitlines()[-1], done.stderr
         assert "Traceback" not in done.stderr and model.read_bytes() == before
     report = tmp_path / "report.md"
+    # SIGINT as at a terminal: a pytest-xdist worker ignores it, and its children would inherit that.
     proc = subprocess.Popen([sys.executable, "-m", "wary.bench.uncertainty.patch_novelty", "--model", str(model),
-                             "--out", str(report)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "--out", str(report)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(15)            # past the imports and the model's load: driving the first set (60 s and more)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
