@@ -128,6 +128,9 @@ def test_the_study_scripts_refuse_to_write_over_their_model_and_end_an_interrupt
                                "--out", str(model)], cwd=ROOT, capture_output=True, text=True, timeout=120)
         assert done.returncode == 2 and "is the model file" in done.stderr.strip().splitlines()[-1], done.stderr
         assert "Traceback" not in done.stderr and model.read_bytes() == before
+        under = subprocess.run([sys.executable, "-m", f"wary.bench.uncertainty.{script}", "--model", str(model),
+                                "--out", str(model / "report.md")], cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert under.returncode == 2 and "is a file, not a folder" in under.stderr.strip().splitlines()[-1], under.stderr
     report = tmp_path / "report.md"
     # SIGINT as at a terminal: a pytest-xdist worker ignores it, and its children would inherit that.
     proc = subprocess.Popen([sys.executable, "-m", "wary.bench.uncertainty.patch_novelty", "--model", str(model),

@@ -159,6 +159,11 @@ def study_predictor(parser: argparse.ArgumentParser, path: str, out: str):
 
     if Path(out).resolve() == Path(path).resolve():
         parser.error(f"--out {out} is the model file: give the report a path of its own")
+    above = next((a for a in Path(out).absolute().parents if a.exists()), None)
+    if above is not None and not above.is_dir():
+        parser.error(f"--out {out}: {above} is a file, not a folder: give the report a path in a folder")
+    if Path(out).is_dir():
+        parser.error(f"--out {out} is a folder: give the report's file name (e.g. {Path(out) / 'report.md'})")
 
     try:
         predictor = Predictor.load(path, seed=0)
