@@ -61,6 +61,20 @@ def test_a_reader_gone_before_the_exit_is_no_traceback_and_no_other_status(tmp_p
 
 SERVICES = ("sim", "policy", "safety", "arbiter", "expert", "recorder", "trainer", "ros2")
 
+# Loaded by the service's interpreter before its __main__ (site imports sitecustomize from
+# PYTHONPATH): at the first import of zenoh it notes whether Python's SIGTERM handler is in.
+# Zenoh's runtime installs a handler of its own, so /proc's SigCgt cannot tell the two apart.
+ZENOH_IMPORT_WITNESS = """
+import os, signal, sys
+def _witness(event, args):
+    if event == "import" and args[0] == "zenoh" and not getattr(_witness, "seen", False):
+        _witness.seen = True
+        handler = signal.getsignal(signal.SIGTERM)
+        with open(os.environ["WARY_TEST_WITNESS"], "w") as f:
+            f.write("default" if handler in (signal.SIG_DFL, None) else "handled")
+sys.addaudithook(_witness)
+"""
+
 
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 @pytest.mark.parametrize("service", SERVICES)
@@ -69,20 +83,24 @@ def test_a_service_stopped_while_it_starts_exits_0_without_a_traceback(bus, tmp_
     before its trainer had imported torch got -15 from it, and wary up called the run failed
     (a suite with both cores busy); SIGINT printed a KeyboardInterrupt traceback."""
     extra = ["--out", str(tmp_path / "out")] if service in ("recorder", "trainer") else []
+    (tmp_path / "site").mkdir()
+    (tmp_path / "site" / "sitecustomize.py").write_text(ZENOH_IMPORT_WITNESS)
+    witness = tmp_path / "zenoh-import"
+    env = {**os.environ, "PYTHONPATH": f"{tmp_path / 'site'}{os.pathsep}{ROOT}", "WARY_TEST_WITNESS": str(witness)}
     proc = subprocess.Popen([sys.executable, "-m", f"services.{service}", "--connect", bus.endpoint,
-                             "--robot", "startstop", *extra], cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                             "--robot", "startstop", *extra], cwd=tmp_path, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     # Once its handler is in (SIGTERM caught: /proc's SigCgt), while it still imports: a signal
     # before the interpreter reaches the first line of __main__ meets the default action.
     end = time.monotonic() + 20
     while time.monotonic() < end and not _catches_sigterm(proc.pid):
         time.sleep(0.005)
-    with open(f"/proc/{proc.pid}/maps") as maps:
-        early = "zenoh" not in maps.read()     # the runtime's own handler comes after Zenoh
     proc.send_signal(signum)
     out, _ = proc.communicate(timeout=30)
     assert proc.returncode == 0 and "Traceback" not in out, out
-    assert early, "SIGTERM was caught only once Zenoh was loaded: no handler during the imports"
+    # No witness: stopped before zenoh was imported, so the handler that caught it was Python's.
+    assert not witness.exists() or witness.read_text() == "handled", \
+        "zenoh was imported before the service's SIGTERM handler was in: none during the imports"
 
 
 def _catches_sigterm(pid: int) -> bool:
