@@ -1,12 +1,14 @@
 """The sim service over real Zenoh, as another service sees it."""
 from __future__ import annotations
 
+import json
 import math
 import subprocess
 import sys
 import time
 
 import msgpack
+import pytest
 
 from common.messages import EPISODE, ODOM, SCAN, scan_ranges
 from tests.conftest import ROOT, take
@@ -78,6 +80,36 @@ def test_duration_ends_the_episode_and_exits_0(bus, robot, start_service):
     while (m := take(scans, timeout=0.2)) is not None:
         seqs.append(m["seq"])
     assert seqs == list(range(6)), "scans at 0.0, 0.2, ... 1.0 s"
+
+
+@pytest.mark.parametrize("fleet", [False, True], ids=["alone", "fleet"])
+def test_lockstep_waits_for_its_last_scans_command_before_the_episode_ends(bus, robot, start_service, tmp_path,
+                                                                            fleet):
+    """A stack stops its services once the sim has exited, so a sim that exited on its last
+    scan left that scan's command to a race: a busy machine's `wary collect` recorded 15
+    labelled samples of 16. The contract's lockstep (publish scan N, wait for command N) holds
+    for the last scan too; then the end event, then exit 0."""
+    scans, episodes = bus.listen(f"nav/{robot}/scan"), bus.listen(f"nav/{robot}/episode")
+    if fleet:
+        fleet_file = tmp_path / "fleet.json"
+        fleet_file.write_text(json.dumps([{"robot": robot, "world": "empty", "spawn": None, "seed": 0,
+                                           "duration": 0.4}]))
+        svc = start_service("sim", "--fleet", str(fleet_file), "--lockstep", "--deadline", "30",
+                            robot=f"{robot}fleet")
+    else:
+        svc = start_service("sim", "--world", "empty", "--lockstep", "--deadline", "30", "--duration", "0.4")
+    for seq in range(3):                        # scans at 0.0, 0.2 and 0.4 s: the last is seq 2
+        s = take(scans, timeout=60)
+        assert s is not None and s["seq"] == seq, svc.output()
+        if seq < 2:
+            bus.put(f"nav/{robot}/cmd_vel", cmd_vel(s["seq"], s["stamp"], 0.1))
+    assert take(episodes, lambda m: m["event"] == "end", timeout=1.0) is None, "ended without the last command"
+    assert svc.proc.poll() is None
+    bus.put(f"nav/{robot}/cmd_vel", cmd_vel(s["seq"], s["stamp"], 0.1))
+    end = take(episodes, lambda m: m["event"] == "end", timeout=10)
+    assert end is not None and end["reason"] == "duration" and math.isclose(end["stamp"], 0.4), svc.output()
+    assert svc.proc.wait(timeout=10) == 0
+    assert take(scans, timeout=0.2) is None, "no step after the last scan"
 
 
 def test_wall_clock_mode_applies_expert_commands_then_times_out(bus, robot, start_service):

@@ -36,7 +36,8 @@ class SimConfig:
                                      "spawn)", metavar="X,Y,YAW")
     seed: int | None = option(None, "LiDAR noise seed (none: 0)", metavar="SEED")
     lockstep: bool = option(False, "wait for the drive command of each scan before stepping: publish scan N, wait "
-                                   "for the command with seq N, step, publish N+1")
+                                   "for the command with seq N, step, publish N+1 (the last scan's command is awaited too, "
+                                   "before the episode ends)")
     deadline: float = option(1.0, "lockstep: wall seconds to wait for a scan's command before stepping with zero "
                                   "velocity", metavar="S")
     fleet: str | None = option(None, "several robots in one process, each in a simulation of its own: a JSON list of "

@@ -184,12 +184,15 @@ class SimService:
         next_tick = time.monotonic()
         while self.rt.running:
             self.robot.observe()
+            if self.config.lockstep:
+                # The last scan's command too: its answer is then on the bus before the sim
+                # exits, and a recording of the run labels every scan (a stack stops its
+                # services once the sim has exited).
+                v, w = self._command_for(self.sim.seq)
             if self.robot.over:
                 reason = "duration"
                 break
-            if self.config.lockstep:
-                v, w = self._command_for(self.sim.seq)
-            else:
+            if not self.config.lockstep:
                 next_tick = max(next_tick + self.sim.period, time.monotonic())
                 newest = self._newest_until(next_tick)
                 if newest is not None:
@@ -270,13 +273,13 @@ class FleetSim:
                     waiting = self.awaiting.get(robot)
                     if waiting is not None and sample.msg["seq"] == waiting[0].sim.seq:
                         self.commands += 1
-                        self._step(waiting[0], float(sample.msg["v"]), float(sample.msg["w"]))
+                        self._advance(waiting[0], float(sample.msg["v"]), float(sample.msg["w"]))
                     else:
                         self.ignored += 1
                 now = time.monotonic()
                 for r, _until in [w for w in self.awaiting.values() if w[1] <= now]:
                     self.missed += 1
-                    self._step(r, 0.0, 0.0)
+                    self._advance(r, 0.0, 0.0)
             for r, _ in self.awaiting.values():
                 r.episode("end", "shutdown")
         finally:
@@ -284,16 +287,18 @@ class FleetSim:
                 token.undeclare()
 
     def _observe(self, r: RobotSim) -> None:
-        """Publish r's scan; then it waits for that scan's command, or has ended."""
+        """Publish r's scan; then it waits for that scan's command (its last scan's too, as
+        SimService does)."""
         r.observe()
-        self.awaiting.pop(r.robot, None)
+        self.awaiting[r.robot] = (r, time.monotonic() + self.config.deadline)
+
+    def _advance(self, r: RobotSim, v: float, w: float) -> None:
+        """r's awaited scan has its command (or its deadline passed): step, or end its episode."""
+        if not self.rt.running:
+            return
+        del self.awaiting[r.robot]
         if r.over:
             r.episode("end", "duration")
-        else:
-            self.awaiting[r.robot] = (r, time.monotonic() + self.config.deadline)
-
-    def _step(self, r: RobotSim, v: float, w: float) -> None:
-        if not self.rt.running:
             return
         r.step(v, w)
         self._observe(r)
