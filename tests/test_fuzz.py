@@ -278,7 +278,17 @@ def test_sim_drives_with_every_decodable_command(sim, drive, cmd):
 @FUZZ
 @given(st.one_of(json_values, st.dictionaries(st.just("stamp"), json_values)), st.integers(0, 2**63))
 def test_recorder_publish_time_is_an_int_for_any_payload(payload, log_time):
-    assert isinstance(publish_time(payload, log_time), int)
+    t = publish_time(payload, log_time)
+    assert isinstance(t, int) and 0 <= t < 2 ** 64      # MCAP's publish_time: uint64 ns
+
+
+def test_a_stamp_beyond_mcaps_range_gives_the_log_time():
+    """Hypothesis found {'stamp': 1.8e299}: stamp x 1e9 is inf, and int(inf) raised in the
+    recorder's writer. Past 2^64 ns (~584 years) MCAP cannot hold the time either."""
+    assert publish_time({"stamp": 1.797693134862316e+299}, 7) == 7
+    assert publish_time({"stamp": 2 ** 70}, 7) == 7
+    assert publish_time({"stamp": 585 * 365.25 * 86400}, 7) == 7
+    assert publish_time({"stamp": 1.5}, 7) == 1_500_000_000
 
 
 @FUZZ

@@ -35,10 +35,13 @@ _COUNTERS = {"received", "published", "rejected", "last_seq", "dropped", "pendin
 
 
 def publish_time(payload, log_time: int) -> int:
-    """The payload's stamp in ns where it is a map with a usable stamp, else log_time."""
+    """The payload's stamp in ns where it is a map with a usable stamp (MCAP's times are
+    unsigned 64-bit ns: 0 to ~584 years), else log_time."""
     stamp = payload.get("stamp") if isinstance(payload, dict) else None
     if isinstance(stamp, (int, float)) and not isinstance(stamp, bool) and math.isfinite(stamp) and stamp >= 0:
-        return int(round(stamp * 1e9))
+        ns = stamp * 1e9      # a float: a stamp near float's largest is inf here, not an error
+        if ns < 2 ** 64:
+            return int(round(ns))
     return log_time
 
 
