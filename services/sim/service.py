@@ -296,12 +296,12 @@ class FleetSim:
         """r's awaited scan has its command (or its deadline passed): step, or end its episode."""
         if not self.rt.running:
             return
-        del self.awaiting[r.robot]
         if r.over:
+            del self.awaiting[r.robot]
             r.episode("end", "duration")
             return
         r.step(v, w)
-        self._observe(r)
+        self._observe(r)     # r stays in `awaiting` (the status's `running`) while it steps
 
 
 def settle(rt: ServiceRuntime, scan_keys: list[str], robot: str, own_tokens: int, client: bool) -> None:
