@@ -58,8 +58,16 @@ def exit_on_stop_until_ready() -> None:
     whose run ended first; torch's import alone takes 2-4 s on a busy machine) died of the
     signal (status -15) or printed a KeyboardInterrupt traceback (-2), and `wary up` counted
     the run failed. Called before the service's own imports."""
-    for sig in (signal.SIGTERM, signal.SIGINT):
-        signal.signal(sig, _stop_before_ready)
+    stops = (signal.SIGTERM, signal.SIGINT)
+    # Both in at once as the world sees it: a stop sent between the two installs stays pending
+    # (blocked) until the second is in, instead of meeting what the process inherited (a
+    # pytest-xdist worker's children ignore SIGINT; a shell's child would print a traceback).
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, stops)
+    try:
+        for sig in stops:
+            signal.signal(sig, _stop_before_ready)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
 
 
 def _stop_before_ready(signum, frame) -> None:

@@ -103,6 +103,32 @@ def test_a_service_stopped_while_it_starts_exits_0_without_a_traceback(bus, tmp_
         "zenoh was imported before the service's SIGTERM handler was in: none during the imports"
 
 
+# A Ctrl-C that comes after the start-up handler for SIGTERM is in and before SIGINT's: the
+# moment the test above can hit (it sends once SIGTERM is caught), here made certain.
+BETWEEN_THE_INSTALLS = """
+import os, signal, sys, time
+signal.signal(signal.SIGINT, signal.SIG_IGN)          # as a pytest-xdist worker's child inherits it
+install = signal.signal
+def install_then_interrupt(sig, handler):
+    old = install(sig, handler)
+    if sig == signal.SIGTERM:
+        os.kill(os.getpid(), signal.SIGINT)
+    return old
+signal.signal = install_then_interrupt
+from common.process import exit_on_stop_until_ready
+exit_on_stop_until_ready()
+signal.signal = install
+time.sleep(2)
+print("the stop was lost")
+"""
+
+
+def test_a_stop_between_the_start_up_handlers_installs_still_ends_the_process():
+    run = subprocess.run([sys.executable, "-c", BETWEEN_THE_INSTALLS], cwd=ROOT, capture_output=True, text=True,
+                         timeout=60)
+    assert run.returncode == 0 and "lost" not in run.stdout and run.stderr == "", (run.stdout, run.stderr)
+
+
 def _catches_sigterm(pid: int) -> bool:
     try:
         for line in open(f"/proc/{pid}/status"):
