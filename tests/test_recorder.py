@@ -105,6 +105,28 @@ def test_burst_of_interleaved_keys_is_stored_byte_exact(bus, robot, start_servic
                 assert m.publish_time == round(stamp * 1e9)
 
 
+def test_a_stamp_no_mcap_time_can_hold_is_recorded_at_its_receipt_and_the_recorder_goes_on(
+        bus, robot, start_service, tmp_path):
+    """A hostile stamp (1e300 s: x 1e9 is inf; 2.0^70 s: past uint64 ns) once raised
+    OverflowError in the recorder's loop, which catches only OSError: one message would end
+    the recording with a traceback."""
+    out = tmp_path / "rec"
+    rec = start_recorder(start_service, bus, robot, out)
+    hostile = [msgpack.packb({"seq": 1, "stamp": 1e300}), msgpack.packb({"seq": 2, "stamp": 2.0 ** 70})]
+    for payload in hostile:
+        bus.put(f"nav/{robot}/odom", payload)
+    bus.put(f"nav/{robot}/odom", msgpack.packb(odom(3)))
+    st = wait_written(bus, robot, 3)
+    assert st is not None and st["written"] == 3, rec.output()
+    assert rec.stop() == 0, rec.output()
+    [path] = mcap_files(out)
+    with open(path, "rb") as f:
+        messages = [m for _, _, m in make_reader(f).iter_messages(log_time_order=False)]
+    assert [m.data for m in messages[:2]] == hostile
+    assert all(m.publish_time == m.log_time for m in messages[:2])
+    assert messages[2].publish_time == round(3 * 0.2 * 1e9)
+
+
 def test_episode_metadata_and_rotation(bus, robot, start_service, tmp_path):
     out = tmp_path / "rec"
     rec = start_recorder(start_service, bus, robot, out, "--rotate-per-episode")
