@@ -20,6 +20,7 @@ from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
 from services.expert.controller import command_from_scan
 from tests.conftest import ROOT
 from worlds.generate import generate_world, write_world
+from worlds.params import IndoorParams
 
 # One worker runs the whole module (pytest-xdist, --dist loadgroup):
 # its worlds are generated once, by the module's fixture.
@@ -154,6 +155,14 @@ class Floor:
 def test_same_seed_same_bytes_and_seeds_differ():
     assert generate_world(7) == generate_world(7)
     assert len({generate_world(seed) for seed in SEEDS}) == len(SEEDS)
+
+
+def test_a_one_room_world_has_no_doorway_and_is_written(tmp_path):
+    # IndoorParams allows rooms=(1, 1): an open hall, no inner wall, so no doorway (the
+    # summary comment once asked for the narrowest of none and raised).
+    path = write_world(3, tmp_path / "hall.xml", IndoorParams(rooms=(1, 1), width=(7.0, 8.0)))
+    assert "0 doorways," in path.read_text()
+    assert Simulation(str(path)).clearance() >= SPAWN_CLEARANCE
 
 
 @pytest.mark.parametrize("seed", SEEDS)

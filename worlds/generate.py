@@ -75,9 +75,10 @@ def generate_world(seed: int, params: IndoorParams = IndoorParams()) -> str:
         raise RuntimeError(f"indoor world {seed}: no layout passed the reachability check "
                            f"even without clutter (parameters {p})")
     doors = [end - start for wall in walls for start, end in wall.doors]
+    # One room has no inner wall, so no doorway to give a width of.
+    widths = f" {min(doors):.2f}-{max(doors):.2f} m wide" if doors else ""
     summary = (f"{2 * half[0]:.2f} x {2 * half[1]:.2f} m, {len(rooms)} rooms"
-               f"{' along a corridor' if corridor else ''}, {len(doors)} doorways "
-               f"{min(doors):.2f}-{max(doors):.2f} m wide, boxes {counts['box']}, "
+               f"{' along a corridor' if corridor else ''}, {len(doors)} doorways{widths}, boxes {counts['box']}, "
                f"cylinders {counts['cylinder']}, tables {counts['table']}")
     # No double hyphen in the comment: XML forbids it there, so no option names either.
     lines = [f"<!-- Indoor world {seed}, written by worlds/generate.py (python -m worlds.generate):",
