@@ -41,7 +41,7 @@ from navpolicy.modelcard import DEFAULT_MODEL, estimator_problem
 from navpolicy.modelfile import Model, ModelError, load_model
 from navpolicy.network import deterministic_forward, summarize
 from navpolicy.preprocess import preprocess
-from navpolicy.reference import reference_gap, step_cells
+from navpolicy.reference import reference_gap, step_cells, unfamiliarity
 from navpolicy.uncertainty import ESTIMATORS, collapsed_states, publish_u, raise_collapsed, scan_cells
 
 __all__ = ["DEFAULT_MODEL", "Model", "ModelError", "Prediction", "Predictor", "available", "check_estimator", "load",
@@ -212,6 +212,7 @@ class Predictor:
             gap = reference_gap(model.reference, x, commands)
             if estimator == "reference":
                 components["reference_gap"] = gap
+                components["familiarity"] = 1.0 - unfamiliarity(novelty, model.reference_scales)
         u = raise_collapsed(publish_u(estimator, spread, novelty, sensor, cal, gap, model.reference_scales), collapsed)
         if self.bands is not None:
             norm = self.band_normaliser(x, commands, spread, self.bands.normaliser, gap)

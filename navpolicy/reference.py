@@ -105,10 +105,15 @@ def step_cells(cells: np.ndarray, config: ReferenceConfig) -> np.ndarray:
     return np.sort(cells, axis=1) if config.novelty == "heading_free" else np.asarray(cells)
 
 
-def novelty_step(novelty: np.ndarray, scales: ReferenceScales) -> np.ndarray:
+def unfamiliarity(novelty: np.ndarray, scales: ReferenceScales) -> np.ndarray:
+    """How far up the step a scan's novelty is: 0 below its start (a place like those taught),
+    1 past its top (a place unlike any)."""
     c = scales.config
-    return c.step_height * np.clip((np.asarray(novelty) / scales.novelty_at_quantile - c.step_start)
-                                   / c.step_width, 0.0, 1.0)
+    return np.clip((np.asarray(novelty) / scales.novelty_at_quantile - c.step_start) / c.step_width, 0.0, 1.0)
+
+
+def novelty_step(novelty: np.ndarray, scales: ReferenceScales) -> np.ndarray:
+    return scales.config.step_height * unfamiliarity(novelty, scales)
 
 
 def reference_u(gap: np.ndarray, u_mc: np.ndarray, novelty: np.ndarray, sensor: np.ndarray,

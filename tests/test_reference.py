@@ -186,7 +186,16 @@ def test_the_policy_service_publishes_the_reference_u_and_its_gap(bus, robot, st
     e = max(m["reference_gap"] / 0.1, m["u_mc"] / 0.05)
     sensor = m["sensor"] if m["sensor"] > 1 else 0
     assert m["u"] == pytest.approx(max(0.10 * max(e + step, sensor), 0.15 if m["collapsed"] else 0), rel=1e-6)
+    # Familiarity: 1 below the step's start, 0 past its top, the complement of the step's climb.
+    assert m["familiarity"] == pytest.approx(1 - step / 3, abs=1e-9)
     assert svc.stop() == 0
+
+
+def test_familiarity_is_one_where_the_step_has_not_started_and_zero_past_its_top():
+    from navpolicy.reference import unfamiliarity
+    # The step climbs from 0.8 to 1.2 quantiles of novelty (SCALES: quantile 2.0).
+    novelty = np.array([0.0, 1.6, 2.0, 2.4, 9.0])
+    assert unfamiliarity(novelty, SCALES) == pytest.approx([0.0, 0.0, 0.5, 1.0, 1.0])
 
 
 def plain_file(path) -> str:

@@ -31,6 +31,7 @@ COMMANDS = {
     "reproduce": ("wary.reproduce", "the seed's whole study and its open questions, into a report"),
     "soak": ("wary.soak", "the full stack in lockstep for hours of simulated time: errors, collisions, memory"),
     "calibrate": ("wary.calibrate", "every uncertainty estimator on seeded state sets: AUROC, Spearman, AURC, cost"),
+    "pretrain": ("wary.pretrain", "the driver for any building: one network taught on many generated buildings"),
     "reference": ("wary.reference", "give a model the learned error estimate: a reference model of the expert (u reference)"),
     "conformal": ("wary.conformal", "give a model its conformal bands: per command, a 90% interval for v and for w"),
     "campaign": ("wary.campaign.command", "a matrix of seeded lockstep runs on a pool of stacks: results.csv, resumable"),

@@ -100,6 +100,9 @@ class RunSummary:
                 u = np.array(us)
                 f.update(u_mean=float(u.mean()), u_std=float(u.std()), u_min=float(u.min()),
                          u_max=float(u.max()), u_high_pct=float(100 * np.mean(u > U_HIGH)))
+            familiar = [m["familiarity"] for m in self.policy if m.get("familiarity") is not None]
+            if familiar:
+                f["unfamiliar_pct"] = float(100 * np.mean(unfamiliar_ticks(np.array(familiar))))
         if self.commands:
             f["mean_final_speed"] = _mean([m["v"] for m in self.commands])
             f["on_time_pct"] = float(100 * np.mean([m["reason"] == "ok" for m in self.commands]))
@@ -148,12 +151,29 @@ class RunSummary:
             rows += [("u mean +- std", f"{f['u_mean']:.4f} +- {f['u_std']:.4f}"),
                      ("u min / max", f"{f['u_min']:.4f} / {f['u_max']:.4f}"),
                      (f"ticks with u > {U_HIGH}", f"{f['u_high_pct']:.1f} %")]
+        if "unfamiliar_pct" in f:
+            rows.append(("ticks in unfamiliar surroundings", f"{f['unfamiliar_pct']:.1f} %"))
         if "mean_risk" in f:
             rows.append(("mean R", f"{f['mean_risk']:.3f}"))
         if "latency_p50_ms" in f:
             rows.append(("scan-to-command p50 / p99 (as seen by wary up)", f"{f['latency_p50_ms']:.2f} / {f['latency_p99_ms']:.2f} ms"))
         width = max(len(k) for k, _ in rows)
         return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+# A building is new for a while, not for one scan: a tick is unfamiliar when the policy's
+# familiarity (navpolicy/reference.py: 1 taught, 0 unlike anything taught) averaged over the
+# last FAMILIARITY_WINDOW scans is below one half.
+FAMILIARITY_WINDOW = 25      # scans: 5 s at 5 Hz
+UNFAMILIAR_BELOW = 0.5
+
+
+def unfamiliar_ticks(familiarity: np.ndarray) -> np.ndarray:
+    """(N,) bool: each tick's mean familiarity over the window that ends at it is below one half."""
+    sums = np.cumsum(np.concatenate([[0.0], familiarity]))
+    n = np.arange(1, len(familiarity) + 1)
+    start = np.maximum(n - FAMILIARITY_WINDOW, 0)
+    return (sums[n] - sums[start]) / (n - start) < UNFAMILIAR_BELOW
 
 
 def _mean(values) -> float:

@@ -252,6 +252,23 @@ def what_ran(config: StackConfig, run_dir: Path, result: RunResult) -> list[tupl
     return rows
 
 
+# Past this share of a run's ticks in unfamiliar surroundings, the summary says how to teach
+# the model this building.
+MOSTLY_UNFAMILIAR_PCT = 50.0
+
+
+def adapt_hint(config: StackConfig) -> str:
+    """The README's recipe for a new building, for this run's world and model."""
+    world = config.world or DEFAULT_WORLD
+    stem = Path(world).stem
+    model = f" --model {config.model}" if config.model else ""
+    return (f"wary up: most of this run was in surroundings the model was not taught; to adapt it to "
+            f"this building (docs/training.md, \"DAgger in a new building\"):\n"
+            f"  wary collect --world {world} --duration 105 --spawns 4 --out data/{stem}-demos\n"
+            f"  wary dagger --world {world} --data data/{stem}-demos{model} --rounds 2 --budget 600 --spawns 8 "
+            f"--duration 30 --gate uncertainty --out data/dagger-{stem} --final models/{stem}.pt")
+
+
 def print_config(config: StackConfig, run_dir: Path) -> int:
     """--print-config: what each service would run with, checked as a run would be."""
     import yaml
@@ -288,6 +305,8 @@ def run(args: argparse.Namespace) -> int:
         if code != 0:   # the run may look whole, and still the status says it failed: say why
             print(f"wary up: error: {name} exited with status {code} (its output is above)", file=sys.stderr)
     print(f"\nwary up: run summary ({run_dir})\n{result.summary.table(what_ran(config, run_dir, result))}")
+    if result.figures.get("unfamiliar_pct", 0.0) > MOSTLY_UNFAMILIAR_PCT:
+        print(adapt_hint(config))
     if result.interrupted:
         kept = f"{result.recording} and " if result.recording.exists() else ""
         raise Interrupted(result.interrupted, f"the services were stopped; kept {kept}"

@@ -1,0 +1,63 @@
+"""wary pretrain: the driver taught on many generated buildings (wary/pretrain.py, models/README.md).
+
+Expected values from the module's docstring: the corpus is turtlebot3_world and each style's
+generated worlds, the scripted expert labelling every scan (a person or a learner may drive);
+a judge of the same recipe with another seed is the file's reference network; the held-out
+judge worlds (worlds/judge/) are never taught."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import torch
+from conftest import ROOT
+
+from navpolicy.inference import Predictor
+from navpolicy.modelfile import load_model
+from navpolicy.network import deterministic_forward
+
+STYLES = ["apartment", "corridors", "open_plan", "legs", "tight"]
+TINY = ["--worlds-per-style", "1", "--scripted-runs", "1", "--mirrored-runs", "0", "--person-runs", "1",
+        "--dagger-runs", "1", "--ticks", "20", "--epochs", "1"]
+
+
+def wary(*argv, timeout=600):
+    return subprocess.run([sys.executable, "-m", "wary.cli", *argv], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_a_tiny_pretraining_writes_a_driver_with_its_own_judge_that_the_policy_serves(tmp_path):
+    out = tmp_path / "driver.pt"
+    done = wary("pretrain", "--out", str(out), *TINY)
+    assert done.returncode == 0, done.stderr[-2000:]
+    model = load_model(out)
+    corpus = model.card["pretraining"]
+    assert corpus["styles"] == STYLES
+    assert corpus["worlds"][0] == "turtlebot3_world" and len(corpus["worlds"]) == 1 + len(STYLES)
+    assert [w.rsplit("_", 1)[0] for w in corpus["worlds"][1:]] == STYLES
+    assert not any("judge" in w or w in ("house", "office", "cafeteria") for w in corpus["worlds"])
+    # 6 worlds x 2 expert runs x 10 kept scans (20 ticks, one in 2), and a learner run each
+    # that may end early at a contact.
+    assert 120 < corpus["samples"] <= 180 == 6 * 3 * 10
+    assert model.card["reference"]["corpus"]["samples"] == corpus["samples"]
+    x = torch.rand(4, 360)
+    # The judge is another network (seed 1), not the driver.
+    assert not torch.equal(deterministic_forward(model.reference, x), deterministic_forward(model.net, x))
+    p = Predictor(model, estimator="reference", seed=0).predict(np.full((2, 360), 1.0, np.float32), [0.12, 0.12])
+    assert p.u is not None and np.all(np.isfinite(p.u))
+    assert np.all((p.components["familiarity"] >= 0) & (p.components["familiarity"] <= 1))
+
+
+def test_pretrain_refuses_an_existing_file_and_bad_options_in_one_line(tmp_path):
+    model = tmp_path / "m.pt"
+    model.write_bytes(b"mine")
+    for argv, words in ((["--out", str(model)], "exists"),
+                        (["--out", str(tmp_path / "x.pt"), "--ticks", "0"], "--ticks must be"),
+                        (["--out", str(tmp_path / "x.pt"), "--learner-from", str(tmp_path / "none.pt")],
+                         "--learner-from")):
+        done = wary("pretrain", *argv)
+        assert done.returncode == 2, done.stderr
+        [line] = done.stderr.strip().splitlines()
+        assert line.startswith("wary pretrain: error:") and words in line, line
+    assert model.read_bytes() == b"mine" and not (tmp_path / "x.pt").exists()
