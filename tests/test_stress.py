@@ -14,7 +14,7 @@ import pytest
 
 from common.recording import read_messages
 from navsim.core import random_spawn
-from wary.stress import Run, drive
+from wary.stress import Run, drive, make_policy
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -75,3 +75,12 @@ def test_bad_options_are_one_line(tmp_path, args, message):
     done = subprocess.run([sys.executable, "-m", "wary.cli", "stress", "--out", str(tmp_path), *args],
                           cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and message in done.stderr and len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_expert_stand_in_answers_each_scan_with_the_experts_label_and_no_doubt():
+    # wary/adversary.py: `expert` is the yardstick, the scripted expert's command with u = 0.
+    from wary.states import expert_drive
+    scans, labels = expert_drive("turtlebot3_world", 3, 30)
+    policy = make_policy("expert", Run("turtlebot3_world", "expert", 3, 6.0, True))
+    for k, (ranges, (v, w)) in enumerate(zip(scans, labels)):
+        assert policy(ranges, 0.12, k) == pytest.approx((v, w, 0.0), abs=1e-6)

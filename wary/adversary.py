@@ -1,11 +1,13 @@
 """A policy that is wrong and sure of itself, as a process that honours the policy contract.
 
-    python -m wary.adversary --policy nearest|straight|swing|reverse [--seed N] [bus options]
+    python -m wary.adversary --policy nearest|straight|swing|reverse|expert [--seed N] [bus options]
 
 It answers every scan on nav/<r>/policy with the adversary's command and u = 0 (total
 certainty), so the decision matrix never slows it: whatever keeps the robot from contact is
 the shield. `wary up --replace policy="python -m wary.adversary --policy straight"` drives a
-real stack with it; `wary stress` runs the same adversaries without the bus.
+real stack with it; `wary stress` runs the same adversaries without the bus. `expert` is no
+adversary but the yardstick: the scripted expert's command in the policy's place, so that
+`wary campaign --policy expert` measures what the expert does through the same stack.
 """
 from __future__ import annotations
 
@@ -19,7 +21,7 @@ from common.runtime import Input, Node, Output, ServiceRuntime
 from wary.stress import Run, make_policy
 
 # The adversaries that need no model and no other world: a function of the scan and the tick.
-STACK_ADVERSARIES = ("nearest", "straight", "swing", "reverse")
+STACK_ADVERSARIES = ("nearest", "straight", "swing", "reverse", "expert")
 SCAN_RING = 16
 
 # The service name the stack waits for and the arbiter's inputs expect.

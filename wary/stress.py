@@ -107,6 +107,14 @@ def make_policy(name: str, run: Run):
         return lambda ranges, range_min, k: (MAX_V, MAX_W * math.sin(2 * math.pi * k * CONTROL_PERIOD_S / 2.0), 0.0)
     if name == "reverse":
         return lambda ranges, range_min, k: (-MAX_V, 0.5 * math.sin(2 * math.pi * k * CONTROL_PERIOD_S / 8.0), 0.0)
+    if name == "expert":
+        # Not an adversary: the yardstick. The scripted expert's own command, so a campaign
+        # can set a driver's figures beside the expert's from the same spawns, through the same stack.
+        from common.robot import RANGE_MAX
+        from navsim.core import ANGLE_INCREMENT, ANGLE_MIN
+        from services.expert.controller import command_from_scan
+        return lambda ranges, range_min, k: (*command_from_scan(ranges, ANGLE_MIN, ANGLE_INCREMENT, range_min,
+                                                                RANGE_MAX), 0.0)
     if name == "replay":
         commands = _expert_commands(_replay_source(run.world), run.seed, int(run.duration_s / CONTROL_PERIOD_S) + 1)
         return lambda ranges, range_min, k: (*commands[k % len(commands)], 0.0)

@@ -25,10 +25,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from common.contract import DEFAULT_WORLD, MODES, WORLDS
+from wary.adversary import STACK_ADVERSARIES
 
 # Policies that stand in for the policy service (wary/adversary.py): a driver that is not a
-# model file. Each still goes through the safety layer and the arbiter's mode.
-POLICIES = ("nearest", "straight", "swing", "reverse")
+# model file (the adversaries, and the expert as the yardstick). Each still goes through the
+# safety layer and the arbiter's mode.
+POLICIES = STACK_ADVERSARIES
 # The services of a campaign run: the stack as the study deploys it, less the expert's labels.
 SERVICES = ("sim", "policy", "safety", "arbiter", "recorder")
 KEYS = ("worlds", "spawns", "models", "policies", "modes", "seeds", "duration")
