@@ -159,6 +159,11 @@ POLICY = Message("policy", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT),
 RISK = Message("risk", (SEQ, STAMP, Field("risk", FLOAT, min_value=0.0), Field("level", STR, choices=LEVELS),
                         Field("min_range", FLOAT, finite=False), Field("bearing", FLOAT),
                         Field("profile", STR)))
+# cmd_vel.recovery: the command is the matrix's (none), the recovery's backing up or turning,
+# or a stop because the arbiter gave up on a stuck robot; cmd_vel.recovery_event marks the
+# command a recovery starts on, the first one after it (end), and the first stop of giving up.
+RECOVERY_PHASES = ("none", "backup", "turn", "gave_up")
+RECOVERY_EVENTS = ("none", "start", "end", "give_up")
 CMD_VEL = Message("cmd_vel", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT), Field("alpha", FLOAT),
                               Field("unc_level", STR, choices=LEVELS + (NO_LEVEL,)),
                               Field("risk_level", STR, choices=LEVELS),
@@ -167,7 +172,11 @@ CMD_VEL = Message("cmd_vel", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT), 
                               # Contract version 2: what the shield did, and the time to
                               # contact along the matrix's command (+inf when none).
                               Field("shield", STR, optional=True),
-                              Field("ttc", FLOAT, finite=False, min_value=0.0, optional=True)))
+                              Field("ttc", FLOAT, finite=False, min_value=0.0, optional=True),
+                              # The project's own (the contract lets a receiver ignore them): what
+                              # the arbiter's recovery did (services/arbiter/recovery.py).
+                              Field("recovery", STR, choices=RECOVERY_PHASES, optional=True),
+                              Field("recovery_event", STR, choices=RECOVERY_EVENTS, optional=True)))
 EXPERT = Message("expert", (SEQ, STAMP, Field("v", FLOAT), Field("w", FLOAT)))
 COLLISION = Message("collision", (SEQ, STAMP, Field("x", FLOAT), Field("y", FLOAT), Field("other", STR)))
 EPISODE = Message("episode", (Field("event", STR, choices=("start", "end")), STAMP, Field("world", STR),

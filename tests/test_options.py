@@ -76,7 +76,7 @@ def test_a_required_option_may_come_from_the_file_and_is_named_when_missing(tmp_
 
 
 @pytest.mark.parametrize("text, problem", [
-    ("mood: full\n", "unknown key 'mood' (known: deadline, mode, matrix, shield, fleet)"),
+    ("mood: full\n", "unknown key 'mood' (known: deadline, mode, matrix, shield, recovery, stuck_after, fleet)"),
     ("deadline: soon\n", "deadline must be float, got 'soon'"),
     ("- full\n", "must be a map of option names to values"),
     ("mode: yolo\n", "unknown --mode 'yolo'"),
