@@ -1,4 +1,6 @@
 """wary.summary: the run figures from a stream of decoded messages."""
+import re
+
 import pytest
 
 from wary.summary import RunSummary
@@ -57,3 +59,46 @@ def test_the_speed_given_up_to_the_shield():
     plain = RunSummary()
     feed(plain, [(0.0, 0.2, 1.0, 0.05, "ok")])
     assert "shield_pct" not in plain.figures()
+
+
+def recovery_run(marks):
+    """A run of commands, one per 0.2 s, each (recovery, recovery_event, v, shield)."""
+    s = RunSummary(measure_latency=False)
+    for seq, (phase, event, v, shield) in enumerate(marks):
+        s.add("cmd_vel", {"seq": seq, "stamp": seq * 0.2, "v": v, "alpha": 1.0, "v_policy": 0.2, "reason": "ok",
+                          "shield": shield, "recovery": phase, "recovery_event": event}, seq * 0.2)
+    return s
+
+
+HELD = ("none", "none", 0.0, "stop")
+
+
+def test_the_recoveries_and_their_time():
+    # Held 3 ticks; a recovery of 5 commands (backing up, turning) from 0.6 s, handed back at
+    # 1.6 s; held again; a second recovery from 2.6 s the run ends in (last command at 3.0 s).
+    s = recovery_run([HELD] * 3 + [("backup", "start", -0.1, "none")] + [("backup", "none", -0.1, "none")]
+                     + [("turn", "none", 0.0, "none")] * 3 + [("none", "end", 0.2, "none")]
+                     + [HELD] * 4 + [("turn", "start", 0.0, "stop")] + [("turn", "none", 0.0, "none")] * 2)
+    f = s.figures()
+    assert f["recoveries"] == 2 and f["gave_up_at_s"] is None
+    assert f["recovery_s"] == pytest.approx((1.6 - 0.6) + (3.0 - 2.6))
+    assert re.search(r"recoveries from stuck \(time\)\s+2 \(1.4 s\)$", s.table(), re.M)
+    assert "gave up" not in s.table()
+    # The shield's figures are the matrix's commands' only: 8 of them, 7 stopped (HELD), one
+    # the shield left alone (the end's 0.2 m/s).
+    assert f["shield_pct"] == pytest.approx(100 * 7 / 8)
+
+
+def test_giving_up_is_said_with_its_time():
+    s = recovery_run([HELD] * 2 + [("turn", "start", 0.0, "stop"), ("none", "end", 0.0, "stop")]
+                     + [HELD] + [("gave_up", "give_up", 0.0, "none")] + [("gave_up", "none", 0.0, "none")] * 3)
+    f = s.figures()
+    assert (f["recoveries"], f["recovery_s"], f["gave_up_at_s"]) == (1, pytest.approx(0.2), pytest.approx(1.0))
+    assert re.search(r"gave up stuck, stopped at\s+sim 1.0 s$", s.table())
+
+
+def test_an_arbiter_without_recovery_claims_nothing_about_it():
+    s = RunSummary(measure_latency=False)
+    s.add("cmd_vel", {"seq": 0, "stamp": 0.0, "v": 0.0, "alpha": 1.0, "v_policy": 0.2, "reason": "ok",
+                      "shield": "stop"}, 0.0)
+    assert "recoveries" not in s.figures() and "recover" not in s.table()

@@ -106,7 +106,10 @@ class RunSummary:
             f["stops"] = {r: sum(m["reason"] == r for m in self.commands) for r in ("stale", "invalid")}
             if f.get("mean_policy_speed"):
                 f["speed_reduction_pct"] = 100 * (1 - f["mean_final_speed"] / f["mean_policy_speed"])
-            shielded = [m for m in self.commands if "shield" in m and m["reason"] == "ok"]
+            f.update(_recoveries(self.commands))
+            # A recovery's command is not the matrix's: what the shield took is judged on the rest.
+            shielded = [m for m in self.commands if "shield" in m and m["reason"] == "ok"
+                        and m.get("recovery", "none") == "none"]
             if shielded:
                 # The matrix's command is alpha times the policy's mean, clamped (the contract);
                 # what the shield took is the rest of the speed below it.
@@ -144,6 +147,10 @@ class RunSummary:
         if "shield_pct" in f:
             rows += [("ticks the shield changed", f"{f['shield_pct']:.1f} %"),
                      ("speed given up to the shield", f"{f['shield_speed_given_up_pct']:.1f} %")]
+        if "recoveries" in f:
+            rows.append(("recoveries from stuck (time)", f"{f['recoveries']} ({f['recovery_s']:.1f} s)"))
+            if f["gave_up_at_s"] is not None:
+                rows.append(("gave up stuck, stopped at", f"sim {f['gave_up_at_s']:.1f} s"))
         if "u_mean" in f:
             rows += [("u mean +- std", f"{f['u_mean']:.4f} +- {f['u_std']:.4f}"),
                      ("u min / max", f"{f['u_min']:.4f} / {f['u_max']:.4f}"),
@@ -154,6 +161,26 @@ class RunSummary:
             rows.append(("scan-to-command p50 / p99 (as seen by wary up)", f"{f['latency_p50_ms']:.2f} / {f['latency_p99_ms']:.2f} ms"))
         width = max(len(k) for k, _ in rows)
         return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+def _recoveries(commands: list[dict]) -> dict:
+    """The arbiter's recoveries (cmd_vel's recovery_event): how many started, the simulated
+    seconds from each start to its end (a run ending mid-recovery counts to its last command),
+    and when it gave up on a stuck robot; nothing when the arbiter ran without recovery."""
+    if not any("recovery" in m for m in commands):
+        return {}
+    count, total, started, gave_up = 0, 0.0, None, None
+    for m in commands:
+        event = m.get("recovery_event", "none")
+        if event == "start":
+            count, started = count + 1, m["stamp"]
+        elif event == "end" and started is not None:
+            total, started = total + m["stamp"] - started, None
+        elif event == "give_up" and gave_up is None:
+            gave_up = m["stamp"]
+    if started is not None:
+        total += commands[-1]["stamp"] - started
+    return {"recoveries": count, "recovery_s": total, "gave_up_at_s": gave_up}
 
 
 def _mean(values) -> float:
