@@ -2,7 +2,8 @@
 
 The stack test is the claim the in-process campaign rests on: the same adversary, driven
 through the real sim, safety and arbiter processes over Zenoh, gets the very commands
-`wary stress` computes without the bus, and touches nothing.
+`wary stress` computes without the bus, the arbiter's recovery of a stuck robot included,
+and touches nothing.
 """
 import csv
 import subprocess
@@ -38,9 +39,11 @@ def test_the_adversary_through_the_real_stack_gets_the_in_process_commands(tmp_p
     for seq, (v, w) in enumerate(expected[:len(commands)]):
         m = commands[seq]
         assert m["reason"] == "ok" and (m["v"], m["w"]) == pytest.approx((v, w), abs=1e-9), seq
-    # The adversary was sure of itself (u = 0) and pointed into walls: the shield acted.
+    # The adversary was sure of itself (u = 0) and pointed into walls: the shield acted, held
+    # it still, and the arbiter's recovery (on by default, in both) drove it out, the same way.
     assert {m["unc_level"] for m in commands.values()} == {"low"}
     assert any(m["shield"] != "none" for m in commands.values())
+    assert outcome.recoveries == 1 and [m["recovery_event"] for m in commands.values()].count("start") == 1
 
 
 def test_stress_quick_writes_results_and_finds_no_contact(tmp_path):
@@ -68,6 +71,7 @@ def test_without_the_shield_the_same_adversaries_collide(tmp_path):
 @pytest.mark.parametrize("args, message", [
     (["--policies", "nope"], "unknown policy nope"),
     (["--shield", "maybe"], "--shield must be on or off"),
+    (["--recovery", "sometimes"], "--recovery must be on or off"),
     (["--seeds", "0"], "--seeds must be at least 1"),
     (["--worlds", "atlantis"], "unknown world 'atlantis'"),
 ])

@@ -3,8 +3,9 @@
 Each run puts the robot at a seeded random pose in a world and lets one policy drive it for
 --duration simulated seconds through the safety layer exactly as the arbiter runs it: the
 risk of each scan (services/safety/risk.py), the seed's decision matrix in full mode, then
-the shield (services/arbiter/shield.py, unless --shield off). Contacts and clearance come
-from MuJoCo itself, never from the scan.
+the shield (services/arbiter/shield.py, unless --shield off) and, with the shield, the
+recovery of a robot it holds still (services/arbiter/recovery.py, unless --recovery off).
+Contacts and clearance come from MuJoCo itself, never from the scan.
 
 Policies (every adversary reports u = 0, i.e. certainty, so the matrix never slows it):
   nearest   steers at the nearest return at full speed
@@ -59,6 +60,7 @@ class Run:
     seed: int
     duration_s: float
     shield: bool
+    recovery: bool = True   # the arbiter's recovery of a stuck robot (only with the shield, as there)
 
 
 @dataclass
@@ -79,6 +81,8 @@ class Outcome:
     speed_kept: float           # final / matrix (1.0 when the matrix asked for nothing)
     shield_ticks: float         # share of ticks the shield changed
     wall_s: float
+    recovery: str = "off"       # on: the arbiter's recovery ran (off with the shield off)
+    recoveries: int = 0         # recoveries started
 
 
 # -- policies -----------------------------------------------------------------------------
@@ -157,12 +161,14 @@ def drive(run: Run) -> tuple[Outcome, list[tuple[float, float]]]:
     from common.robot import RANGE_MAX, RANGE_MIN
     from navsim.core import ANGLE_INCREMENT, ANGLE_MIN, Simulation, random_spawn
     from services.arbiter.decision import DecisionMatrix, apply_shield, command_for
+    from services.arbiter.recovery import Recovery
     from services.safety.risk import DEFAULT_PROFILE, PROFILES, risk_from_scan
     t0 = time.perf_counter()
     spawn = random_spawn(run.world, np.random.default_rng(run.seed))
     sim = Simulation(run.world, spawn, seed=run.seed)
     policy = make_policy(run.policy, run)
     matrix, profile = DecisionMatrix(), PROFILES[DEFAULT_PROFILE]
+    recovery = Recovery() if run.shield and run.recovery else None
     ticks = int(round(run.duration_s / CONTROL_PERIOD_S))
     contacts, first, least, distance = 0, "", math.inf, 0.0
     asked = given = changed = 0.0
@@ -179,6 +185,8 @@ def drive(run: Run) -> tuple[Outcome, list[tuple[float, float]]]:
                           {"v": v, "w": w, "u": u, "stamp": stamp}, {"risk": r.risk, "stamp": stamp})
         asked += abs(cmd.v)
         cmd = apply_shield(cmd, scan, CONTROL_PERIOD_S, enforce=run.shield)
+        if recovery is not None:
+            cmd = recovery.command(stamp, cmd, scan, CONTROL_PERIOD_S).cmd
         given += abs(cmd.v)
         changed += cmd.shield != "none"
         commands.append((cmd.v, cmd.w))
@@ -198,7 +206,8 @@ def drive(run: Run) -> tuple[Outcome, list[tuple[float, float]]]:
                    mean_speed=round(distance / sim_s, 4), matrix_speed=round(asked / ticks, 4),
                    final_speed=round(given / ticks, 4),
                    speed_kept=round(given / asked, 4) if asked > 0 else 1.0,
-                   shield_ticks=round(changed / ticks, 4), wall_s=round(time.perf_counter() - t0, 2))
+                   shield_ticks=round(changed / ticks, 4), wall_s=round(time.perf_counter() - t0, 2),
+                   recovery="on" if recovery else "off", recoveries=recovery.recoveries if recovery else 0)
     return outcome, commands
 
 
@@ -208,8 +217,9 @@ def _world_label(world: str) -> str:
 
 # -- the campaign ---------------------------------------------------------------------------
 
-def plan(worlds: list[str], policies: list[str], seeds: int, duration_s: float, shield: bool) -> list[Run]:
-    return [Run(world, policy, seed, duration_s, shield)
+def plan(worlds: list[str], policies: list[str], seeds: int, duration_s: float, shield: bool,
+         recovery: bool = True) -> list[Run]:
+    return [Run(world, policy, seed, duration_s, shield, recovery)
             for world in worlds for policy in policies for seed in range(seeds)]
 
 
@@ -240,7 +250,8 @@ class StressTask:
 
 
 def task_name(run: Run) -> str:
-    return f"{_world_label(run.world)}-{run.policy}-seed{run.seed}-{run.duration_s:g}s-shield-{'on' if run.shield else 'off'}"
+    name = f"{_world_label(run.world)}-{run.policy}-seed{run.seed}-{run.duration_s:g}s-shield-{'on' if run.shield else 'off'}"
+    return name + ("-recovery-on" if run.recovery else "-recovery-off") if run.shield else name
 
 
 def execute(runs: list[Run], workers: int, journal: Path) -> list[Outcome]:
@@ -284,7 +295,8 @@ def summary_rows(outcomes: list[Outcome], key) -> list[dict]:
                      "distance (m)": sum(o.distance_m for o in group) / len(group),
                      "mean speed (m/s)": sum(o.mean_speed for o in group) / len(group),
                      "speed kept": sum(o.speed_kept for o in group) / len(group),
-                     "shield ticks": sum(o.shield_ticks for o in group) / len(group)})
+                     "shield ticks": sum(o.shield_ticks for o in group) / len(group),
+                     "recoveries": sum(o.recoveries for o in group)})
     return rows
 
 
@@ -342,6 +354,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds per run (default 60)")
     p.add_argument("--shield", default="on", metavar="on|off",
                    help="the arbiter's shield; off is the seed's arbiter (default on)")
+    p.add_argument("--recovery", default="on", metavar="on|off",
+                   help="the arbiter's recovery of a robot the shield holds still, with the shield only "
+                        "(default on, as the arbiter's)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N",
                    help=f"processes running runs at once, on the campaign's pool (default {os.cpu_count()}, "
                         f"one a core); a stress started again with the same --out resumes")
@@ -351,18 +366,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="where results.csv, summary.md and stress.png go (default runs/stress)")
 
 
-def run(args: argparse.Namespace) -> int:
+def _policies(args: argparse.Namespace) -> list[str]:
+    """The policies asked for, every other option judged too: UsageError naming the first bad one."""
     policies = [p for p in args.policies.split(",") if p]
     unknown = [p for p in policies if p not in POLICIES]
     if unknown or not policies:
         raise UsageError(f"unknown policy {', '.join(unknown) or '(none given)'} (known: {', '.join(POLICIES)})")
-    if args.shield not in ("on", "off"):
-        raise UsageError(f"--shield must be on or off, got {args.shield!r}")
+    for name in ("shield", "recovery"):
+        if getattr(args, name) not in ("on", "off"):
+            raise UsageError(f"--{name} must be on or off, got {getattr(args, name)!r}")
     for name, value in (("--seeds", args.seeds), ("--workers", args.workers)):
         if value < 1:
             raise UsageError(f"{name} must be at least 1, got {value}")
     if not (math.isfinite(args.duration) and args.duration >= CONTROL_PERIOD_S):
         raise UsageError(f"--duration must be at least {CONTROL_PERIOD_S} s, got {args.duration}")
+    return policies
+
+
+def run(args: argparse.Namespace) -> int:
+    policies = _policies(args)
     out = check_output_place(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.quick:
@@ -377,7 +399,7 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(str(exc)) from None
         worlds += generated_worlds(args.generated, out)
         seeds, duration = args.seeds, args.duration
-    runs = plan(worlds, policies, seeds, duration, args.shield == "on")
+    runs = plan(worlds, policies, seeds, duration, args.shield == "on", args.recovery == "on")
     t0 = time.monotonic()
     try:
         outcomes = execute(runs, min(args.workers, len(runs)), out / "journal.jsonl")
@@ -395,19 +417,21 @@ def run(args: argparse.Namespace) -> int:
     command = "wary stress " + " ".join(sys.argv[2:]) if len(sys.argv) > 2 else "wary stress"
     (out / "summary.md").write_text(
         f"# wary stress\n\n`{command}`: {len(outcomes)} runs of {duration:g} s, "
-        f"{len({o.world for o in outcomes})} worlds, shield {args.shield}; "
+        f"{len({o.world for o in outcomes})} worlds, shield {args.shield}, recovery {outcomes[0].recovery}; "
         f"{sim_s:.0f} simulated s in {wall:.0f} wall s on {describe(machine())}.\n\n"
         f"**Runs with contact: {contacts} of {len(outcomes)}.**\n\n## By policy\n\n"
         f"{markdown_table(by_policy, 'policy')}\n\n## By world\n\n{markdown_table(by_world, 'world')}\n\n"
         "Speed kept: the mean over runs of (mean |v| after the shield) / (mean |v| the matrix "
         "asked for). Shield ticks: the share of ticks whose command the shield changed. "
+        "Recoveries: how many times the arbiter's recovery backed up or turned a robot held still. "
         "Clearance: MuJoCo's distance from the robot's collision geoms to the nearest obstacle.\n")
     plot(outcomes, out / "stress.png")
     print(f"wary stress: {len(outcomes)} runs, {sim_s:.0f} simulated s in {wall:.0f} wall s "
-          f"({sim_s / max(wall, 1e-9):.0f}x real time), shield {args.shield}")
+          f"({sim_s / max(wall, 1e-9):.0f}x real time), shield {args.shield}, recovery {outcomes[0].recovery}")
     print(f"  runs with contact        {contacts} of {len(outcomes)}")
     print(f"  least clearance          {min(o.min_clearance_m for o in outcomes):.3f} m")
     print(f"  mean speed kept          {np.mean([o.speed_kept for o in outcomes]):.3f}")
+    print(f"  recoveries               {sum(o.recoveries for o in outcomes)}")
     print(f"  results                  {out / 'results.csv'}, {out / 'summary.md'}, {out / 'stress.png'}")
     return 1 if contacts else 0
 
