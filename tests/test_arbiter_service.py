@@ -185,3 +185,41 @@ def test_a_bad_shield_option_is_one_line():
                           cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == ["error: --shield must be on or off, got 'maybe'"]
+
+
+def hold_at_a_wall(bus, robot, out, seqs):
+    """A tick per seq (stamps 0.2 s apart): a wall 0.03 m past the hull's front, the policy
+    asking 0.2 m/s into it; the commands, in order."""
+    got = []
+    for seq in seqs:
+        send(bus, robot, policy=policy(seq, v=0.2, w=0.0, u=0.05), risk=risk(seq))
+        send(bus, robot, scan=wall_scan(seq, 0.10))
+        got.append(take(out, lambda m, s=seq: m["seq"] == s))
+    return got
+
+
+def test_the_recovery_is_on_by_default_and_rides_with_the_shield(bus, robot, start_service):
+    out = bus.listen(f"nav/{robot}/cmd_vel")
+    svc = start_service("arbiter", "--deadline", "0.3", "--stuck-after", "1.0")
+    assert bus.alive(f"nav/{robot}/alive/arbiter")
+    got = hold_at_a_wall(bus, robot, out, range(1, 9))
+    # Held (the shield stops it) from seq 1, stamp 0.2: stuck 1.0 s later, at seq 6. The wall
+    # is 0.10 m off the LiDAR (front blocked) and nothing behind it: it backs up first.
+    assert [m["recovery_event"] for m in got] == ["none"] * 5 + ["start", "none", "none"]
+    assert [m["recovery"] for m in got] == ["none"] * 5 + ["backup"] * 3
+    assert all((m["v"], m["shield"]) == (0.0, "stop") for m in got[:5])
+    assert all((m["v"], m["w"], m["v_policy"]) == (-0.1, 0.0, 0.2) for m in got[5:])
+    st = bus.query(f"nav/{robot}/arbiter/status")
+    assert (st["recovery"], st["stuck_after"], st["recoveries"], st["recovering"], st["gave_up"]) == \
+        ("on", 1.0, 1, 1, 0)
+    assert svc.stop() == 0
+    # With the shield off there is none (the seed's arbiter); --recovery off is the arbiter
+    # without it: neither adds a field.
+    for args in (["--shield", "off"], ["--recovery", "off"]):
+        other = start_service("arbiter", "--deadline", "0.3", "--stuck-after", "1.0", *args)
+        assert bus.alive(f"nav/{robot}/alive/arbiter")
+        got = hold_at_a_wall(bus, robot, out, range(100, 108))
+        assert not any("recovery" in m or "recovery_event" in m for m in got), args
+        assert all(m["v"] == (0.2 if args[0] == "--shield" else 0.0) for m in got), args
+        assert bus.query(f"nav/{robot}/arbiter/status")["recovery"] == "off"
+        assert other.stop() == 0

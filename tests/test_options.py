@@ -80,6 +80,8 @@ def test_a_required_option_may_come_from_the_file_and_is_named_when_missing(tmp_
     ("deadline: soon\n", "deadline must be float, got 'soon'"),
     ("- full\n", "must be a map of option names to values"),
     ("mode: yolo\n", "unknown --mode 'yolo'"),
+    ("recovery: maybe\n", "--recovery must be on or off, got 'maybe'"),
+    ("stuck_after: 0\n", "--stuck-after must be a positive number of seconds"),
 ])
 def test_a_bad_config_file_is_one_line_naming_what_is_wrong_and_exit_2(tmp_path, text, problem):
     path = tmp_path / "arbiter.yaml"

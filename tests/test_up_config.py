@@ -35,7 +35,7 @@ def test_a_config_file_sets_services_options_and_is_kept_with_the_run(tmp_path):
 
 
 @pytest.mark.parametrize("text, says", [
-    ("arbiter: {nosuch: 1}\n", "arbiter: unknown key 'nosuch' (known: deadline, mode, matrix, shield, fleet)"),
+    ("arbiter: {nosuch: 1}\n", "arbiter: unknown key 'nosuch' (known: deadline, mode, matrix, shield, recovery, stuck_after, fleet)"),
     ("arbiter: {deadline: -1}\n", "arbiter: --deadline must be a positive number"),
     ("arbiter: {matrix: /nonexistent.yaml}\n", "arbiter: --matrix /nonexistent.yaml"),
     ("safety: {risk_profile: [a, b]}\n", "safety: risk_profile must be str, got ['a', 'b']"),

@@ -47,8 +47,8 @@ class RecoveryConfig:
     # so 15 control periods tell it apart from one that is slow.
     stuck_after_s: float = 3.0
     # Progress: the commands sent would take the robot this far from where it was when the
-    # window began, i.e. 1.7 cm/s over 3 s (the slowest policy crawl measured in an unseen
-    # building, 0.009 m/s, is stuck; 0.05 m/s is not).
+    # window began, i.e. 1.7 cm/s over 3 s (a robot at the lowest mean speed measured in an
+    # unseen building, 0.009 m/s, is stuck; one at 0.05 m/s is not).
     progress_m: float = 0.05
     # The policy asks to move when its mean forward (or backward) speed is at least this.
     ask_v: float = 0.05
