@@ -45,7 +45,9 @@ def ticks() -> list[tuple[str, dict]]:
                           "bearing": 0.0, "profile": "footprint"}),
                 ("cmd_vel", {"seq": i, "stamp": t, "v": 0.2 * (1 - 0.05 * i), "w": 0.1, "alpha": 1 - 0.05 * i,
                              "unc_level": "low", "risk_level": "low", "reason": "ok", "v_policy": 0.2,
-                             "w_policy": 0.1})]
+                             "w_policy": 0.1,
+                             # The arbiter's recovery marks (services/arbiter/README.md), one tick turning.
+                             "recovery": "turn" if i == 1 else "none", "recovery_event": "start" if i == 1 else "none"})]
     return out
 
 
@@ -311,6 +313,7 @@ def test_the_rosbag2_export_reads_back_with_rosbags_every_message_values_equal(r
         assert float(values["alpha"]) == c["alpha"] and values["reason"] == c["reason"] == decision.status[0].message
         assert (values["unc_level"], values["risk_level"], float(values["v_policy"])) == \
             (c["unc_level"], c["risk_level"], c["v_policy"])
+        assert (values["recovery"], values["recovery_event"]) == (c["recovery"], c["recovery_event"])
     assert [m.data for _, m in got["/wary/u"]] == [p["u"] for p in sent["policy"]]
     assert [m.data for _, m in got["/wary/risk"]] == [r["risk"] for r in sent["risk"]]
     again = export(recording, "--rosbag2", out)

@@ -21,7 +21,8 @@ The mapping, per robot (topics as below with one robot; under /<robot>/ with sev
                                    (hardware_id the robot; level OK when reason is ok, WARN
                                    otherwise; message the reason) whose values are alpha,
                                    unc_level, risk_level, reason, v_policy, w_policy and, in
-                                   version 2, shield and ttc, as text (floats as repr, exact)
+                                   version 2, shield and ttc, and the arbiter's recovery and
+                                   recovery_event where present, as text (floats as repr, exact)
 
 Every message's header stamp and its bag time are the contract stamp (sim time; play it
 with `ros2 bag play --clock` and use_sim_time). Messages that break the contract are left
@@ -41,7 +42,8 @@ TF = "tf2_msgs/msg/TFMessage"
 FLOAT64 = "std_msgs/msg/Float64"
 DIAGNOSTICS = "diagnostic_msgs/msg/DiagnosticArray"
 ODOM_FRAME, BASE_FRAME, SCAN_FRAME = "odom", "base_footprint", "base_scan"
-DECISION_VALUES = ("alpha", "unc_level", "risk_level", "reason", "v_policy", "w_policy", "shield", "ttc")
+DECISION_VALUES = ("alpha", "unc_level", "risk_level", "reason", "v_policy", "w_policy", "shield", "ttc",
+                   "recovery", "recovery_event")
 
 _T = TYPESTORE.types
 
