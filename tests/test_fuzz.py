@@ -53,7 +53,7 @@ VALID = {
              "profile": "paper"},
     "cmd_vel": {"seq": 1, "stamp": 0.2, "v": 0.1, "w": 0.0, "alpha": 1.0, "unc_level": "low",
                 "risk_level": "low", "reason": "ok", "v_policy": 0.1, "w_policy": 0.0,
-                "shield": "none", "ttc": math.inf},
+                "shield": "none", "ttc": math.inf, "recovery": "none", "recovery_event": "none"},
     "expert": {"seq": 1, "stamp": 0.2, "v": 0.1, "w": 0.0},
     "collision": {"seq": 1, "stamp": 0.2, "x": 0.0, "y": 0.0, "other": "wall"},
     "episode": {"event": "start", "stamp": 0.0, "world": "empty", "seed": 0, "reason": "start"},
