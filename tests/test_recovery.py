@@ -202,13 +202,13 @@ def test_a_new_episode_mid_recovery_ends_it_on_the_next_command():
 
 # -- closed loop in MuJoCo --------------------------------------------------------------------
 
-def drive_at_a_wall(tmp_path, gap: float, ticks: int, recover: bool):
+def drive_at_a_wall(tmp_path, gap: float, ticks: int, recover: bool, more: str = ""):
     """A policy that always asks 0.22 m/s straight on, spawned facing a wall `gap` from the
-    hull's front: (contacts, least clearance, poses, answers)."""
+    hull's front (and the geoms `more`): (contacts, least clearance, poses, answers)."""
     world = tmp_path / "wall.xml"
     # The hull's front is 0.038 m ahead of the axle; the wall 0.1 m thick.
-    world.write_text('<mujoco><worldbody><geom name="wall" type="box" pos="%g 0 0.2" size="0.05 2 0.2"/>'
-                     '</worldbody></mujoco>' % (gap + 0.038 + 0.05))
+    world.write_text('<mujoco><worldbody><geom name="wall" type="box" pos="%g 0 0.2" size="0.05 2 0.2"/>%s'
+                     '</worldbody></mujoco>' % (gap + 0.038 + 0.05, more))
     sim = Simulation(str(world), (0.0, 0.0, 0.0), seed=1)
     recovery = Recovery()
     touched, least, poses, answers = [], math.inf, [], []
@@ -239,3 +239,16 @@ def test_in_mujoco_a_robot_pushing_at_a_wall_recovers_and_drives_away_without_co
     touched, least, poses, _ = drive_at_a_wall(tmp_path, 0.3, 100, recover=False)
     assert touched == [] and least > 0.0
     assert math.hypot(poses[-1][0] - poses[20][0], poses[-1][1] - poses[20][1]) < 0.01
+
+
+def test_in_mujoco_a_recovery_the_shield_must_stop_touches_nothing(tmp_path):
+    # Held 0.05 m short of a wall, a pillar 0.013 m behind the hull's rear face (the rear
+    # corners sweep 0.124 m about the axle, the pillar's edge is 0.115 m from it): the rear is
+    # not clear, so no backing, and the turn on the spot would strike the pillar. The shield
+    # stops it: the recovery starts, sends zero, and the robot never touches either.
+    pillar = '<geom name="pillar" type="cylinder" pos="-0.135 0 0.2" size="0.02 0.2"/>'
+    touched, least, poses, answers = drive_at_a_wall(tmp_path, 0.05, 60, recover=True, more=pillar)
+    assert touched == [] and least > 0.0
+    turning = [a for a in answers if a.phase == "turn"]
+    assert [a.event for a in answers].count("start") >= 1 and turning
+    assert all((a.cmd.v, a.cmd.w) == (0.0, 0.0) for a in turning)
