@@ -49,6 +49,8 @@ def test_killed_mid_way_and_started_again_it_gives_the_uninterrupted_campaigns_r
         assert float(r["sim_s"]) == 4.0 and int(r["ticks"]) == 21 and int(r["collisions"]) == 0
         assert float(r["distance_m"]) > 0.5 and float(r["min_clearance_m"]) > 0
         assert int(r["stale_stops"]) == 0 and float(r["wall_s"]) > 0
+        # The arbiter's recovery ran (its default): a count and a time, none in 4 s of driving.
+        assert (int(r["recoveries"]), float(r["recovery_s"])) == (0, 0.0)
         odom = list(read_messages(whole / r["recording"], keys="nav/tb3/odom"))
         assert len(odom) == 21
     assert "ETA" in done.stderr

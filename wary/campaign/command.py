@@ -46,7 +46,8 @@ from wary.places import RUN_BYTES_PER_SIM_S, check_output_place
 COLUMNS = ("name", "world", "spawn", "spawn_pose", "driver", "mode", "seed", "duration_s",
            "sim_s", "wall_s", "ticks", "collisions", "distance_m", "mean_speed", "min_clearance_m",
            "stale_stops", "invalid_stops", "on_time_pct", "mean_policy_speed", "mean_final_speed",
-           "speed_reduction_pct", "u_mean", "u_high_pct", "mean_risk", "shield_pct", "recording")
+           "speed_reduction_pct", "u_mean", "u_high_pct", "mean_risk", "shield_pct", "recoveries", "recovery_s",
+           "recording")
 # --fleet auto: enough runs a stack that every worker gets a fleet, at most MAX_FLEET. On this
 # 2-core machine 8 runs in fleets of 4 (two at once) ran 1.59x faster than a stack a run, on
 # two thirds of the CPU, and 16 runs in fleets of 8 1.20x faster than in fleets of 4
@@ -55,7 +56,7 @@ MAX_FLEET = 8
 # Figures the row takes from the run's summary as they are (wary/summary.py's names).
 FIGURES = ("ticks", "collisions", "distance_m", "mean_speed", "min_clearance_m", "on_time_pct",
            "mean_policy_speed", "mean_final_speed", "speed_reduction_pct", "u_mean", "u_high_pct",
-           "mean_risk", "shield_pct")
+           "mean_risk", "shield_pct", "recoveries", "recovery_s")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
