@@ -54,3 +54,33 @@ def test_every_option_with_a_default_shows_it_in_help(command):
 def test_the_defaults_a_new_user_missed(command, option, says):
     sub = next(a for a in build_parser(command)._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
     assert says in " ".join(option_help(sub)[option].split())
+
+
+def wary_help(*argv: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "wary.cli", *argv], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)
+
+
+def commands_in_help(text: str) -> list[str]:
+    """The subcommands `wary --help` lists: the indented entries under its COMMAND heading."""
+    listing = text.split("COMMAND\n", 2)[-1]
+    return re.findall(r"^    (\w+)\s", listing, flags=re.M)
+
+
+@pytest.mark.parametrize("flag", ["--help", "-h"])
+def test_the_top_level_help_exits_0_and_lists_every_command(flag):
+    done = wary_help(flag)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("usage: wary") and done.stderr == ""
+    # A summary with a % sign in it ("a 90% interval") reads as written.
+    assert "90% interval" in " ".join(done.stdout.split())
+    assert len(commands_in_help(done.stdout)) >= 10, done.stdout
+
+
+def test_every_command_s_help_exits_0_and_prints_its_usage():
+    commands = commands_in_help(wary_help("--help").stdout)
+    assert commands, "wary --help listed no command"
+    for command in commands:
+        done = wary_help(command, "--help")
+        assert done.returncode == 0 and done.stdout.startswith(f"usage: wary {command}"), \
+            f"wary {command} --help: {done.returncode} {done.stderr[-400:]}"

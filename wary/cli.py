@@ -79,7 +79,10 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true",
                         help="show the traceback of an error (also accepted after the command)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name, (module_name, help_text) in COMMANDS.items():
+    for name, (module_name, summary) in COMMANDS.items():
+        # argparse %-formats a help text (for %(default)s and the like); a summary is plain
+        # text ("a 90% interval"), so its % signs are escaped.
+        help_text = summary.replace("%", "%%")
         if name != command:
             sub.add_parser(name, help=help_text)
             continue
