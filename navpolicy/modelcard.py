@@ -28,8 +28,28 @@ from pathlib import Path
 
 # The model `wary up` and the policy service load when given none (models/README.md).
 DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "models" / "default.pt"
+# The shipped models' sha256, one `HASH  NAME` line each: what makes a file there "shipped".
+SHIPPED_SUMS = DEFAULT_MODEL.parent / "SHA256SUMS"
 FORMAT = "wary-policy/1"
 ESTIMATORS = ("mc", "novelty", "combined", "ensemble", "reference")
+
+
+def shipped_models() -> dict[Path, str]:
+    """Each shipped model file (models/NAME) with the sha256 it ships with."""
+    try:
+        lines = SHIPPED_SUMS.read_text().splitlines()
+    except OSError:
+        return {}
+    return {SHIPPED_SUMS.parent / name: sha for sha, name in (line.split() for line in lines if line.strip())}
+
+
+def is_shipped(path: str | os.PathLike) -> bool:
+    """Whether `path` holds a shipped model as it was shipped: its sha256 is SHA256SUMS's."""
+    from common.files import file_sha256
+
+    path = Path(os.path.realpath(path))
+    want = shipped_models().get(path)
+    return want is not None and path.is_file() and file_sha256(path) == want
 
 
 class ModelError(ValueError):

@@ -315,4 +315,22 @@ def test_the_rosbag2_export_reads_back_with_rosbags_every_message_values_equal(r
     assert [m.data for _, m in got["/wary/risk"]] == [r["risk"] for r in sent["risk"]]
     again = export(recording, "--rosbag2", out)
     assert again.returncode == 2 and again.stderr.strip().splitlines()[-1] == \
-        f"wary export: error: {out} exists: give --overwrite to replace it"
+        f"wary export: error: --rosbag2 {out} exists and is not empty: give --overwrite to replace it"
+
+
+def test_the_rosbag2_export_names_its_storage_file_as_rosbag2_does(recording, tmp_path):
+    import yaml
+    from rosbags.rosbag2 import Reader
+
+    out = tmp_path / "nested" / "run_bag"      # its parent folder is made (docs/cli.md)
+    for argv in ((), ("--overwrite",)):     # a first export, then one replacing it
+        done = export(recording, "--rosbag2", out, *argv)
+        assert done.returncode == 0, done.stderr
+        # ros2 bag record's layout: DIR/metadata.yaml and DIR/DIR_0.mcap, nothing hidden beside it.
+        assert sorted(p.name for p in out.iterdir()) == ["metadata.yaml", "run_bag_0.mcap"]
+        assert sorted(p.name for p in out.parent.iterdir()) == ["run_bag"]
+        info = yaml.safe_load((out / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        assert info["relative_file_paths"] == ["run_bag_0.mcap"]
+        assert [f["path"] for f in info["files"]] == ["run_bag_0.mcap"]
+        with Reader(out) as bag:
+            assert bag.message_count == sum(1 for _ in bag.messages()) > 0

@@ -32,6 +32,8 @@ import math
 import sys
 from pathlib import Path
 
+from wary.places import add_overwrite_arg
+
 WORLD_FRAME = "world"
 TRAJECTORY_EVERY_S = 1.0     # a new trajectory strip at most this often (sim seconds)
 SERIES_SCHEMA_NAME = "wary.Series"
@@ -60,7 +62,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     into = p.add_mutually_exclusive_group(required=True)
     into.add_argument("--foxglove", metavar="OUT.mcap", help="the MCAP file to write for Foxglove")
     into.add_argument("--rosbag2", metavar="DIR", help="the ROS 2 bag (a folder, MCAP storage) to write")
-    p.add_argument("--overwrite", action="store_true", help="replace the output if it exists")
+    add_overwrite_arg(p, "the output")
 
 
 def _time(stamp: float):
@@ -285,7 +287,8 @@ class FoxgloveExport:
 
 def export(recording: Path, out: Path, overwrite: bool = False) -> dict[str, int]:
     """Write `out` from `recording`; the messages written per topic. ExportError for a file
-    that cannot be read or written."""
+    that cannot be read or written. `out` was checked by wary.places (none of the inputs,
+    replaced only with `overwrite`)."""
     import foxglove
 
     from common.progress import Progress
@@ -295,10 +298,6 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> dict[str, int
 
     if not recording.exists():
         raise ExportError(f"{recording}: no such recording")
-    if out.exists() and not overwrite:
-        raise ExportError(f"{out} exists: give --overwrite to replace it")
-    if out.resolve() == recording.resolve():
-        raise ExportError(f"{out} is the recording itself: write the export to another file")
     try:
         first = [] if is_bag(recording) else episodes(recording)
         total = sum(1 for _ in read_run(recording))
@@ -374,11 +373,14 @@ class FoxgloveLive:
 def run(args: argparse.Namespace) -> int:
     from common.recording import partial_note
     from wary import export_rosbag2
-    from wary.places import check_output_place, refuse_writing_over_inputs
+    from wary.places import check_output_place, make_output_place, refuse_writing_over_inputs
 
     option = "--foxglove" if args.foxglove else "--rosbag2"
-    out = check_output_place(args.foxglove or args.rosbag2, option, folder=not args.foxglove)
-    refuse_writing_over_inputs([args.recording], [out], option)
+    refuse_writing_over_inputs([args.recording], [args.foxglove or args.rosbag2], option)
+    out = check_output_place(args.foxglove or args.rosbag2, option, folder=not args.foxglove,
+                             overwrite=args.overwrite)
+    # The bag folder itself is written beside its place and renamed: only its parents are made.
+    make_output_place(out, folder=False)
     note = partial_note(args.recording)
     if note:
         print(f"wary export: note: {note}", file=sys.stderr)

@@ -153,11 +153,32 @@ class BagExport:
         self.writer.close()
 
 
+def storage_name(out: Path) -> str:
+    """The bag's storage file, as rosbag2 names it: DIR_0.mcap in the bag folder DIR."""
+    return f"{out.name}_0.mcap"
+
+
+def _named_as_rosbag2(partial: Path, out: Path) -> None:
+    """rosbags names its storage file after the folder it writes (.DIR.partial.mcap, here):
+    renamed DIR_0.mcap, with metadata.yaml naming it, before the folder becomes DIR."""
+    import yaml
+
+    meta_file = partial / "metadata.yaml"
+    meta = yaml.safe_load(meta_file.read_text())
+    info = meta["rosbag2_bagfile_information"]
+    (partial / info["relative_file_paths"][0]).rename(partial / storage_name(out))
+    info["relative_file_paths"] = [storage_name(out)]
+    for entry in info.get("files") or []:
+        entry["path"] = storage_name(out)
+    meta_file.write_text(yaml.safe_dump(meta, sort_keys=False))
+
+
 def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[str, int], int]:
-    """Write the bag `out` (a folder) from `recording`: the messages written per topic, and
-    how many broke the contract. ValueError for a file that cannot be read or a bag that
-    cannot be written, one line naming it. The bag is written beside `out` and renamed when
-    whole, so a failed export leaves no half bag."""
+    """Write the bag `out` (a folder: metadata.yaml and OUT_0.mcap) from `recording`: the
+    messages written per topic, and how many broke the contract. ValueError for a file that
+    cannot be read or a bag that cannot be written, one line naming it. The bag is written
+    beside `out` and renamed when whole, so a failed export leaves no half bag; `out` was
+    checked by wary.places (it is replaced only with `overwrite`)."""
     import shutil
 
     from common.progress import Progress
@@ -166,9 +187,8 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[st
 
     if not recording.exists():
         raise ValueError(f"{recording}: no such recording")
-    if out.exists() and not (overwrite and (out / "metadata.yaml").is_file()):
-        raise ValueError(f"{out} exists: give --overwrite to replace it" if not overwrite else
-                         f"{out} exists and is no bag (no metadata.yaml): it is left alone")
+    if out.is_dir() and any(out.iterdir()) and not (out / "metadata.yaml").is_file():
+        raise ValueError(f"{out} exists and is no bag (no metadata.yaml): it is left alone")
     try:
         keys = [rec.key for rec in read_run(recording)]
     except (RecordingError, BagError) as exc:
@@ -188,6 +208,7 @@ def export(recording: Path, out: Path, overwrite: bool = False) -> tuple[dict[st
                 _, robot, topic = rec.key.split("/")
                 bag.contract(topic, robot, msg)
         bag.close()
+        _named_as_rosbag2(partial, out)
     except BaseException:
         shutil.rmtree(partial, ignore_errors=True)
         raise

@@ -1,10 +1,14 @@
-"""Where a command writes, checked before it does any work (docs/cli.md): every output place
-can be made and written, and nothing it writes is one of its inputs.
+"""Where a command writes, checked before it does any work (docs/cli.md, "Output places"):
+every output place can be made and written, nothing it writes is one of its inputs, a
+shipped model, or (without --overwrite) something already there.
 
-    check_output_place(path, "--out", folder=True, need_bytes=...)   UsageError, exit 2
-    refuse_writing_over_inputs(inputs, writes, "--out")               UsageError, exit 2
+    check_output_place(path, "--out", folder=True, need_bytes=..., overwrite=...)   UsageError, exit 2
+    refuse_writing_over_inputs(inputs, writes, "--out")                             UsageError, exit 2
+    make_output_place(path, folder=True)       once the checks passed: the missing folders made
 
-Nothing is created here: a refused run leaves no folder behind.
+The rule every command follows: a place's missing parent folders (and a folder output
+itself) are made, by make_output_place, only after every check passed, so a refused run
+leaves no folder behind.
 """
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ import argparse
 import os
 import shutil
 import sys
+import tempfile
 from pathlib import Path
 from typing import Iterable
 
@@ -33,29 +38,82 @@ def _existing_ancestor(path: Path) -> Path:
     return Path(path.anchor or ".")
 
 
+def _size(n: int) -> str:
+    return f"{n / MIB:.0f} MiB" if n >= 10 * MIB else f"{n / MIB:.1f} MiB"
+
+
+def _holds_something(path: Path, folder: bool) -> bool:
+    """Whether writing `path` would replace something: a file there, or a folder with anything in it."""
+    if not folder or not path.is_dir():
+        return path.exists() or path.is_symlink()
+    return any(path.iterdir())
+
+
+def refuse_shipped_model(path: Path, option: str) -> None:
+    """UsageError when `path` is one of the shipped models (models/SHA256SUMS): what `wary up`,
+    the reference network and the docs' examples start from is never written over."""
+    from navpolicy.modelcard import shipped_models
+
+    real = Path(os.path.realpath(path))
+    if real in shipped_models():
+        raise UsageError(f"{option} {path} is a shipped model (models/SHA256SUMS): it is never written over; "
+                         f"give {option} another file, e.g. models/mine.pt")
+
+
+def _refuse_unwritable(base: Path, where: str) -> None:
+    """UsageError when no file can be made in `base` (a read-only mount, /proc, no permission):
+    a file made and removed at once says more than os.access, which root always passes."""
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise UsageError(f"{where}: {base} is not writable")
+    try:
+        with tempfile.TemporaryFile(dir=base):
+            pass
+    except OSError as exc:
+        raise UsageError(f"{where}: cannot write in {base} ({exc.strerror or exc}); give a writable place") from None
+
+
 def check_output_place(path: str | os.PathLike, option: str = "--out", folder: bool = True,
-                       need_bytes: int = 0) -> Path:
+                       need_bytes: int = 0, overwrite: bool | None = None) -> Path:
     """`path` as a Path, once it is known that the run can write there: a folder (`folder`)
     or a file whose parent folders can be made, under no regular file, writable, on a file
-    system with about `need_bytes` free. UsageError naming `option` and the place otherwise."""
+    system with about `need_bytes` free, and no shipped model. With `overwrite` False, a
+    file there (or a folder with anything in it) is refused: it is replaced only with
+    --overwrite; None leaves that to the command (a folder it adds new run folders to).
+    UsageError naming `option` and the place otherwise."""
     path = Path(path)
     where = f"{option} {path}"
     if path.exists() and folder and not path.is_dir():
         raise UsageError(f"{where}: is a file, not a folder")
     if path.is_dir() and not folder:
         raise UsageError(f"{where}: is a folder, not a file")
+    refuse_shipped_model(path, option)
+    if overwrite is False and _holds_something(path, folder):
+        raise UsageError(f"{where} exists{' and is not empty' if path.is_dir() else ''}: give --overwrite to "
+                         f"replace it")
     # A file is written beside itself and renamed into place (common.files.atomic_write): its
     # folder is what must take it.
     base = _existing_ancestor(path.absolute() if folder else path.absolute().parent)
     if base != path.absolute() and not base.is_dir():
         raise UsageError(f"{where}: {base} is a file, so no folder can be made under it")
-    if not os.access(base, os.W_OK | os.X_OK):
-        raise UsageError(f"{where}: {base} is not writable")
+    _refuse_unwritable(base, where)
     free = shutil.disk_usage(base).free
     if need_bytes and free < need_bytes:
-        raise UsageError(f"{where}: the run writes about {need_bytes / MIB:.0f} MiB, "
-                         f"{free / MIB:.0f} MiB are free there")
+        raise UsageError(f"{where}: the run writes about {_size(need_bytes)}, {_size(free)} are free there")
     return path
+
+
+def make_output_place(path: str | os.PathLike, folder: bool = True) -> Path:
+    """The missing folders of a checked place (check_output_place), made when the command
+    starts writing: a folder output itself, a file's parent folders."""
+    path = Path(path)
+    (path if folder else path.parent).mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def add_overwrite_arg(p: argparse.ArgumentParser, what: str) -> None:
+    """--overwrite, the one way a command replaces an output that exists."""
+    p.add_argument("--overwrite", action="store_true", help=f"replace {what} if it exists (never a shipped "
+                                                            f"model, never an input)")
 
 
 def _is_within(inner: Path, outer: Path) -> bool:
@@ -66,11 +124,16 @@ def refuse_writing_over_inputs(inputs: Iterable[str | os.PathLike], writes: Iter
                                option: str = "--out") -> None:
     """UsageError naming both when a file or folder the run writes (or replaces whole) is one
     of its input files or holds one: the same path, the same file by its real path (a
-    symbolic link), or the same inode (a hard link)."""
+    symbolic link), or the same inode (a hard link); or when it lies inside an input folder,
+    where what it writes would join the data read from there."""
     writes = [Path(w) for w in writes]
     for given in map(Path, inputs):
         real = Path(os.path.realpath(given))
         for target in writes:
+            if given.is_dir() and _is_within(Path(os.path.realpath(target)), real) and real != Path(
+                    os.path.realpath(target)):
+                raise UsageError(f"{option} {target} is inside the input folder {given}: what the run writes "
+                                 f"would join the data read from there; give {option} a place outside it")
             same_inode = given.exists() and target.exists() and os.path.samefile(given, target)
             if same_inode or _is_within(real, Path(os.path.realpath(target))):
                 what = "is" if same_inode or real == Path(os.path.realpath(target)) else "holds"
