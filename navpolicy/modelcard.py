@@ -40,7 +40,7 @@ def shipped_models() -> dict[Path, str]:
         lines = SHIPPED_SUMS.read_text().splitlines()
     except OSError:
         return {}
-    return {SHIPPED_SUMS.parent / name: sha for sha, name in (line.split() for line in lines if line.strip())}
+    return {DEFAULT_MODEL.parent / name: sha for sha, name in (line.split() for line in lines if line.strip())}
 
 
 def is_shipped(path: str | os.PathLike) -> bool:

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wary.places import check_output_place
+from wary.places import check_output_place, make_output_place
 
 CORRUPTIONS = ("noise5", "dropped", "occluded", "stuck")
 # The training world driven differently: no new world, no corrupted sensor.
@@ -399,7 +399,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"wary calibrate: --generated must be 0 or more, got {args.generated}", file=sys.stderr)
         return 2
     out = check_output_place(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    make_output_place(out)
     t0 = time.monotonic()
     print("wary calibrate: driving the expert for the state sets ...", file=sys.stderr, flush=True)
     sets = state_sets(args.quick, 1 if args.quick else args.generated)

@@ -18,12 +18,13 @@ from __future__ import annotations
 import argparse
 
 from wary.errors import UsageError
-from wary.places import write_model_copy
+from wary.places import add_overwrite_arg, write_model_copy
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--model", required=True, metavar="FILE", help="the model file to calibrate")
     p.add_argument("--out", required=True, metavar="FILE", help="the model file to write (never --model itself)")
+    add_overwrite_arg(p, "--out's model")
     p.add_argument("--coverage", type=float, default=0.90, help="each band's coverage, 1 - alpha")
     p.add_argument("--seed", type=int, default=0, help="the MC-dropout masks' seed")
     p.add_argument("--ticks", type=int, default=None, metavar="N",

@@ -31,9 +31,10 @@ world's own spawn). Same arguments, same rounds, on the same machine: the stack 
 lockstep and every random choice is seeded (a command the arbiter gives up on as stale
 would break that; round.json counts them).
 
-example (the shipped model, models/README.md):
+example (how the shipped model was made, models/README.md; no command writes over a shipped
+model, so the result goes beside it):
   wary dagger --world turtlebot3_world --data data/phase1 --rounds 1 --duration 197 \\
-      --gate uncertainty --u-threshold 0.20 --budget 1000 --out data/dagger --final models/default.pt
+      --gate uncertainty --u-threshold 0.20 --budget 1000 --out data/dagger --final models/dagger.pt
 """
 from __future__ import annotations
 
@@ -49,7 +50,14 @@ from common.files import atomic_write
 from common.progress import Progress
 from wary.collect import spawn_plan
 from wary.errors import CommandError, Interrupted, UsageError, signal_of
-from wary.places import MODEL_BYTES, RUN_BYTES_PER_SIM_S, check_output_place, refuse_writing_over_inputs
+from wary.places import (
+    MODEL_BYTES,
+    RUN_BYTES_PER_SIM_S,
+    add_overwrite_arg,
+    check_output_place,
+    make_output_place,
+    refuse_writing_over_inputs,
+)
 from wary.stack import StackConfig, one_run
 from wary.train import (
     add_reference_arguments,
@@ -58,6 +66,7 @@ from wary.train import (
     configs,
     note_partial_inputs,
     reference_for,
+    reference_input,
     reference_line,
 )
 
@@ -78,7 +87,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--u-threshold", type=float, default=0.20, help="uncertainty gate: keep u > this (default 0.20, the seed's)")
     p.add_argument("--budget", type=int, default=1000, help="most labels kept per round (default 1000)")
     p.add_argument("--out", required=True, help="folder of the rounds (created)")
-    p.add_argument("--final", help="also write the last round's model here (e.g. models/default.pt)")
+    p.add_argument("--final", help="also write the last round's model here (e.g. models/dagger.pt; never a "
+                                   "shipped model)")
+    add_overwrite_arg(p, "--out's rounds and --final's model")
     p.add_argument("--name", default="dagger", help="model names: NAME-rK (default dagger)")
     p.add_argument("--uncertainty", metavar="ESTIMATOR",
                    help="the estimator the learner's policy runs and the gate reads: mc, novelty, combined, "
@@ -143,7 +154,7 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, dataset.DatasetError) as exc:
         raise UsageError(str(exc)) from None
     command = command_line()
-    out.mkdir(parents=True, exist_ok=True)
+    make_output_place(out)
     print(f"wary dagger: initial data {len(data)} samples ({data.report.line()})")
     record = {"command": command, "initial_samples": len(data), "rounds": [], "interrupted": False}
     try:
@@ -163,24 +174,29 @@ def run(args: argparse.Namespace) -> int:
 
 
 def check_places(args: argparse.Namespace) -> Path:
-    """--out and --final checked before any work: writable, with room for the runs, and
-    never one of the inputs (--data's files, --model). The folder --out, as a Path."""
+    """--out and --final checked before any work: writable, with room for the runs, empty
+    or new (else --overwrite), and never one of the inputs (--data's files and folders,
+    --model, the model the reference network is read from) nor inside a --data folder.
+    The folder --out, as a Path."""
     from navpolicy import dataset
+    from navpolicy.modelcard import DEFAULT_MODEL
 
     try:
-        inputs = dataset.expand(args.data) + ([Path(args.model)] if args.model else [])
+        files = dataset.expand(args.data)
     except dataset.DatasetError as exc:
         raise UsageError(str(exc)) from None
+    inputs = files + [Path(d) for d in args.data if Path(d).is_dir()] + ([Path(args.model)] if args.model else []) \
+        + reference_input(args, args.model or DEFAULT_MODEL)
     out = Path(args.out)
-    refuse_writing_over_inputs(inputs, [out / f"round-{k}" for k in range(args.rounds + 1)] + [out / "dagger.json"])
+    refuse_writing_over_inputs(inputs, [out, *(out / f"round-{k}" for k in range(args.rounds + 1)), out / "dagger.json"])
     if args.final:
         refuse_writing_over_inputs(inputs, [args.final], "--final")
     runs = args.rounds * args.spawns
     check_output_place(out, need_bytes=int(runs * args.duration * RUN_BYTES_PER_SIM_S
-                                           + (args.rounds + 1) * MODEL_BYTES))
+                                           + (args.rounds + 1) * MODEL_BYTES), overwrite=args.overwrite)
     if args.final:
-        check_output_place(args.final, "--final", folder=False, need_bytes=MODEL_BYTES)
-    note_partial_inputs(inputs, "wary dagger")
+        check_output_place(args.final, "--final", folder=False, need_bytes=MODEL_BYTES, overwrite=args.overwrite)
+    note_partial_inputs(files, "wary dagger")
     return out
 
 

@@ -69,7 +69,8 @@ def _refuse_unwritable(base: Path, where: str) -> None:
         with tempfile.TemporaryFile(dir=base):
             pass
     except OSError as exc:
-        raise UsageError(f"{where}: cannot write in {base} ({exc.strerror or exc}); give a writable place") from None
+        raise UsageError(f"{where}: {base} takes no new file (making one there failed: {exc.strerror or exc}); "
+                         f"give a place on a writable file system") from None
 
 
 def check_output_place(path: str | os.PathLike, option: str = "--out", folder: bool = True,
@@ -172,7 +173,7 @@ def write_model_copy(args: argparse.Namespace, attach, prog: str, use: str, inpu
         raise UsageError(f"--model {args.model}: no such file")
     refuse_writing_over_inputs([args.model, *inputs], [args.out], "--out")
     # An ensemble's file with its reference network: up to 5 members and one more network.
-    check_output_place(args.out, folder=False, need_bytes=4 * MODEL_BYTES)
+    check_output_place(args.out, folder=False, need_bytes=4 * MODEL_BYTES, overwrite=args.overwrite)
     try:
         sha = attach(args)
     except KeyboardInterrupt as exc:

@@ -27,7 +27,7 @@ import tempfile
 from pathlib import Path
 
 from wary.errors import UsageError
-from wary.places import write_model_copy
+from wary.places import add_overwrite_arg, write_model_copy
 
 # Spawn and LiDAR seeds of the held-out runs the scales are measured on: none of the
 # collection's (0...), calibrate's (100...) or the corpus's (100... in other worlds).
@@ -38,6 +38,7 @@ HELD_OUT_TICKS = 250
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--model", required=True, metavar="FILE", help="the model file to judge (needs an uncertainty section)")
     p.add_argument("--out", required=True, metavar="FILE", help="the model file to write (never --model itself)")
+    add_overwrite_arg(p, "--out's model")
     p.add_argument("--worlds", type=int, default=35, metavar="N", help="procedural indoor worlds in the corpus")
     p.add_argument("--first-world", type=int, default=5, metavar="SEED", help="the first world's generator seed")
     p.add_argument("--runs", type=int, default=4, metavar="N", help="expert runs in each world")

@@ -41,7 +41,7 @@ from pathlib import Path
 from common.bus import add_bus_args, endpoints
 from common.progress import Progress
 from wary.errors import CommandError, UsageError
-from wary.places import check_output_place
+from wary.places import check_output_place, make_output_place
 from wary.viewer import GRPC_PORT, LOOPBACK, TIMELINE, WEB_PORT, ViewerError, open_logger, web_url
 
 
@@ -131,6 +131,8 @@ def to_rerun(path: Path, args, urls: list[str], warned: list[str]) -> int:
         raise CommandError(f"{path}: no messages to replay{why}")
     first = [] if is_bag(path) else episodes(path)[:1]
     partial = Path(save).with_name(f".{Path(save).name}.partial") if save else None
+    if save:
+        make_output_place(save, folder=False)
     try:
         logger = open_logger(path.stem, str(partial) if partial else None, args.spawn, args.serve_web, urls,
                              bind=args.bind)

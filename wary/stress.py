@@ -43,7 +43,7 @@ from common.files import atomic_write
 from common.host import describe, machine
 from common.progress import Progress
 from wary.errors import CommandError, Interrupted, UsageError, signal_of
-from wary.places import check_output_place
+from wary.places import check_output_place, make_output_place
 
 POLICIES = ("nearest", "straight", "swing", "reverse", "replay", "random", "model")
 CONTROL_PERIOD_S = 0.2
@@ -364,7 +364,7 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.duration) and args.duration >= CONTROL_PERIOD_S):
         raise UsageError(f"--duration must be at least {CONTROL_PERIOD_S} s, got {args.duration}")
     out = check_output_place(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    make_output_place(out)
     if args.quick:
         worlds, seeds, duration = [DEFAULT_WORLD] + generated_worlds(1, out), 1, 20.0
     else:

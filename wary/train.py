@@ -29,7 +29,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from wary.errors import Interrupted, UsageError, signal_of
-from wary.places import MODEL_BYTES, check_output_place, refuse_writing_over_inputs
+from wary.places import MODEL_BYTES, add_overwrite_arg, check_output_place, refuse_writing_over_inputs
 
 
 def command_line() -> str:
@@ -118,6 +118,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", metavar="RECORDING",
                    help=".mcap recordings, ROS 2 bags, folders of them, or .npz datasets")
     p.add_argument("--out", required=True, help="the model file to write, e.g. models/NAME.pt")
+    add_overwrite_arg(p, "--out's model")
     p.add_argument("--name", help="the model's name, published as policy.model (default: the file's stem)")
     p.add_argument("--ensemble", type=int, default=1, metavar="N",
                    help="train N members with seeds SEED..SEED+N-1 into one file, for the policy's "
@@ -160,20 +161,31 @@ def train_model(inputs: list, out: str | Path, config, options=None, name: str |
     return load_model(out).card
 
 
-def check_training_places(inputs: list, out: str, ensemble: int = 1, reference_from: str | None = None) -> None:
-    """UsageError before any work when the model file (of `ensemble` members) cannot be
-    written at `out` or would be written over one of the inputs (a recording, a dataset, or
-    a file in a folder given)."""
+def reference_input(args: argparse.Namespace, default) -> list[Path]:
+    """The model file a run reads the reference network from (an input like any other):
+    --reference-from's, none with --no-reference, else `default`."""
+    if getattr(args, "no_reference", False):
+        return []
+    explicit = getattr(args, "reference_from", None)
+    if explicit is not None and not Path(explicit).is_file():
+        raise UsageError(f"--reference-from {explicit}: no such file")
+    return [Path(explicit or default)]
+
+
+def check_training_places(args: argparse.Namespace) -> None:
+    """UsageError before any work when the model file (of --ensemble members) cannot be
+    written at --out, exists (without --overwrite), or would be written over one of the
+    inputs (a recording, a dataset, a file in a folder given, the reference's model)."""
     from navpolicy import dataset
+    from navpolicy.modelcard import DEFAULT_MODEL
 
     try:
-        files = dataset.expand(inputs)
+        files = dataset.expand(args.inputs)
     except dataset.DatasetError as exc:
         raise UsageError(str(exc)) from None
-    if reference_from is not None and not Path(reference_from).is_file():
-        raise UsageError(f"--reference-from {reference_from}: no such file")
-    refuse_writing_over_inputs(files + ([Path(reference_from)] if reference_from else []), [out])
-    check_output_place(out, folder=False, need_bytes=MODEL_BYTES * max(ensemble, 1))
+    refuse_writing_over_inputs(files + reference_input(args, DEFAULT_MODEL), [args.out])
+    check_output_place(args.out, folder=False, need_bytes=MODEL_BYTES * max(args.ensemble, 1),
+                       overwrite=args.overwrite)
     note_partial_inputs(files, "wary train")
 
 
@@ -189,7 +201,7 @@ def run(args: argparse.Namespace) -> int:
     try:     # from the first import on: Ctrl-C at any moment leaves no model file behind
         from navpolicy import dataset
 
-        check_training_places(args.inputs, args.out, args.ensemble, args.reference_from)
+        check_training_places(args)
         config, options = configs(args)
         train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble,
                     reference=args)

@@ -228,9 +228,13 @@ def config_from(args: argparse.Namespace) -> StackConfig:
 
 def what_ran(config: StackConfig, run_dir: Path, result: RunResult) -> list[tuple[str, str]]:
     """The summary's first rows: what was run, how long it took, where its files are."""
-    from navpolicy.modelcard import DEFAULT_MODEL
+    from navpolicy.modelcard import DEFAULT_MODEL, is_shipped
 
     planned = {s.name: service_config(s) for s in plan_services(config, run_dir)}
+    # "shipped" only for the file as it was shipped: one written over is named as what it is.
+    default_model = DEFAULT_MODEL.relative_to(ROOT)
+    default_model = (f"{default_model} (shipped)" if is_shipped(DEFAULT_MODEL) else
+                     f"{default_model} (NOT the shipped model: its sha256 is not the one in models/SHA256SUMS)")
 
     def shown(name: str, field: str, default: str) -> str:
         if name not in planned:
@@ -239,7 +243,7 @@ def what_ran(config: StackConfig, run_dir: Path, result: RunResult) -> list[tupl
 
     rtf = result.figures.get("real_time_factor")
     rows = [("world", shown("sim", "world", DEFAULT_WORLD)),
-            ("model", shown("policy", "model", f"{DEFAULT_MODEL.relative_to(ROOT)} (shipped)")),
+            ("model", shown("policy", "model", default_model)),
             ("mode", shown("arbiter", "mode", "full")),
             ("seeds", ", ".join(f"{name} {seed}" for name, seed in config.seeds().items())),
             ("wall time (start-up included)", f"{result.wall_s:.1f} s"),

@@ -41,7 +41,7 @@ from common.files import atomic_write
 from common.progress import Progress
 from wary.campaign import matrix
 from wary.errors import Interrupted, UsageError, signal_of
-from wary.places import RUN_BYTES_PER_SIM_S, check_output_place
+from wary.places import RUN_BYTES_PER_SIM_S, check_output_place, make_output_place
 
 COLUMNS = ("name", "world", "spawn", "spawn_pose", "driver", "mode", "seed", "duration_s",
            "sim_s", "wall_s", "ticks", "collisions", "distance_m", "mean_speed", "min_clearance_m",
@@ -234,7 +234,7 @@ def run(args: argparse.Namespace) -> int:
     except matrix.MatrixError as exc:
         raise UsageError(str(exc)) from None
     check_output_place(args.out, need_bytes=int(len(rows) * rows[0].duration * RUN_BYTES_PER_SIM_S))
-    args.out.mkdir(parents=True, exist_ok=True)
+    make_output_place(args.out)
     with atomic_write(args.out / "campaign.json", text=True) as f:
         json.dump({"matrix": spec, "runs": [asdict(r) | {"name": r.name} for r in rows]}, f, indent=1, default=str)
     print(f"wary campaign: {len(rows)} runs of {rows[0].duration:g} simulated s into {args.out}", file=sys.stderr)

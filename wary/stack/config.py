@@ -94,8 +94,10 @@ def _settings(config: StackConfig, service: str, run_dir: Path | None) -> dict[s
     """What the StackConfig sets in one service's config, by field name. Paths are absolute:
     the services run in the project's folder, not in the caller's."""
     c = config
+    # A world is a shipped world's name or an MJCF file, whose path is the caller's.
+    world = str(Path(c.world).absolute()) if c.world and Path(c.world).suffix else c.world
     out: dict[str, dict[str, Any]] = {
-        "sim": dict(world=c.world, spawn=c.spawn, seed=c.seed, duration=c.duration or None, lockstep=c.lockstep or None,
+        "sim": dict(world=world, spawn=c.spawn, seed=c.seed, duration=c.duration or None, lockstep=c.lockstep or None,
                     physics_dt=c.physics_dt),
         "policy": dict(seed=c.seed, samples=c.samples, model=str(Path(c.model).absolute()) if c.model else None),
         "arbiter": dict(mode=c.mode, deadline=LOCKSTEP_ARBITER_DEADLINE_S if c.lockstep else None),
