@@ -7,9 +7,11 @@ The expected statuses and words are docs/cli.md's, not read from the code under 
 from __future__ import annotations
 
 import json
+import signal
 
 from navpolicy.modelcard import DEFAULT_MODEL
 from tests.test_cli_errors import USAGE, demonstrations, one_error_line, sha256, wary
+from tests.test_interrupts import interrupt, recording_grew, start, wait_for
 
 SHIPPED_SHA256 = {line.split()[1]: line.split()[0]
                   for line in (DEFAULT_MODEL.parent / "SHA256SUMS").read_text().splitlines() if line}
@@ -107,26 +109,26 @@ def test_collect_resumes_its_own_folder_and_refuses_any_other(tmp_path, capsys):
 
 
 def test_collect_resumes_where_an_interrupted_one_stopped_and_never_deletes_a_users_file(tmp_path, capsys):
-    """An interrupted collect's record (docs/cli.md: collect.json says "interrupted": true),
-    as the first run of two left it: run-00 whole, run-01 cut."""
+    """Ctrl-C in the second of two runs (docs/cli.md: collect.json then says "interrupted":
+    true), then the same command: the whole run is kept, the cut one made again; a file of
+    the user's in the cut run's folder is named and kept, the resume refused."""
     out = tmp_path / "D"
-    assert collect(capsys, out, "--spawns", "2")[0] == 0
-    record = json.loads((out / "collect.json").read_text())
-    cut_files = sorted(p.name for p in (out / "run-01").iterdir())
-    record.update(interrupted=True, runs=record["runs"][:1], cut_run={"folder": "run-01", "files": cut_files})
-    (out / "collect.json").write_text(json.dumps(record))
-    (out / "run-01" / "run.mcap").write_bytes(b"cut short")
+    argv = ["--duration", "20", "--spawns", "2", "--out", out]
+    proc, _, err = start(tmp_path, "collect", *argv)
+    wait_for(proc, recording_grew(out / "run-01" / "run.mcap"), "the second run's messages")
+    assert interrupt(proc, signal.SIGINT, err)[0] == 130
+    assert json.loads((out / "collect.json").read_text())["interrupted"] is True
     kept = sha256(out / "run-00" / "run.mcap")
     mine = out / "run-01" / "mine.txt"
     mine.write_text("the user's")
-    code, lines = collect(capsys, out, "--spawns", "2")
+    code, lines = wary(capsys, "collect", *argv)
     assert code == USAGE and "run-01/mine.txt" in one_error_line(lines, "collect") and mine.exists()
     mine.unlink()
-    assert collect(capsys, out, "--spawns", "2")[0] == 0
+    assert wary(capsys, "collect", *argv)[0] == 0
     done = json.loads((out / "collect.json").read_text())
-    assert done["interrupted"] is False and len(done["runs"]) == 2
+    assert done["interrupted"] is False and len(done["runs"]) == 2 and min(r["samples"] for r in done["runs"]) > 0
     assert sha256(out / "run-00" / "run.mcap") == kept
-    assert (out / "run-01" / "run.mcap").read_bytes()[:8] != b"cut shor"
+    assert json.loads((out / "run-01" / "summary.json").read_text()).get("interrupted") is not True
 
 
 def test_every_command_makes_the_missing_folders_of_its_output_place(tmp_path, capsys):

@@ -205,7 +205,9 @@ def how_to_go_on(args: argparse.Namespace, out: Path, record: dict) -> str:
     done = record["rounds"]
     if not done:
         first = record.get("round_0")
-        again = f"the same command with --model {first['path']}" if first else "the same command"
+        # Into a new --out: the old one is not empty, and holds round 0's model, an input then.
+        again = (f"the same command with --model {first['path']} --out {out}-from-round-0" if first else
+                 "the same command with --overwrite")
         return (f"no round was finished; kept what it wrote in {out} ({out / 'dagger.json'} says "
                 f"\"interrupted\": true); to go on: {again}")
     last = done[-1]
