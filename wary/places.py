@@ -131,13 +131,13 @@ def refuse_writing_over_inputs(inputs: Iterable[str | os.PathLike], writes: Iter
     for given in map(Path, inputs):
         real = Path(os.path.realpath(given))
         for target in writes:
-            if given.is_dir() and _is_within(Path(os.path.realpath(target)), real) and real != Path(
-                    os.path.realpath(target)):
+            real_target = Path(os.path.realpath(target))
+            if given.is_dir() and real_target != real and _is_within(real_target, real):
                 raise UsageError(f"{option} {target} is inside the input folder {given}: what the run writes "
                                  f"would join the data read from there; give {option} a place outside it")
             same_inode = given.exists() and target.exists() and os.path.samefile(given, target)
-            if same_inode or _is_within(real, Path(os.path.realpath(target))):
-                what = "is" if same_inode or real == Path(os.path.realpath(target)) else "holds"
+            if same_inode or _is_within(real, real_target):
+                what = "is" if same_inode or real == real_target else "holds"
                 raise UsageError(f"{option} {target} {what} the input {given}: the run would write over "
                                  f"it; give {option} another place")
 
