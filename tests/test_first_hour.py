@@ -13,6 +13,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import yaml
+
 from tests.conftest import ROOT
 
 SHIPPED = {line.split()[1]: line.split()[0]
@@ -93,3 +95,14 @@ def test_the_readme_s_first_hour_in_a_fresh_folder(tmp_path):
     assert again.returncode == 2 and "--overwrite" in again.stderr.strip().splitlines()[-1]
 
     assert checkout_state() == before
+
+
+def test_a_world_file_named_from_the_user_s_folder_is_the_one_the_sim_loads(tmp_path):
+    """The services run in the checkout, not where the user typed `wary up --world
+    my_building.xml`: the sim is given the file's whole path (it was given the name, found
+    no such file and the run drove nowhere)."""
+    wary = User(tmp_path)
+    ok(wary("worlds.generate", "--seed", "3", "--out", "."))
+    (tmp_path / "indoor_3.xml").rename(tmp_path / "my_building.xml")
+    done = ok(wary("up", "--world", "my_building.xml", "--print-config"))
+    assert yaml.safe_load(done.stdout)["sim"]["world"] == str(tmp_path / "my_building.xml")
