@@ -44,7 +44,7 @@ from common.files import atomic_write
 from common.host import describe, machine
 from common.progress import Progress
 from wary.errors import CommandError, Interrupted, UsageError, signal_of
-from wary.places import check_output_place
+from wary.places import check_output_place, make_output_place
 
 POLICIES = ("nearest", "straight", "swing", "reverse", "replay", "random", "model")
 CONTROL_PERIOD_S = 0.2
@@ -394,7 +394,7 @@ def _policies(args: argparse.Namespace) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     policies = _policies(args)
     out = check_output_place(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    make_output_place(out)
     if args.quick:
         worlds, seeds, duration = [DEFAULT_WORLD] + generated_worlds(1, out), 1, 20.0
     else:
