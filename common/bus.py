@@ -211,6 +211,19 @@ def nothing_at(endpoint: str) -> str | None:
     return None
 
 
+def check_answering(named: list[str], option: str, nothing: str) -> None:
+    """Each of `named` an endpoint (EndpointError, exit_status 2), and at least one with
+    something there to answer: where nothing can, EndpointError (exit_status 1) saying
+    `nothing` and why for each, at once, rather than after Zenoh's connect timeout (a person
+    at the terminal waits for it)."""
+    for endpoint in named:
+        check_endpoint(endpoint, option)
+    dead = [(e, nothing_at(e)) for e in named]
+    if all(reason for _, reason in dead):
+        raise EndpointError(f"error: {option}: {nothing} (tried "
+                            + "; ".join(f"{e}: {reason}" for e, reason in dead) + ")", 1)
+
+
 def why_unreachable(endpoint: str) -> str:
     """What is at an endpoint that Zenoh gave up on, for the one line that names it."""
     reason = nothing_at(endpoint)

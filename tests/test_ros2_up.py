@@ -2,13 +2,16 @@
 router, drives a robot that speaks only rmw_zenoh (ros2_peer.py); the recording holds the
 stack's keys as msgpack and the ROS 2 topics as CDR with their ros2msg schemas."""
 import json
+import os
 import signal
+import socket
 import subprocess
 import sys
 import threading
 import time
 
 import numpy as np
+import pytest
 import zenoh
 from conftest import ROOT
 from mcap.reader import make_reader
@@ -88,12 +91,54 @@ def test_wary_up_ros2_drives_the_robot_and_records_both_worlds(tmp_path):
     assert [c for c in config["services"] if "services.sim" in " ".join(c)] == []
 
 
-def test_wary_up_ros2_without_a_router_is_one_line_and_status_2(tmp_path):
-    p = subprocess.run([sys.executable, "-m", "wary.cli", "up", "--ros2", "--connect",
-                        f"unixsock-stream/{tmp_path}/nothing.sock", "--runs", str(tmp_path / "runs")],
-                       cwd=ROOT, capture_output=True, text=True, timeout=120)
-    errors = [line for line in p.stderr.splitlines() if "error" in line]
-    assert p.returncode == 2 and len(errors) == 1 and "--connect: cannot reach" in errors[0], p.stderr
+def up_ros2(tmp_path, connect: str, *more: str) -> subprocess.CompletedProcess:
+    """`wary up --ros2 --connect CONNECT` into tmp_path/runs, its temporary files in tmp_path/tmp."""
+    (tmp_path / "tmp").mkdir(exist_ok=True)
+    return subprocess.run([sys.executable, "-m", "wary.cli", "up", "--ros2", "--connect", connect, *more,
+                           "--out", str(tmp_path / "runs")], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "TMPDIR": str(tmp_path / "tmp")})
+
+
+def assert_nothing_left(tmp_path, p: subprocess.CompletedProcess) -> None:
+    """A start that failed: no run folder (not even runs/), no temporary folder."""
+    assert not (tmp_path / "runs").exists(), sorted(map(str, (tmp_path / "runs").rglob("*")))
+    assert list((tmp_path / "tmp").iterdir()) == [], p.stderr
+
+
+@pytest.mark.parametrize("connect, says", [
+    ("garbage", "--connect 'garbage': not an endpoint; write <protocol>/<address>"),
+    ("tcp/127.0.0.1", "--connect 'tcp/127.0.0.1': a tcp endpoint's address is HOST:PORT"),
+    ("tcp/127.0.0.1:99999", "with a port 1-65535"),
+])
+def test_wary_up_ros2_with_a_bad_endpoint_is_one_line_and_status_2(tmp_path, connect, says):
+    p = up_ros2(tmp_path, connect)
+    assert p.returncode == 2 and p.stderr.splitlines() == [p.stderr.strip()] and says in p.stderr, p.stderr
+    assert_nothing_left(tmp_path, p)
+
+
+def test_wary_up_ros2_without_a_router_is_one_line_and_status_1_at_once(tmp_path):
+    # docs/cli.md: a stack that cannot be reached is status 1; nothing there is found at once.
+    t0 = time.monotonic()
+    p = up_ros2(tmp_path, f"unixsock-stream/{tmp_path}/nothing.sock")
+    assert p.returncode == 1 and p.stderr.splitlines() == [p.stderr.strip()], p.stderr
+    assert time.monotonic() - t0 < 4.0     # not Zenoh's 5 s connect timeout
+    assert "no ROS 2 router" in p.stderr and "rmw_zenohd" in p.stderr and "no such socket file" in p.stderr
+    assert ".rs" not in p.stderr, p.stderr
+    assert_nothing_left(tmp_path, p)
     p = subprocess.run([sys.executable, "-m", "wary.cli", "up", "--connect", "tcp/localhost:7447",
                         "--runs", str(tmp_path / "runs")], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and "go with --ros2" in p.stderr, p.stderr
+
+
+def test_wary_up_ros2_at_a_listener_that_is_not_zenoh_is_one_line_status_1_and_leaves_nothing(tmp_path):
+    sock = tmp_path / "not_zenoh.sock"
+    listener = socket.socket(socket.AF_UNIX)
+    listener.bind(str(sock))
+    listener.listen(8)     # takes connections and never speaks Zenoh
+    try:
+        p = up_ros2(tmp_path, f"unixsock-stream/{sock}")
+    finally:
+        listener.close()
+    assert p.returncode == 1 and p.stderr.splitlines() == [p.stderr.strip()], p.stderr
+    assert "no ROS 2 router" in p.stderr and "something listens there" in p.stderr and ".rs" not in p.stderr
+    assert_nothing_left(tmp_path, p)

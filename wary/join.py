@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 
-from common.bus import EndpointError, await_live_services, check_endpoint, endpoints, nothing_at, open_session
+from common.bus import await_live_services, check_answering, endpoints, open_session
 
 # How long joining waits to be linked to every live service (peers meet through the router
 # one by one, and a zenoh 1.10 router does not forward between two peers).
@@ -32,14 +32,7 @@ def join(args: argparse.Namespace):
     if not named:
         raise SystemExit(f"error: no stack to join: give {JOIN_HELP}")
     option = "--connect" if args.connect is not None else "NAV_CONNECT"
-    for endpoint in named:
-        check_endpoint(endpoint, option)
-    # A person at the terminal: where nothing can answer, say so now rather than after
-    # Zenoh's connect timeout.
-    dead = [(e, nothing_at(e)) for e in named]
-    if all(reason for _, reason in dead):
-        raise EndpointError(f"error: {option}: no stack to join (tried "
-                            + "; ".join(f"{e}: {reason}" for e, reason in dead) + ")", 1)
+    check_answering(named, option, "no stack to join")
     session = open_session(args)
     await_live_services(session, "*", LINK_TIMEOUT_S)
     return session

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from common import options
-from common.bus import BusOptions
+from common.bus import BusOptions, check_endpoint
 from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, LOCKSTEP_ARBITER_DEADLINE_S, MODES
 from common.keys import check_robot
 from wary.compose import COMPOSE_FILE, ComposeError, ServiceSpec, stack_services
@@ -31,6 +31,11 @@ RECORDING = Path("run.mcap")         # the recorder's file in a run folder
 
 class LaunchError(ComposeError):
     """What stops a run before or while it starts; the message is one line."""
+
+
+# What --ros2 says when its router does not answer, and how to fix it.
+NO_ROS2_ROUTER = ("no ROS 2 router to join; start one there (ros2 run rmw_zenoh_cpp rmw_zenohd) or give "
+                  "--connect the robot's router")
 
 
 @dataclass
@@ -88,6 +93,8 @@ def check_settings(config: StackConfig) -> None:
         # one of its identities. Secure the robot's router itself (docs/ros2.md) instead.
         raise LaunchError("--secure and --ros2 together are not supported: the secure stack's router takes only "
                           "the run's own identities; run --ros2 without --secure")
+    for endpoint in config.ros2:
+        check_endpoint(endpoint, "--connect")
 
 
 def _settings(config: StackConfig, service: str, run_dir: Path | None) -> dict[str, Any]:

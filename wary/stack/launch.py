@@ -3,6 +3,7 @@ RunResult), and the live rerun view that watches it.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import resource
@@ -13,8 +14,9 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from common.bus import EndpointError, check_answering
 from wary.errors import Interrupted
-from wary.stack.config import RECORDING, LaunchError, Service, StackConfig, check, plan_services
+from wary.stack.config import NO_ROS2_ROUTER, RECORDING, LaunchError, Service, StackConfig, check, plan_services
 from wary.stack.processes import Interruption, Stack, interrupt_on_signals
 
 if TYPE_CHECKING:
@@ -118,6 +120,9 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
 
     services = plan_services(config, run_dir)
     check(config, services)
+    if config.ros2:
+        check_answering(list(config.ros2), "--connect", NO_ROS2_ROUTER)
+    made = next((folder for folder in (*reversed(run_dir.parents), run_dir) if not folder.exists()), None)
     run_dir.mkdir(parents=True, exist_ok=True)
     config_file = write_run_config(run_dir, config, [s.command for s in services])
     services = [told_of(s, config_file) for s in services]
@@ -125,7 +130,8 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     summary = RunSummary(measure_latency=not config.lockstep)
     views = _views(config, run_dir, shout)
     t0, own0 = time.monotonic(), own_cpu_s()
-    with interrupt_on_signals() as interrupted, Stack(config.robot, run_dir, say, config.secure, config.ros2) as stack:
+    stack = Stack(config.robot, run_dir, say, config.secure, config.ros2)
+    with interrupt_on_signals() as interrupted, _opened(stack, made, views):
         _announce(config, services, run_dir, stack, shout)
         seconds = config.duration if config.ros2 and config.duration else math.inf
         failure = start_and_watch(stack, lambda: stack.start_in_order(services, interrupted), _taker(summary, views),
@@ -143,6 +149,25 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     for view in views:
         view.close()   # last: a viewer that hangs or fails cannot cost the summary or the files
     return result
+
+
+@contextlib.contextmanager
+def _opened(stack: Stack, made: Path | None, views: list):
+    """`stack` with its rendezvous open, closed at the end. One that cannot open (a --ros2
+    router that gave no session) ran nothing: the live views close and `made`, the topmost
+    folder this run made, goes, so that a failed start leaves no run behind."""
+    try:
+        stack.__enter__()
+    except (LaunchError, EndpointError):
+        for view in views:
+            view.close()
+        if made is not None:
+            shutil.rmtree(made, ignore_errors=True)
+        raise
+    try:
+        yield stack
+    finally:
+        stack.close()
 
 
 def write_run_config(run_dir: Path, config: StackConfig, commands: list[list[str]], **more) -> Path:

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from wary.compose import ROOT, ServiceSpec
-from wary.stack.config import LaunchError, Service
+from wary.stack.config import NO_ROS2_ROUTER, LaunchError, Service
 
 READY_TIMEOUT_S = 60.0     # torch and mujoco imports take a few seconds on a busy machine
 STOP_TIMEOUT_S = 5.0
@@ -77,7 +77,7 @@ def open_rendezvous(sock_dir: str, connect: tuple[str, ...] = ()):
     traffic reaches the stack; LaunchError when one does not answer."""
     import zenoh
 
-    from common.bus import CONNECT_TIMEOUT_MS
+    from common.bus import CONNECT_TIMEOUT_MS, EndpointError, why_unreachable
 
     endpoint = f"unixsock-stream/{sock_dir}/zenoh.sock"
     conf = zenoh.Config()
@@ -90,9 +90,11 @@ def open_rendezvous(sock_dir: str, connect: tuple[str, ...] = ()):
         conf.insert_json5("connect/exit_on_failure", "true")
     try:
         return zenoh.open(conf), endpoint
-    except Exception as exc:
-        raise LaunchError(f"--connect: cannot reach {', '.join(connect)} within {CONNECT_TIMEOUT_MS / 1000:g} s "
-                          f"(is rmw_zenohd running there?): {str(exc).splitlines()[0]}") from None
+    except Exception:
+        # Zenoh's own text names its Rust sources; what was tried, and what is there, tells more.
+        tried = "; ".join(f"{e}: {why_unreachable(e)}" for e in connect)
+        raise EndpointError(f"error: --connect: {NO_ROS2_ROUTER} (tried {tried}, for "
+                            f"{CONNECT_TIMEOUT_MS / 1000:g} s)", 1) from None
 
 
 def start_secure_router(secure_dir: Path, log: Path) -> tuple[subprocess.Popen, str]:
@@ -151,27 +153,30 @@ class Stack:
 
     def __enter__(self) -> "Stack":
         self._sock_dir = tempfile.mkdtemp(prefix="wary-")
+        try:
+            self._open()
+        except BaseException:
+            if self.session is not None:
+                self.session.close()
+            self._stop_router()
+            shutil.rmtree(self._sock_dir, ignore_errors=True)
+            raise
+        return self
+
+    def _open(self) -> None:
+        """The rendezvous (or the secure router) and the launcher's session on it, watching."""
         if self.secure:   # the launcher joins its own router as the tool it is
             import zenoh
 
             from common.bus import zenoh_config
 
             self._router, self.endpoint = start_secure_router(self.credentials_dir, self.run_dir / "router.log")
-            try:
-                self.session = zenoh.open(zenoh_config([], [], False, str(self.identity_config("launcher"))))
-            except BaseException:
-                self._stop_router()
-                raise
+            self.session = zenoh.open(zenoh_config([], [], False, str(self.identity_config("launcher"))))
         else:
-            try:
-                self.session, self.endpoint = open_rendezvous(self._sock_dir, self.connect)
-            except LaunchError:
-                shutil.rmtree(self._sock_dir, ignore_errors=True)
-                raise
+            self.session, self.endpoint = open_rendezvous(self._sock_dir, self.connect)
         self._watch = self.session.declare_subscriber(
             self.watch,
             lambda s: self.inbox.put((str(s.key_expr), s.payload.to_bytes(), time.monotonic())))
-        return self
 
     def __exit__(self, *exc) -> None:
         self.close()
