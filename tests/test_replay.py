@@ -253,7 +253,9 @@ def test_the_web_viewer_binds_loopback_unless_asked(tmp_path, bind, address):
         assert _listening_on(9090) == {address} and _listening_on(9876) == {address}
     finally:
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(30) == 0
+        # Ctrl-C is how serving ends, and its status is 130 as for every command (docs/cli.md).
+        assert proc.wait(30) == 130
+    assert proc.stderr.read().strip().splitlines()[-1] == "wary replay: interrupted (SIGINT): the web viewer was stopped"
     end = time.time() + 5
     while time.time() < end and (_listening_on(9090) or _listening_on(9876)):
         time.sleep(0.1)

@@ -40,7 +40,7 @@ from pathlib import Path
 
 from common.bus import add_bus_args, endpoints
 from common.progress import Progress
-from wary.errors import CommandError, UsageError
+from wary.errors import CommandError, Interrupted, UsageError
 from wary.places import check_output_place
 from wary.viewer import GRPC_PORT, LOOPBACK, TIMELINE, WEB_PORT, ViewerError, open_logger, web_url
 
@@ -165,6 +165,7 @@ def _log_recording(path: Path, args, logger, first: list[dict], total: int, save
     shown = ", ".join(f"{n} {t}" for t, n in sorted(logger.counts.items())) or "nothing"
     print(f"replayed {progress.done} messages in {progress.elapsed():.1f} s: {shown}"
           + (f"; {bad} that break the contract left out" if bad else ""), file=sys.stderr)
+    stopped_by = None
     if args.serve_web:
         logger.stream.flush()
         # Its own handlers: a command started from a script's background job inherits SIGINT
@@ -173,6 +174,7 @@ def _log_recording(path: Path, args, logger, first: list[dict], total: int, save
         with interrupt_on_signals() as interrupted:
             print(f"web viewer: {web_url(args.bind)} (Ctrl-C to stop)", file=sys.stderr)
             interrupted.wait()
+        stopped_by = interrupted.signum
     try:
         logger.close()
     except RuntimeError as exc:   # a viewer that went away; the file sink is closed all the same
@@ -180,5 +182,7 @@ def _log_recording(path: Path, args, logger, first: list[dict], total: int, save
     if save:
         partial.replace(save)
         print(f"wrote {save}", file=sys.stderr)
+    if stopped_by is not None:    # serving ends only so: the status says which signal (docs/cli.md)
+        raise Interrupted(stopped_by, "the web viewer was stopped" + (f"; kept {save}" if save else ""))
     return 0
 
