@@ -112,7 +112,7 @@ def test_replay_filters_and_clear_errors(tmp_path):
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(b"definitely not mcap")
     proc = wary(str(bad))
-    assert proc.returncode == 1 and f"{bad}: not an MCAP file" in proc.stderr
+    assert proc.returncode == 2 and f"{bad}: not an MCAP file" in proc.stderr
 
 
 def test_truncated_recording_replays_with_a_warning(tmp_path):

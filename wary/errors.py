@@ -10,7 +10,10 @@ and count the same way on its own.
 """
 from __future__ import annotations
 
+import contextlib
 import signal
+import sys
+import warnings
 
 
 class CommandError(Exception):
@@ -53,3 +56,26 @@ class Terminated(KeyboardInterrupt):
 def signal_of(interrupt: KeyboardInterrupt) -> int:
     """The signal a KeyboardInterrupt stands for: SIGTERM for Terminated, else SIGINT."""
     return signal.SIGTERM if isinstance(interrupt, Terminated) else signal.SIGINT
+
+
+@contextlib.contextmanager
+def warnings_as_lines(prog: str):
+    """Python warnings while a command runs (a cut recording's TruncatedRecordingWarning, a
+    library's) shown as one line each, `PROG: warning: ...`, once, not as Python's file:line
+    and a line of code. Yields the lines shown so far, for a command that words an error by
+    whether its input warned. A cut recording warns every time it is read (a command reads
+    it more than once), so that what it said is never lost to Python's once-per-place filter."""
+    from common.recording import TruncatedRecordingWarning
+
+    shown: list[str] = []
+
+    def show(message, *_, **__) -> None:
+        text = (str(message).strip().splitlines() or [""])[0]
+        if text not in shown:
+            shown.append(text)
+            print(f"{prog}: warning: {text}", file=sys.stderr, flush=True)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", TruncatedRecordingWarning)
+        warnings.showwarning = show
+        yield shown

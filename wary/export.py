@@ -32,6 +32,8 @@ import math
 import sys
 from pathlib import Path
 
+from wary.errors import warnings_as_lines
+
 WORLD_FRAME = "world"
 TRAJECTORY_EVERY_S = 1.0     # a new trajectory strip at most this often (sim seconds)
 SERIES_SCHEMA_NAME = "wary.Series"
@@ -371,6 +373,7 @@ class FoxgloveLive:
             self.server.stop()
 
 
+@warnings_as_lines("wary export")
 def run(args: argparse.Namespace) -> int:
     from common.recording import partial_note
     from wary import export_rosbag2

@@ -35,12 +35,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import warnings
 from pathlib import Path
 
 from common.bus import add_bus_args, endpoints
 from common.progress import Progress
-from wary.errors import CommandError, Interrupted, UsageError
+from wary.errors import CommandError, Interrupted, UsageError, warnings_as_lines
 from wary.places import check_output_place
 from wary.viewer import GRPC_PORT, LOOPBACK, TIMELINE, WEB_PORT, ViewerError, open_logger, web_url
 
@@ -79,29 +78,21 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"{path}: no such recording")
     if args.speed < 0:
         raise UsageError("--speed must be >= 0")
-    from common.recording import RecordingError, TruncatedRecordingWarning, partial_note
+    from common.recording import RecordingError, partial_note
     from common.rosbag import BagError
     note = partial_note(path)
     if note:
         print(f"wary replay: note: {note}", file=sys.stderr)
     urls, zenoh_endpoints = _rerun_urls(args)
-    warned: list[str] = []
-
-    def show_once(message, *_, **__) -> None:
-        # The file is read more than once (count, metadata, messages): one warning is enough.
-        if str(message) not in warned:
-            warned.append(str(message))
-            print(f"warning: {message}", file=sys.stderr)
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("always", TruncatedRecordingWarning)
-            warnings.showwarning = show_once
+        # The file is read more than once (count, metadata, messages): one warning is enough.
+        with warnings_as_lines("wary replay") as warned:
             if args.into_stack:
                 from wary.republish import into_stack
                 return into_stack(path, args, zenoh_endpoints)
             return to_rerun(path, args, urls, warned)
-    except (RecordingError, BagError) as exc:
-        raise CommandError(str(exc)) from None
+    except (RecordingError, BagError) as exc:   # a file it names that cannot be used (docs/cli.md)
+        raise UsageError(str(exc)) from None
 
 
 def _rerun_urls(args) -> tuple[list[str], list[str]]:

@@ -28,7 +28,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from wary.errors import Interrupted, UsageError, signal_of
+from wary.errors import Interrupted, UsageError, signal_of, warnings_as_lines
 from wary.places import MODEL_BYTES, check_output_place, refuse_writing_over_inputs
 
 
@@ -185,6 +185,7 @@ def note_partial_inputs(files: list, prog: str) -> None:
         print(f"{prog}: note: {note}", file=sys.stderr)
 
 
+@warnings_as_lines("wary train")
 def run(args: argparse.Namespace) -> int:
     try:     # from the first import on: Ctrl-C at any moment leaves no model file behind
         from navpolicy import dataset
