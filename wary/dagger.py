@@ -48,7 +48,7 @@ from common.contract import DEFAULT_WORLD, WORLDS
 from common.files import atomic_write
 from common.progress import Progress
 from wary.collect import spawn_plan
-from wary.errors import CommandError, Interrupted, UsageError, signal_of
+from wary.errors import CommandError, Interrupted, UsageError, signal_of, warnings_as_lines
 from wary.places import MODEL_BYTES, RUN_BYTES_PER_SIM_S, check_output_place, refuse_writing_over_inputs
 from wary.stack import StackConfig, one_run
 from wary.train import (
@@ -127,6 +127,7 @@ def train_round(folder: Path, data, config, name: str, command: str, source=None
             "wall_s": card["training"]["wall_s"], "weights_sha256": result.weights_sha256}
 
 
+@warnings_as_lines("wary dagger")
 def run(args: argparse.Namespace) -> int:
     from navpolicy import dataset
     from navpolicy.uncertainty import ESTIMATORS
