@@ -152,9 +152,20 @@ def held_out(data, config: TrainConfig, generator: torch.Generator) -> tuple[tor
 
 
 def r2(pred: np.ndarray, true: np.ndarray) -> float:
-    """Coefficient of determination; NaN when the target does not vary at all."""
+    """Coefficient of determination; NaN when the target does not vary at all. Judged on the
+    values themselves: float32 labels that are all equal still differ from their mean by its
+    rounding, and that sum of squares, near zero, would make R^2 any huge negative number."""
+    if true.size == 0 or np.ptp(true) == 0:
+        return float("nan")
+    true = true.astype(np.float64)
     total = float(((true - true.mean()) ** 2).sum())
-    return float(1.0 - ((pred - true) ** 2).sum() / total) if total > 0 else float("nan")
+    return float(1.0 - ((pred - true) ** 2).sum() / total)
+
+
+def r2_text(metrics: dict, name: str) -> str:
+    """R^2 of command `name` (v or w) as a summary shows it: n/a where the labels were constant."""
+    value = metrics[f"r2_{name}"]
+    return f"n/a ({name} constant)" if math.isnan(value) else f"{value:.3f}"
 
 
 def weights_sha256(net: nn.Module) -> str:
@@ -329,6 +340,6 @@ class ConsoleProgress:
 
 def summary_line(result: Result) -> str:
     m = result.metrics
-    return (f"train mse {m['train_mse']:.5f}  test mse {m['test_mse']:.5f}  R^2 v {m['r2_v']:.3f}  "
-            f"R^2 w {m['r2_w']:.3f}  ({result.split['train']}/{result.split['test']} samples, "
+    return (f"train mse {m['train_mse']:.5f}  test mse {m['test_mse']:.5f}  R^2 v {r2_text(m, 'v')}  "
+            f"R^2 w {r2_text(m, 'w')}  ({result.split['train']}/{result.split['test']} samples, "
             f"{len(result.curve)} epochs in {result.wall_s:.1f} s)")
