@@ -176,3 +176,19 @@ def test_services_end_when_the_launcher_is_killed(tmp_path):
     for pid in left:
         os.kill(pid, signal.SIGKILL)
     assert not left, f"services still running 5 s after their launcher was killed: {left}"
+
+
+def test_run_from_another_folder_it_writes_to_that_folders_runs_and_reads_its_world_file(tmp_path):
+    # `wary up --help`: "where the <time>/ run folder goes (default ./runs)"; a world file is
+    # the path the user gave, from where the user is.
+    (tmp_path / "my_building.xml").write_text((ROOT / "worlds" / "house.xml").read_text())
+    before = set((ROOT / "runs").iterdir()) if (ROOT / "runs").exists() else set()
+    done = subprocess.run([sys.executable, "-m", "wary.cli", "up", "--only", "sim,recorder", "--duration", "1",
+                           "--world", "my_building.xml"], cwd=tmp_path, capture_output=True, text=True, timeout=240)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+    run = only_run(tmp_path / "runs")
+    assert (run / "run.mcap").is_file() and (run / "summary.json").is_file()
+    episode = next(r.decode() for r in read_messages(run / "run.mcap", keys="nav/tb3/episode"))
+    assert episode["world"] == str(tmp_path / "my_building.xml"), episode
+    after = set((ROOT / "runs").iterdir()) if (ROOT / "runs").exists() else set()
+    assert after == before, "nothing in the checkout's runs/"

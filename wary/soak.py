@@ -24,7 +24,7 @@ from pathlib import Path
 from common.bus import add_robot_arg
 from common.contract import WORLDS
 from common.progress import Progress
-from wary.compose import COMPOSE_FILE, ROOT
+from wary.compose import COMPOSE_FILE
 from wary.errors import Interrupted, UsageError
 from wary.places import MIB, add_runs_out_arg, check_output_place
 from wary.stack import LaunchError, Stack, StackConfig, interrupt_on_signals, interruption_record, plan_services, service_line
@@ -44,7 +44,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds per episode before the next world and spawn (default 120)")
     p.add_argument("--seed", type=int, default=0, help="seed of the spawns and the sims' noise (default 0)")
     add_robot_arg(p, "soak")
-    add_runs_out_arg(p, str(ROOT / "runs"))
+    add_runs_out_arg(p, "runs")
     p.add_argument("--compose", default=str(COMPOSE_FILE), help="the compose file to read (default compose.yaml)")
 
 

@@ -111,7 +111,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="run COMMAND in place of service NAME; it gets the same NAV_* environment, and "
                         "wary up's options for NAME except those COMMAND sets itself (default: none)")
     add_robot_arg(p)
-    add_runs_out_arg(p, str(ROOT / "runs"))
+    add_runs_out_arg(p, "runs")
     p.add_argument("--compose", default=str(COMPOSE_FILE), help="the compose file to read (default compose.yaml)")
     p.add_argument("--foxglove", nargs="?", const=FOXGLOVE_LISTEN, metavar="HOST:PORT",
                    help="serve the running stack on Foxglove's WebSocket protocol (default "

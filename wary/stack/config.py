@@ -22,7 +22,7 @@ from typing import Any
 
 from common import options
 from common.bus import BusOptions, check_endpoint
-from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, LOCKSTEP_ARBITER_DEADLINE_S, MODES
+from common.contract import DEFAULT_ROBOT, DEFAULT_WORLD, LOCKSTEP_ARBITER_DEADLINE_S, MODES, WORLDS
 from common.keys import check_robot
 from wary.compose import COMPOSE_FILE, ComposeError, ServiceSpec, stack_services
 
@@ -102,7 +102,8 @@ def _settings(config: StackConfig, service: str, run_dir: Path | None) -> dict[s
     the services run in the project's folder, not in the caller's."""
     c = config
     out: dict[str, dict[str, Any]] = {
-        "sim": dict(world=c.world, spawn=c.spawn, seed=c.seed, duration=c.duration or None, lockstep=c.lockstep or None,
+        "sim": dict(world=c.world if c.world in WORLDS or c.world is None else str(Path(c.world).expanduser().absolute()),
+                    spawn=c.spawn, seed=c.seed, duration=c.duration or None, lockstep=c.lockstep or None,
                     physics_dt=c.physics_dt),
         "policy": dict(seed=c.seed, samples=c.samples, model=str(Path(c.model).absolute()) if c.model else None),
         "arbiter": dict(mode=c.mode, deadline=LOCKSTEP_ARBITER_DEADLINE_S if c.lockstep else None),
