@@ -73,3 +73,20 @@ def test_quick_reproduction_writes_a_complete_report(tmp_path, capsys):
     (out / "report.md").unlink()
     assert cli.main(["reproduce", "--report-only", "--out", str(out)]) == 0
     assert (out / "report.md").read_text() == report
+
+
+def test_the_report_cites_the_seed_paper_by_title_and_nothing_outside_the_repository():
+    # A clone has the report's code and the seed's numbers (wary/study/seed.py), not the paper:
+    # the header names the paper by its title and cites no path outside the repository.
+    from pathlib import Path
+
+    from wary.report.tables import header
+
+    root = Path(__file__).resolve().parents[1]
+    m = json.loads((root / "docs/results/full/metrics.json").read_text())
+    text = header(m)
+    assert '"Uncertainty-Aware Imitation Learning for Safe Indoor Robot Navigation"' in text
+    assert "../" not in text and "shared/" not in text, text
+    for cited in re.findall(r"\b(?:wary|services|docs)/[\w/.]+\.(?:py|md)\b", text):
+        assert (root / cited).is_file(), cited
+    assert "../" not in json.dumps(m["seed_paper"]["source"])

@@ -1,6 +1,7 @@
 """The study's statistics and the seed's numbers as data (pure, no runs).
 
-Expected values: the seed paper's tables (../shared/seed, sections 3 and 5) and Student t
+Expected values: the seed paper's tables ("Uncertainty-Aware Imitation
+Learning for Safe Indoor Robot Navigation", sections 3 and 5) and Student t
 intervals worked by hand (t(0.975, 4) = 2.776)."""
 from __future__ import annotations
 

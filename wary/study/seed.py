@@ -1,13 +1,17 @@
 """The seed paper's numbers, as data: every value of its Tables 1 and 3-7, with table and row.
 
-Source: ../shared/seed/000_769e66e6c320ca38.txt (sections 3.1, 3.3 and 5). Each entry is
+Source: the seed paper, "Uncertainty-Aware Imitation Learning for Safe Indoor Robot
+Navigation" (sections 3.1, 3.3 and 5); its numbers are kept here, so that a clone, which has
+no copy of the paper, reports them all the same. Each entry is
 `(table, row, column) -> value`, the value as the paper prints it converted to a number where
 it is one (percentages stay percentages, speeds m/s); `None` where the paper prints N/A.
 The report looks values up with `seed(table, row, column)` and shows them beside ours.
 """
 from __future__ import annotations
 
-SOURCE = "../shared/seed/000_769e66e6c320ca38.txt"
+TITLE = "Uncertainty-Aware Imitation Learning for Safe Indoor Robot Navigation"
+# How the report cites it: by its title, and where its numbers are in this repository.
+SOURCE = f'the seed paper, "{TITLE}", Tables 1 and 3-7, as data in wary/study/seed.py'
 
 MC_SAMPLES = 20          # the seed's T
 U_GATE = 0.20            # the seed's DAgger regions: u > 0.20
