@@ -30,3 +30,6 @@ def test_a_bag_whose_commands_never_change_says_r2_is_not_available(tmp_path):
     assert done.returncode == 0, done.stderr
     summary = [line for line in done.stdout.splitlines() if "R^2" in line]
     assert len(summary) == 1 and "R^2 v n/a (v constant)  R^2 w n/a (w constant)" in summary[0], done.stdout
+    # A new model has no conformal bands; the summary says once how to add them (docs/training.md).
+    note = [line for line in done.stdout.splitlines() if "conformal" in line]
+    assert len(note) == 1 and f"wary conformal --model {tmp_path / 'm.pt'} --out " in note[0], done.stdout

@@ -192,11 +192,14 @@ def run(args: argparse.Namespace) -> int:
 
         check_training_places(args.inputs, args.out, args.ensemble, args.reference_from)
         config, options = configs(args)
-        train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble,
-                    reference=args)
+        card = train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble,
+                           reference=args)
     except KeyboardInterrupt as exc:
         raise Interrupted(signal_of(exc), f"nothing written: {args.out} is written only once training "
                                           f"ends") from None
     except (ValueError, dataset.DatasetError) as exc:
         raise UsageError(str(exc)) from None
+    if "conformal" not in card:   # the policy serves it without bands: say once how to add them
+        print(f"wary train: no conformal bands (band_v, band_w) yet: `wary conformal --model {args.out} --out "
+              f"CALIBRATED.pt` adds them, about a minute (docs/training.md, \"Conformal bands\")")
     return 0
