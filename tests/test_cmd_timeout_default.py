@@ -1,7 +1,9 @@
 """The sim's stop on a silent arbiter, as shipped: the stack that compose.yaml and `wary up`
 start (their commands, no --cmd-timeout of the test's own) halts the robot when its arbiter
-dies. tests/test_faults.py starts the sim with --cmd-timeout 0.5 itself, so only this test
-holds the sim's default: changed to 30 s, the robot here drives on.
+dies. tests/test_faults.py starts the sim with --cmd-timeout 0.5 itself; tests/test_defaults.py
+holds the default for a sim alone, the test sending its commands; this one holds it for the
+whole stack as it is started, the arbiter killed: with the default changed to 30 s, or wary
+up giving the sim a timeout of its own, the robot here drives on.
 
 The services are started by the launcher's own Stack from the commands `wary up` plans out
 of compose.yaml, without `wary up`'s watch, which would stop the whole stack once a service
