@@ -6,12 +6,13 @@ connected through a rendezvous of its own on a private unix socket in place of c
 Zenoh router; it prints that endpoint as NAV_CONNECT=... so that other tools can join the
 running stack. Each service's output is shown with its name in front; Ctrl-C stops them all
 cleanly (and if wary up itself is killed, its services end with it); at the end it prints a
-summary of the run and writes it to runs/<time>/summary.json (--out DIR in place of runs/),
+summary of the run and writes it to ./runs/<time>/summary.json (--out DIR in place of ./runs),
 which says "interrupted": true, and the exit status is 130 (143), after Ctrl-C (SIGTERM).
 
 Everything that can be judged before a process starts is checked first (robot name,
-duration, world, spawn inside the world's walls and clear of obstacles, model file): a bad
-one is one line and exit status 2, and leaves no run folder. A run in which most ticks were
+duration, world, spawn inside the world's walls and clear of obstacles, model file, --ros2's
+--connect endpoints): a bad one is one line and exit status 2, and leaves no run folder; a
+--ros2 router that is not there is one line and exit status 1, and leaves none either. A run in which most ticks were
 stops exits 1 with a line saying so. With the same options and --seed a --lockstep run
 gives the same recording, bit for bit, in every message without a wall-clock field; the run
 folder's config.json records every seed in force.
