@@ -99,7 +99,7 @@ def up_ros2(tmp_path, connect: str, *more: str) -> subprocess.CompletedProcess:
                           env={**os.environ, "TMPDIR": str(tmp_path / "tmp")})
 
 
-def assert_nothing_left(tmp_path, p: subprocess.CompletedProcess) -> None:
+def assert_nothing_left(tmp_path, p) -> None:
     """A start that failed: no run folder (not even runs/), no temporary folder."""
     assert not (tmp_path / "runs").exists(), sorted(map(str, (tmp_path / "runs").rglob("*")))
     assert list((tmp_path / "tmp").iterdir()) == [], p.stderr
@@ -142,3 +142,26 @@ def test_wary_up_ros2_at_a_listener_that_is_not_zenoh_is_one_line_status_1_and_l
     assert p.returncode == 1 and p.stderr.splitlines() == [p.stderr.strip()], p.stderr
     assert "no ROS 2 router" in p.stderr and "something listens there" in p.stderr and ".rs" not in p.stderr
     assert_nothing_left(tmp_path, p)
+
+
+def test_ctrl_c_while_wary_up_ros2_waits_for_its_router_leaves_nothing(tmp_path):
+    sock = tmp_path / "not_zenoh.sock"
+    listener = socket.socket(socket.AF_UNIX)
+    listener.bind(str(sock))
+    listener.listen(8)
+    (tmp_path / "tmp").mkdir()
+    proc = subprocess.Popen([sys.executable, "-m", "wary.cli", "up", "--ros2", "--connect", f"unixsock-stream/{sock}",
+                             "--out", str(tmp_path / "runs")], cwd=ROOT, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "TMPDIR": str(tmp_path / "tmp")})
+    try:
+        end = time.monotonic() + 60      # until its run folder is there: it waits on the router
+        while not (tmp_path / "runs").exists() and time.monotonic() < end and proc.poll() is None:
+            time.sleep(0.05)
+        time.sleep(1.0)                  # inside Zenoh's 5 s of trying
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        listener.close()
+    assert proc.returncode == 130, err       # docs/cli.md: Ctrl-C
+    assert err.strip().splitlines()[-1] == "wary up: interrupted (SIGINT): nothing had started; no run folder kept", err
+    assert_nothing_left(tmp_path, proc)

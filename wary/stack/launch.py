@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from common.bus import EndpointError, check_answering
+from common.bus import check_answering
 from wary.errors import Interrupted
 from wary.stack.config import NO_ROS2_ROUTER, RECORDING, LaunchError, Service, StackConfig, check, plan_services
 from wary.stack.processes import Interruption, Stack, interrupt_on_signals
@@ -131,7 +131,7 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
     views = _views(config, run_dir, shout)
     t0, own0 = time.monotonic(), own_cpu_s()
     stack = Stack(config.robot, run_dir, say, config.secure, config.ros2)
-    with interrupt_on_signals() as interrupted, _opened(stack, made, views):
+    with interrupt_on_signals() as interrupted, _opened(stack, made, views, interrupted):
         _announce(config, services, run_dir, stack, shout)
         seconds = config.duration if config.ros2 and config.duration else math.inf
         failure = start_and_watch(stack, lambda: stack.start_in_order(services, interrupted), _taker(summary, views),
@@ -152,17 +152,20 @@ def run(config: StackConfig, run_dir: Path, say=None, status=None) -> RunResult:
 
 
 @contextlib.contextmanager
-def _opened(stack: Stack, made: Path | None, views: list):
-    """`stack` with its rendezvous open, closed at the end. One that cannot open (a --ros2
+def _opened(stack: Stack, made: Path | None, views: list, interrupted: Interruption):
+    """`stack` with its rendezvous open, closed at the end. One that did not open (a --ros2
     router that gave no session) ran nothing: the live views close and `made`, the topmost
-    folder this run made, goes, so that a failed start leaves no run behind."""
+    folder this run made, goes, so that a failed start leaves no run behind; Interrupted
+    where a signal came while it waited (Zenoh's open does not give way to one)."""
     try:
         stack.__enter__()
-    except (LaunchError, EndpointError):
+    except BaseException:
         for view in views:
             view.close()
         if made is not None:
             shutil.rmtree(made, ignore_errors=True)
+        if interrupted.is_set():
+            raise Interrupted(interrupted.signum, "nothing had started; no run folder kept") from None
         raise
     try:
         yield stack
