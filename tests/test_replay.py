@@ -112,7 +112,7 @@ def test_replay_filters_and_clear_errors(tmp_path):
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(b"definitely not mcap")
     proc = wary(str(bad))
-    assert proc.returncode == 1 and f"{bad}: not an MCAP file" in proc.stderr
+    assert proc.returncode == 2 and f"{bad}: not an MCAP file" in proc.stderr
 
 
 def test_truncated_recording_replays_with_a_warning(tmp_path):
@@ -253,7 +253,9 @@ def test_the_web_viewer_binds_loopback_unless_asked(tmp_path, bind, address):
         assert _listening_on(9090) == {address} and _listening_on(9876) == {address}
     finally:
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(30) == 0
+        # Ctrl-C is how serving ends, and its status is 130 as for every command (docs/cli.md).
+        assert proc.wait(30) == 130
+    assert proc.stderr.read().strip().splitlines()[-1] == "wary replay: interrupted (SIGINT): the web viewer was stopped"
     end = time.time() + 5
     while time.time() < end and (_listening_on(9090) or _listening_on(9876)):
         time.sleep(0.1)

@@ -32,6 +32,7 @@ import math
 import sys
 from pathlib import Path
 
+from wary.errors import warnings_as_lines
 from wary.places import add_overwrite_arg
 
 WORLD_FRAME = "world"
@@ -370,6 +371,7 @@ class FoxgloveLive:
             self.server.stop()
 
 
+@warnings_as_lines("wary export")
 def run(args: argparse.Namespace) -> int:
     from common.recording import partial_note
     from wary import export_rosbag2

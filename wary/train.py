@@ -28,7 +28,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from wary.errors import Interrupted, UsageError, signal_of
+from wary.errors import Interrupted, UsageError, signal_of, warnings_as_lines
 from wary.places import MODEL_BYTES, add_overwrite_arg, check_output_place, refuse_writing_over_inputs
 
 
@@ -197,17 +197,21 @@ def note_partial_inputs(files: list, prog: str) -> None:
         print(f"{prog}: note: {note}", file=sys.stderr)
 
 
+@warnings_as_lines("wary train")
 def run(args: argparse.Namespace) -> int:
     try:     # from the first import on: Ctrl-C at any moment leaves no model file behind
         from navpolicy import dataset
 
         check_training_places(args)
         config, options = configs(args)
-        train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble,
-                    reference=args)
+        card = train_model(args.inputs, args.out, config, options, args.name, args.cache, ensemble=args.ensemble,
+                           reference=args)
     except KeyboardInterrupt as exc:
         raise Interrupted(signal_of(exc), f"nothing written: {args.out} is written only once training "
                                           f"ends") from None
     except (ValueError, dataset.DatasetError) as exc:
         raise UsageError(str(exc)) from None
+    if "conformal" not in card:   # the policy serves it without bands: say once how to add them
+        print(f"wary train: no conformal bands (band_v, band_w) yet: `wary conformal --model {args.out} --out "
+              f"CALIBRATED.pt` adds them, about a minute (docs/training.md, \"Conformal bands\")")
     return 0
