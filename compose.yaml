@@ -53,7 +53,7 @@ services:
       - "7447:7447"
     restart: unless-stopped
 
-  # The MC-dropout policy: scan -> (v, w, u). The shipped model is models/default.pt. u is the
+  # The MC-dropout policy: scan -> (v, w, u). The shipped model is models/seed-phase2.5.pt. u is the
   # reference estimator (the learned error estimate: the command's gap to the model file's
   # reference network, MC spread and a novelty step; docs/uncertainty.md), chosen by
   # `wary calibrate` (README, "Does u know ..."); every model `wary train`, `wary dagger` and the

@@ -1,6 +1,6 @@
 """Inference, the one path: a model file in, commands, u and u's components out, batched.
 
-    predictor = Predictor.load("models/default.pt", estimator="combined", seed=0)
+    predictor = Predictor.load("models/seed-phase2.5.pt", estimator="combined", seed=0)
     p = predictor.predict(scans, range_min)          # scans (B, beams) as the LiDAR gave them
     p.commands  (B, 2) v, w     p.sigma (B, 2)    p.u (B,) or None (--deterministic)
     p.components  {"u_mc", "collapsed", "novelty", "sensor", "reference_gap", "band_v", "band_w"}:

@@ -22,7 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 FIXTURE = ROOT / "tests" / "data" / "inference_golden.json"
-DEFAULT = ROOT / "models" / "default.pt"
+DEFAULT = ROOT / "models" / "seed-phase2.5.pt"
 ENSEMBLE = ROOT / "models" / "ensemble.pt"
 SEED = 3
 ROBOT_SEED = ("r2", 11)     # --fleet --robot-seed r2=11

@@ -161,9 +161,9 @@ def test_plan_errors_say_what_was_wrong(argv, problem):
 RUN_SETS = [
     ((), {"sim": {"seed": 0, "duration": 60.0}, "policy": {"seed": 0}, "recorder": {"name": "run"}}),
     (("--world", "house", "--spawn=-1,0.5,0", "--seed", "3", "--duration", "5", "--lockstep", "--mode", "safety",
-      "--samples", "7", "--model", str(ROOT / "models" / "default.pt")),
+      "--samples", "7", "--model", str(ROOT / "models" / "seed-phase2.5.pt")),
      {"sim": {"world": "house", "spawn": "-1,0.5,0", "seed": 3, "duration": 5.0, "lockstep": True},
-      "policy": {"seed": 3, "samples": 7, "model": str(ROOT / "models" / "default.pt")},
+      "policy": {"seed": 3, "samples": 7, "model": str(ROOT / "models" / "seed-phase2.5.pt")},
       "arbiter": {"mode": "safety", "deadline": 0.5}, "recorder": {"name": "run"}}),
 ]
 

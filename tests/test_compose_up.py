@@ -131,7 +131,7 @@ def _write_swap_model(path: Path) -> None:
     """The shipped weights under another name: the swap is seen by name, and it drives."""
     import torch
 
-    blob = torch.load(ROOT / "models" / "default.pt", map_location="cpu", weights_only=True)
+    blob = torch.load(ROOT / "models" / "seed-phase2.5.pt", map_location="cpu", weights_only=True)
     card = json.loads(blob["card"])
     card["name"] = SWAP_MODEL
     blob["card"] = json.dumps(card, indent=1, sort_keys=True)

@@ -88,10 +88,10 @@ def test_a_bad_section_is_refused_by_bands_and_reported_by_the_predictor(tmp_pat
 
 
 def with_conformal(path, sources) -> str:
-    """models/default.pt with a hand-made conformal section (weights unchanged)."""
+    """models/seed-phase2.5.pt with a hand-made conformal section (weights unchanged)."""
     from navpolicy.inference import calibrated_weights, load
     from navpolicy.modelfile import save_model
-    m = load(ROOT / "models" / "default.pt")
+    m = load(ROOT / "models" / "seed-phase2.5.pt")
     card = {**m.card, "conformal": {"coverage": 0.9, "sources": sources, "weights_sha256": calibrated_weights(m)}}
     save_model(path, m.net, card, m.novelty.reference, m.members[1:], m.reference)
     return str(path)
@@ -99,7 +99,7 @@ def with_conformal(path, sources) -> str:
 
 def test_the_shipped_models_carry_their_bands():
     from navpolicy.inference import Predictor, load
-    for name, sources in (("default.pt", {"mc"}), ("ensemble.pt", {"mc", "ensemble"})):
+    for name, sources in (("seed-phase2.5.pt", {"mc"}), ("ensemble.pt", {"mc", "ensemble"})):
         model = load(ROOT / "models" / name)
         assert set(model.card["conformal"]["sources"]) == sources, name
         for source in sources:
@@ -142,10 +142,10 @@ def test_wary_conformal_adds_the_section_and_keeps_the_weights(tmp_path):
     import subprocess
     import sys
     out = tmp_path / "c.pt"
-    r = subprocess.run([sys.executable, "-m", "wary.cli", "conformal", "--model", str(ROOT / "models" / "default.pt"),
+    r = subprocess.run([sys.executable, "-m", "wary.cli", "conformal", "--model", str(ROOT / "models" / "seed-phase2.5.pt"),
                         "--out", str(out), "--ticks", "40"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    a = torch.load(ROOT / "models" / "default.pt", weights_only=True)
+    a = torch.load(ROOT / "models" / "seed-phase2.5.pt", weights_only=True)
     b = torch.load(out, weights_only=True)
     assert all(torch.equal(a["state_dict"][k], b["state_dict"][k]) for k in a["state_dict"])
     assert all(torch.equal(a["reference"][k], b["reference"][k]) for k in a["reference"])

@@ -129,9 +129,9 @@ def test_a_one_network_model_is_refused_for_the_ensemble_in_one_line(tmp_path):
 def test_the_shipped_ensemble_matches_its_sha256_and_its_first_member_is_the_shipped_model():
     sums = dict(line.split()[::-1] for line in (ROOT / "models" / "SHA256SUMS").read_text().splitlines() if line)
     ensemble = load_model(ROOT / "models" / "ensemble.pt", sums["ensemble.pt"])
-    default = load_model(ROOT / "models" / "default.pt", sums["default.pt"])
+    default = load_model(ROOT / "models" / "seed-phase2.5.pt", sums["seed-phase2.5.pt"])
     assert len(ensemble.members) == 5 and ensemble.card["ensemble"]["seeds"] == [0, 1, 2, 3, 4]
-    # models/README.md: member 1 is models/default.pt's network, bit for bit, calibrated alike.
+    # models/README.md: member 1 is models/seed-phase2.5.pt's network, bit for bit, calibrated alike.
     assert ensemble.card["ensemble"]["weights_sha256"][0] == default.card["training"]["weights_sha256"]
     assert ensemble.calibration.mc_at_quantile == default.calibration.mc_at_quantile
     assert ensemble.calibration.ensemble_at_quantile > 0

@@ -131,7 +131,7 @@ def test_stress_stopped_by_a_signal_says_how_to_resume(tmp_path, signum):
 def test_ctrl_c_of_dagger_records_the_round_as_interrupted_and_says_how_to_go_on(tmp_path):
     data = demonstrations(tmp_path / "demos" / "run.mcap")
     out = tmp_path / "dagger"
-    proc, _, err = start(tmp_path, "dagger", "--data", data, "--model", ROOT / "models" / "default.pt",
+    proc, _, err = start(tmp_path, "dagger", "--data", data, "--model", ROOT / "models" / "seed-phase2.5.pt",
                          "--duration", LONG_S, "--out", out, "--cache", tmp_path / "cache")
     run = out / "round-1" / "run-00"
     wait_for(proc, recording_grew(run / "run.mcap"), "recorded messages")

@@ -214,7 +214,7 @@ def test_bad_model_files_raise_one_line_errors(tmp_path, case, message):
 
 
 def test_the_shipped_model_loads_with_a_full_card():
-    model = load_model(ROOT / "models" / "default.pt")
+    model = load_model(ROOT / "models" / "seed-phase2.5.pt")
     card = model.card
     assert card["parameters"] == 187_202 and card["architecture"] == {**vars(NetConfig())}
     assert card["preprocessing"] == {**vars(Preprocessing())}

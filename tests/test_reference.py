@@ -232,7 +232,7 @@ def wary(*argv, timeout=300):
 
 def test_wary_reference_refuses_its_own_input_and_bad_options_in_one_line(tmp_path):
     model = tmp_path / "m.pt"
-    model.write_bytes((ROOT / "models" / "default.pt").read_bytes())
+    model.write_bytes((ROOT / "models" / "seed-phase2.5.pt").read_bytes())
     before = model.read_bytes()
     for argv, words in ((["--out", str(model)], "is the input"),
                         (["--out", str(tmp_path / "x.pt"), "--worlds", "0"], "--worlds must be at least 1"),
@@ -248,10 +248,10 @@ def test_wary_reference_refuses_its_own_input_and_bad_options_in_one_line(tmp_pa
 
 def test_wary_reference_on_a_tiny_corpus_writes_a_model_the_policy_can_serve(tmp_path):
     out = tmp_path / "r.pt"
-    done = wary("reference", "--model", str(ROOT / "models" / "default.pt"), "--out", str(out),
+    done = wary("reference", "--model", str(ROOT / "models" / "seed-phase2.5.pt"), "--out", str(out),
                 "--worlds", "1", "--runs", "1", "--ticks", "20", "--epochs", "1")
     assert done.returncode == 0, done.stderr[-2000:]
-    model, shipped = load_model(out), load_model(ROOT / "models" / "default.pt")
+    model, shipped = load_model(out), load_model(ROOT / "models" / "seed-phase2.5.pt")
     assert model.card["training"]["weights_sha256"] == shipped.card["training"]["weights_sha256"]
     assert model.card["reference"]["corpus"]["worlds"] == ["turtlebot3_world", "indoor_5"]
     assert model.card["reference"]["corpus"]["samples"] == 40       # 2 worlds x 1 run x 20 scans

@@ -2,7 +2,7 @@
 
 The spec (navpolicy/reference.py, docs/uncertainty.md "Carried to every new model"): a model
 trained anew takes the reference network of another file as it is (by default the shipped
-models/default.pt's; wary dagger: --model's), --reference-from FILE another's, --no-reference
+models/seed-phase2.5.pt's; wary dagger: --model's), --reference-from FILE another's, --no-reference
 none; its scales are fitted on the training run's held-out split: the gap of the MC-mean
 command (20 passes, masks mask_rng(seed)) to the reference at the 90th percentile, MC u at the
 uncertainty section's own quantile, and the novelty the step reads (heading-free: each scan's

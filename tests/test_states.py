@@ -121,7 +121,7 @@ def test_the_study_scripts_refuse_to_write_over_their_model_and_end_an_interrupt
     from conftest import ROOT
 
     model = tmp_path / "m.pt"
-    shutil.copy(ROOT / "models" / "default.pt", model)
+    shutil.copy(ROOT / "models" / "seed-phase2.5.pt", model)
     before = model.read_bytes()
     for script in ("reference_study", "patch_novelty"):
         done = subprocess.run([sys.executable, "-m", f"wary.bench.uncertainty.{script}", "--model", str(model),

@@ -122,10 +122,10 @@ def test_metrics_and_card_agree_with_the_saved_file(tmp_path):
 
 
 def test_shipped_model_matches_its_committed_sha256_and_its_card_is_consistent():
-    path = ROOT / "models" / "default.pt"
+    path = ROOT / "models" / "seed-phase2.5.pt"
     sums = dict(line.split()[::-1] for line in (ROOT / "models" / "SHA256SUMS").read_text().splitlines() if line)
-    assert file_sha256(path) == sums["default.pt"]
-    model = load_model(path, sums["default.pt"])
+    assert file_sha256(path) == sums["seed-phase2.5.pt"]
+    model = load_model(path, sums["seed-phase2.5.pt"])
     card = model.card
     assert card["command"].startswith("wary dagger ") and "--gate uncertainty" in card["command"]
     assert card["training"]["weights_sha256"] == weights_sha256(model.net)
@@ -137,7 +137,7 @@ def test_shipped_model_matches_its_committed_sha256_and_its_card_is_consistent()
     assert 0 < m["test_mse"] < 0.010   # better than the seed's 0.010
     # The README's figures are the card's.
     text = (ROOT / "models" / "README.md").read_text()
-    assert sums["default.pt"] in text and f"{m['test_mse']:.5f}" in text and card["command"] in text
+    assert sums["seed-phase2.5.pt"] in text and f"{m['test_mse']:.5f}" in text and card["command"] in text
     # The card is stored as JSON text beside the weights, readable without unpickling anything.
     blob = torch.load(path, weights_only=True)
     assert isinstance(blob["card"], str) and json.loads(blob["card"]) == card

@@ -10,8 +10,8 @@ mean, T = 20 with masks seeded --seed; `ensemble`, the members' mean, for a file
 members). The network, its card's other sections, the novelty reference, the members and
 the reference network are copied unchanged: the weights' sha256 stays.
 
-  wary conformal --model models/default.pt --out models/default.pt.new   # ~1 minute
-  wary calibrate --model models/default.pt.new                          # coverage per set
+  wary conformal --model models/seed-phase2.5.pt --out models/seed-phase2.5.pt.new   # ~1 minute
+  wary calibrate --model models/seed-phase2.5.pt.new                          # coverage per set
 """
 from __future__ import annotations
 

@@ -14,7 +14,7 @@ command makes that network, the model `wary up` runs (models/driver.pt):
 2. **DAgger on the corpus** (Ross et al. 2011): a broad network drives every world itself and
    the expert labels where it went, the states a learner's own mistakes lead to; the driver is
    trained, from scratch, on everything. The learner is the reference network of
-   `--learner-from` (by default models/default.pt's, which `wary reference` taught on the
+   `--learner-from` (by default models/seed-phase2.5.pt's, which `wary reference` taught on the
    training world and 35 generated apartments: a network of the driver's architecture that
    already drives), so no round of training is spent on making one; `--learner-from none`
    trains one on (1) first.
@@ -72,7 +72,7 @@ class PretrainConfig:
     lr: float = 2e-3
     seed: int = 0                 # the driver's weights, masks, split; spawns and the person
     judge_seed: int = 1           # the judge's
-    learner_from: str = "models/default.pt"   # whose reference network drives the DAgger runs ("none": train one)
+    learner_from: str = "models/seed-phase2.5.pt"   # whose reference network drives the DAgger runs ("none": train one)
 
     def __post_init__(self):
         for f in fields(self):

@@ -8,9 +8,9 @@ distance) is then measured on held-out runs of the training world from spawns no
 run used, and its 90th percentile recorded as its scale (navpolicy/reference.py has the
 formula). The model's own network, calibration and members are copied unchanged.
 
-  wary reference --model models/default.pt --out models/default.pt.new   # ~35 worlds: minutes
-  wary calibrate --model models/default.pt.new                          # then judge it
-  wary reference --model retrained.pt --reference-from models/default.pt --out r.pt   # seconds
+  wary reference --model models/seed-phase2.5.pt --out models/seed-phase2.5.pt.new   # ~35 worlds: minutes
+  wary calibrate --model models/seed-phase2.5.pt.new                          # then judge it
+  wary reference --model retrained.pt --reference-from models/seed-phase2.5.pt --out r.pt   # seconds
 
 --reference-from takes the reference network of another file as it is (no corpus, no
 training) and measures only the scales for --model's network: a model retrained on more data

@@ -12,7 +12,7 @@ training seeds and spawns each time):
   Q1-3 which DAgger labels, which uncertainty source, learned thresholds (cheap, offline)
 
 then, once: a wall-clock run for the latency (Table 7) and the shipped model
-(models/default.pt, the stack as compose.yaml runs it) in turtlebot3_world and house. Each
+(models/seed-phase2.5.pt, the stack as compose.yaml runs it) in turtlebot3_world and house. Each
 claim of the seed is judged over the repetitions of each regime (wary/study/claims.py).
 
 Regimes: `scripted`, the smooth memoryless expert (services/expert/controller.py), and
@@ -63,7 +63,7 @@ from wary.study import claims, seed
 from wary.study.phases import QUICK, REGIMES, STEPS, STEPS_FILE, Plan, Repetition, RepetitionTask, aggregate, load_series
 from wary.study.runner import logged
 
-SHIPPED_MODEL = Path(__file__).resolve().parent.parent / "models" / "default.pt"
+SHIPPED_MODEL = Path(__file__).resolve().parent.parent / "models" / "seed-phase2.5.pt"
 SYSTEM_SEED = 900        # spawns and LiDAR noise of the system runs
 # What a report folder of an earlier start holds (its journal from the first repetition on):
 # only such a folder is deleted to be written afresh.

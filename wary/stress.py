@@ -14,7 +14,7 @@ Policies (every adversary reports u = 0, i.e. certainty, so the matrix never slo
   reverse   full speed backwards, weaving slowly
   replay    the expert's commands recorded in another world, replayed blind
   random    a policy network with random weights, MC dropout T = 20
-  model     the shipped model (models/default.pt), MC dropout T = 20
+  model     the shipped model (models/seed-phase2.5.pt), MC dropout T = 20
 
 The runs are the pure modules the services wrap, on the campaign's pool of worker
 processes (the Zenoh shell adds transport, not decisions: tests/test_stress.py drives the

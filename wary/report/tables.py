@@ -258,7 +258,7 @@ def shield(m: dict) -> str:
                   fmt(tmean(t["table"], "shield_speed_given_up_pct"), "{:.1f}"), fmt(tmean(t["table"], "shield_pct"), "{:.1f}"),
                   fmt(tmean(t["table"], "mean_final_speed"))] for w, t in ship.items()]
     return ("## The shield (issue #14): the shipped model, and the speed each configuration gives up to it\n\n"
-            f"The shipped model (models/default.pt) with the stack as compose.yaml runs it (shield on, "
+            f"The shipped model (models/seed-phase2.5.pt) with the stack as compose.yaml runs it (shield on, "
             f"`--uncertainty {m['system']['shipped_estimator']}`, as the runs recorded it), "
             f"{m['plan']['shipped_spawns']} seeded spawns x {m['plan']['deploy_s']:.0f} s "
             "per world:\n\n" + table(["world", "runs", "collisions", "min clearance (m)", "speed given up to the shield %",

@@ -1,12 +1,12 @@
 """How cautious is u `reference` in its own training world under each way of fitting its scales?
 (docs/uncertainty.md, "Carried to every new model").
 
-    .venv/bin/python -m wary.bench.uncertainty.carried_scales models/default.pt runs/dagger_new_world/r0.pt
+    .venv/bin/python -m wary.bench.uncertainty.carried_scales models/seed-phase2.5.pt runs/dagger_new_world/r0.pt
 
 Each model file's reference scales (its card) and, on the training world's held-out runs that
 `wary reference` fits on (seeds 200-203, 250 scans each: spawns no demonstration used), the
 published u: its mean and the share above the matrix's thresholds (0.10 medium, 0.15 high).
-Give models of the same network whose scales were fitted differently (models/default.pt:
+Give models of the same network whose scales were fitted differently (models/seed-phase2.5.pt:
 held-out runs; a model `wary train` or the DAgger bench's round 0 wrote: its held-out split)
 to compare the fits alone.
 """

@@ -6,7 +6,7 @@
 
 Demonstrations from the training world only (data/phase1: `wary collect --world
 turtlebot3_world --duration 105 --spawns 4 --seed 0`, made when missing). Round 0 is the model
-trained on them alone (models/default.pt's network: its DAgger round kept no state, so it is
+trained on them alone (models/seed-phase2.5.pt's network: its DAgger round kept no state, so it is
 the Phase 1 model bit for bit; the data's sha256 is checked), with the reference network
 carried the way `wary train` carries it, scales on its held-out split, so every model of the
 study has scales fitted alike. Then, for each estimator (an arm), --rounds rounds of
@@ -49,7 +49,7 @@ def wary(*argv: str) -> None:
 
 
 def round_zero(phase1: Path, out: Path) -> Path:
-    """models/default.pt's network and calibration with the reference carried as `wary train`
+    """models/seed-phase2.5.pt's network and calibration with the reference carried as `wary train`
     carries it (scales on the held-out split of the seed's recipe on data/phase1)."""
     from navpolicy import dataset
     from navpolicy.carry import carry, reference_source
@@ -60,7 +60,7 @@ def round_zero(phase1: Path, out: Path) -> Path:
     shipped = load_model(DEFAULT_MODEL)
     data = dataset.load([str(phase1)], dataset.ExtractOptions())
     if data.sha256() != shipped.card["data"]["sha256"]:
-        raise SystemExit(f"{phase1} is not the data models/default.pt was trained on (sha256 differs)")
+        raise SystemExit(f"{phase1} is not the data models/seed-phase2.5.pt was trained on (sha256 differs)")
     config = TrainConfig(**{k: shipped.card["training"][k] for k in TrainConfig.__dataclass_fields__})
     source, _ = reference_source(DEFAULT_MODEL, shipped.net.config, shipped.net.prep, explicit=True)
     card = {k: v for k, v in shipped.card.items() if k != "reference"}
@@ -192,7 +192,7 @@ def report(results: dict, command: str) -> str:
         + ".", "",
         f"World `{results['world']}` (worlds/generate.py, seed {a['world_seed']}: not in the reference's corpus "
         f"indoor_5-39). Demonstrations: turtlebot3_world only (data/phase1). Round 0: the model trained on them "
-        f"alone (models/default.pt's network, the reference carried with held-out-split scales). Then "
+        f"alone (models/seed-phase2.5.pt's network, the reference carried with held-out-split scales). Then "
         f"{a['rounds']} rounds of `wary dagger --gate {a.get('gate', 'uncertainty')} --u-threshold 0.20 "
         f"--budget {a['budget']} --seed {a.get('seed', 0)}` in "
         f"the new world ({a['spawns']} runs x {a['duration']:g} s a round, {a['epochs']} epochs on {a['threads']} "

@@ -15,7 +15,7 @@ cell) each take their distance to the nearest arc of the bank, and the scan scor
 largest, over its 90th percentile on the training world's held-out runs, as the heading-free
 novelty is scaled. The bank is the model file's novelty reference cells' (its training
 scans') arcs, one kept of those that round to the same point of a GRID grid (consecutive
-scans give near-copies: 151,470 arcs of 4 cells become 22,840 for default.pt).
+scans give near-copies: 151,470 arcs of 4 cells become 22,840 for seed-phase2.5.pt).
 
 On reference_study's sets (its state sets and seeds, `--judge` its sets never used before):
 each detector's AUROC against id, far (least over the unfamiliar worlds) and near (each

@@ -1,6 +1,6 @@
 """What the heading-free novelty cannot see: a scan whose cells are reordered.
 
-    .venv/bin/python -m wary.bench.uncertainty.permuted_scans models/default.pt [OTHER.pt ...]
+    .venv/bin/python -m wary.bench.uncertainty.permuted_scans models/seed-phase2.5.pt [OTHER.pt ...]
 
 The reference's step reads each scan's 90 cells sorted (docs/uncertainty.md), so a taught
 place seen at another heading is familiar: and so is any reordering of a taught scan, such as
