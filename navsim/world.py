@@ -21,6 +21,9 @@ from common.contract import WORLDS as WORLD_NAMES
 WORLDS_DIR = Path(__file__).resolve().parents[1] / "worlds"
 ROBOT_XML = WORLDS_DIR / "robots" / "turtlebot3_burger.xml"
 WORLDS = {name: WORLDS_DIR / f"{name}.xml" for name in WORLD_NAMES}
+# The held-out judge (worlds/README.md): loadable by name as judge/NAME or judge_NAME, but kept
+# out of WORLDS, which the commands that collect, train and calibrate iterate over.
+JUDGE_WORLDS = {f"judge/{path.stem}": path for path in sorted((WORLDS_DIR / "judge").glob("*.xml"))}
 
 # Names of the robot's elements in the combined model: "robot/hull", "robot/lidar", ...
 ROBOT_PREFIX = "robot/"
@@ -47,13 +50,16 @@ def resolve_world(name_or_path: str | Path) -> Path:
     text = str(name_or_path)
     if text in WORLDS:
         return WORLDS[text]
+    judge = "judge/" + text.removeprefix("judge_") if text.startswith("judge_") else text
+    if judge in JUDGE_WORLDS:
+        return JUDGE_WORLDS[judge]
     path = Path(text).expanduser()
     if path.is_file():
         return path.resolve()
     if path.suffix or "/" in text:
         raise WorldError(f"world file {path} does not exist")
-    raise WorldError(f"unknown world {text!r}: give one of {', '.join(sorted(WORLDS))} "
-                     f"or the path of an MJCF file of static obstacles")
+    raise WorldError(f"unknown world {text!r}: give one of {', '.join(sorted(WORLDS))}, a held-out "
+                     f"judge world ({', '.join(JUDGE_WORLDS)}) or the path of an MJCF file of static obstacles")
 
 
 def _world_spec(world: str | Path) -> tuple[Path, mujoco.MjSpec]:
