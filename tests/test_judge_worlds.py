@@ -15,7 +15,7 @@ import pytest
 from common.contract import DEFAULT_WORLD, WORLDS
 from navsim.core import Simulation
 from navsim.world import WORLDS as NAMED_WORLDS
-from navsim.world import resolve_world
+from navsim.world import WorldError, resolve_world
 from services.expert.controller import ExpertParams
 from services.expert.evaluate import run_one
 from tests.conftest import ROOT
@@ -44,6 +44,13 @@ def test_loads_by_name_in_the_sim_with_its_spawn_clear(name):
     assert sim.pose() == pytest.approx(spawn[:3], abs=1e-3)
     assert sim.clearance() >= SPAWN_CLEARANCE
     assert len(geoms) >= 40        # a building, not a box
+
+
+def test_an_unknown_judge_name_is_refused_naming_the_judge_worlds():
+    with pytest.raises(WorldError, match=r"unknown world 'judge_attic'.*judge/office"):
+        resolve_world("judge_attic")
+    with pytest.raises(WorldError, match="does not exist"):
+        resolve_world("judge/attic")
 
 
 @pytest.mark.parametrize("name", JUDGE)
@@ -98,7 +105,8 @@ def test_the_expert_drives_twenty_seconds_from_the_spawn_untouched(name):
 # Where the judge may be named: the sim core's name resolver. A reporting command that drives
 # the judge adds itself here with its reason; nothing that collects, trains, tunes or calibrates may.
 MAY_NAME_THE_JUDGE = {"navsim/world.py": "resolves judge/NAME and judge_NAME to the file"}
-JUDGE_REFERENCE = re.compile(r"""judge/|judge_[a-z]|worlds\.judge|["']judge["']""")
+# A world by name, the folder, or the resolver's table; "judge" alone is a common word here.
+JUDGE_REFERENCE = re.compile(rf"""judge[/_]({'|'.join(JUDGE)})\b|worlds[./]judge\b|JUDGE_WORLDS|/ *["']judge["']""")
 MACHINE_READ = (".py", ".yaml", ".yml", ".json", ".toml")
 
 

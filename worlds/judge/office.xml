@@ -4,7 +4,7 @@
   An open-plan office, 10 x 8 m: two clusters of four cubicles (partitions 0.06 m thick,
   1.2 m tall; desks seen by their legs, drawer pedestals, four-legged chairs), aisles
   1.0-1.15 m; two meeting rooms behind 0.9 m doorways, tables and chairs; a kitchenette.
-  Spawn in the west meeting room facing its doorway's side of the room (east). -->
+  Spawn in the west meeting room facing east, along its table towards the doorway. -->
 <mujoco model="judge_office">
   <custom>
     <numeric name="spawn" data="-4.3000 2.0000 0.0000"/>

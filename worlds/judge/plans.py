@@ -84,7 +84,7 @@ def office() -> World:
         "An open-plan office, 10 x 8 m: two clusters of four cubicles (partitions 0.06 m thick,",
         "1.2 m tall; desks seen by their legs, drawer pedestals, four-legged chairs), aisles",
         "1.0-1.15 m; two meeting rooms behind 0.9 m doorways, tables and chairs; a kitchenette.",
-        "Spawn in the west meeting room facing its doorway's side of the room (east)."],
+        "Spawn in the west meeting room facing east, along its table towards the doorway."],
         (5.0, 4.0), (-4.3, 2.0, EAST), s.geoms)
 
 
