@@ -1,5 +1,5 @@
 """Write the held-out judge worlds: `python -m worlds.judge.build` rewrites worlds/judge/*.xml
-from the plans below (deterministic: no randomness, the same bytes every time), checks each
+from the plans in worlds/judge/plans.py (no randomness: the same bytes every time), checks each
 one as the generator checks its worlds, and `--check` only compares the files with the plans.
 
 Each world is centred on the origin with its outer walls' outer faces on the reachability
@@ -59,6 +59,7 @@ def read_world(path: Path) -> tuple[tuple[float, float], tuple[float, float, flo
     for g in root.find("worldbody").iter("geom"):
         size = tuple(float(v) for v in g.get("size").split())
         if g.get("type") == "plane":
+            # world_xml writes the floor 1 m beyond the outer walls' outer faces.
             half = (size[0] - 1, size[1] - 1)
             continue
         x, y, z = (float(v) for v in g.get("pos").split())
@@ -74,6 +75,7 @@ def problems(path: Path) -> list[str]:
     found = []
     if not _connected(dist > CHECK.robot_half_width):
         found.append(f"{path.name}: some free floor is cut off for a {2 * CHECK.robot_half_width} m wide robot")
+    # The spawn's clearance is read at its nearest cell centre, as the generator picks spawns.
     i, j = np.unravel_index(np.argmin(np.hypot(gx - spawn[0], gy - spawn[1])), gx.shape)
     need = CHECK.spawn_clearance + CHECK.robot_reach
     if dist[i, j] < need:
