@@ -53,9 +53,10 @@ services:
       - "7447:7447"
     restart: unless-stopped
 
-  # The MC-dropout policy: scan -> (v, w, u). The shipped model is models/seed-phase2.5.pt. u is the
-  # reference estimator (the learned error estimate: the command's gap to the model file's
-  # reference network, MC spread and a novelty step; docs/uncertainty.md), chosen by
+  # The MC-dropout policy: scan -> (v, w, u). The model is the shipped driver, models/driver.pt
+  # (models/README.md). u is the reference estimator (the learned error estimate: the command's
+  # gap to the model file's reference network and MC spread, with the novelty step the card
+  # sets; docs/uncertainty.md), with the familiarity beside it, chosen by
   # `wary calibrate` (README, "Does u know ..."); every model `wary train`, `wary dagger` and the
   # trainer write carries a reference network. The service's own default is the contract's
   # MC-dropout u.

@@ -78,15 +78,18 @@ def held_out_step_novelty(data, train_idx: np.ndarray, test_idx: np.ndarray, cal
     return novelty, True
 
 
-def carry(source: ReferenceSource | None, result, data, config, card: dict) -> tuple[dict, PolicyNet | None]:
+def carry(source: ReferenceSource | None, result, data, config, card: dict,
+          reference_config: ReferenceConfig = ReferenceConfig()) -> tuple[dict, PolicyNet | None]:
     """(card, reference network) for save_model of a model trained as `result` on `data` with
     `config` (navpolicy.training): the card with the reference section and `source`'s network,
-    its scales fitted on the same held-out split as the calibration; the card as it is and
-    None without a source or without a calibration (no held-out split to fit on)."""
+    its scales fitted on the same held-out split as the calibration, the formula's step as
+    `reference_config` says; the card as it is and None without a source or without a
+    calibration (no held-out split to fit on)."""
     if source is None or result.calibration is None:
         return card, None
     train_idx, test_idx = (i.numpy() for i in held_out(data, config, torch.Generator().manual_seed(config.seed)))
     x_held = np.ascontiguousarray(data.x)[test_idx]
-    novelty, runs_left_out = held_out_step_novelty(data, train_idx, test_idx, result.calibration, ReferenceConfig())
-    scales = split_scales(result.net, source.net, x_held, novelty, result.calibration, config.seed)
+    novelty, runs_left_out = held_out_step_novelty(data, train_idx, test_idx, result.calibration, reference_config)
+    scales = split_scales(result.net, source.net, x_held, novelty, result.calibration, config.seed,
+                          config=reference_config)
     return {**card, "reference": carried_section(source, scales, len(x_held), runs_left_out)}, source.net

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 # The model `wary up` and the policy service load when given none (models/README.md).
-DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "models" / "seed-phase2.5.pt"
+DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "models" / "driver.pt"
 # The shipped models' sha256, one `HASH  NAME` line each: what makes a file there "shipped".
 SHIPPED_SUMS = DEFAULT_MODEL.parent / "SHA256SUMS"
 FORMAT = "wary-policy/1"

@@ -63,7 +63,7 @@ def test_the_readme_s_first_hour_in_a_fresh_folder(tmp_path):
     done = ok(wary("up", "--lockstep", "--duration", "3", "--out", "runs"))
     run = one_run(tmp_path / "runs")
     assert (run / "run.mcap").is_file() and (run / "summary.json").is_file()
-    assert "models/seed-phase2.5.pt (shipped)" in done.stdout
+    assert "models/driver.pt (shipped)" in done.stdout
 
     # Look at it: rerun, Foxglove, a ROS 2 bag (docs/replay.md, docs/ros2.md).
     ok(wary("replay", str(run / "run.mcap"), "--save", "views/run.rrd"))

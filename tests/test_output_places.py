@@ -34,7 +34,7 @@ def test_no_command_writes_over_the_shipped_model(tmp_path, capsys):
     """Through a symbolic link, so that the old code (which replaced the link) could not harm
     the checkout's model while this test showed it wrong."""
     recording = demonstrations(tmp_path / "demos" / "run.mcap")
-    link = tmp_path / "seed-phase2.5.pt"
+    link = tmp_path / "driver.pt"
     link.symlink_to(DEFAULT_MODEL)
     code, lines = wary(capsys, "train", recording, "--out", link, "--epochs", "1", "--overwrite",
                        "--cache", tmp_path / "cache")
@@ -44,7 +44,7 @@ def test_no_command_writes_over_the_shipped_model(tmp_path, capsys):
                        "--epochs", "1", "--duration", "1", "--overwrite", "--cache", tmp_path / "cache")
     line = one_error_line(lines, "dagger")
     assert code == USAGE and "--final" in line and str(link) in line, line
-    assert link.is_symlink() and sha256(DEFAULT_MODEL) == SHIPPED_SHA256["seed-phase2.5.pt"]
+    assert link.is_symlink() and sha256(DEFAULT_MODEL) == SHIPPED_SHA256["driver.pt"]
     assert not (tmp_path / "d").exists()
 
 
@@ -58,11 +58,12 @@ def test_wary_up_calls_the_default_model_shipped_only_when_its_hash_is_the_shipp
         result = RunResult(tmp_path, {}, {}, None, None, 1.0)
         return dict(what_ran(StackConfig(), tmp_path / "run", result))["model"]
 
-    assert model_row() == "models/seed-phase2.5.pt (shipped)"
-    # A list that ships another seed-phase2.5.pt: the file here is then not the shipped one (as after
+    # models/README.md: the driver is the model wary up runs when given none.
+    assert model_row() == "models/driver.pt (shipped)"
+    # A list that ships another driver.pt: the file here is then not the shipped one (as after
     # a command wrote over it).
     sums = tmp_path / "SHA256SUMS"
-    sums.write_text(f"{'0' * 64}  seed-phase2.5.pt\n")
+    sums.write_text(f"{'0' * 64}  driver.pt\n")
     monkeypatch.setattr(modelcard, "SHIPPED_SUMS", sums)
     assert "(shipped)" not in model_row() and "NOT the shipped model" in model_row()
 

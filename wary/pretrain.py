@@ -36,7 +36,8 @@ import tempfile
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
-from wary.errors import Interrupted, UsageError, signal_of
+from wary.errors import CommandError, Interrupted, UsageError, signal_of
+from wary.places import add_overwrite_arg
 
 # Generator seeds of the corpus: far past every seed another command draws worlds from
 # (calibrate, stress and the study 0-6, reference 5-39, reference_study --judge 1000-1004).
@@ -60,19 +61,23 @@ def _styles() -> dict:
 @dataclass(frozen=True)
 class PretrainConfig:
     """The pretraining recipe; the defaults made models/driver.pt."""
-    worlds_per_style: int = 6     # generated worlds of each style in the corpus
+    worlds_per_style: int = 10    # generated worlds of each style in the corpus
     scripted_runs: int = 2        # runs a world the scripted expert drives
     mirrored_runs: int = 1        # runs a world the expert's mirror image drives
     person_runs: int = 1          # runs a world the simulated teleop person drives
     dagger_runs: int = 2          # runs a world the round-0 driver drives, the expert labelling
     ticks: int = 300              # scans a run (5 Hz: 60 s)
     keep_every: int = 2           # keep one scan in this many: neighbours 0.2 s apart teach the same
-    epochs: int = 15              # each network's epochs
+    epochs: int = 20              # each network's epochs
     batch_size: int = 256
     lr: float = 2e-3
     seed: int = 0                 # the driver's weights, masks, split; spawns and the person
     judge_seed: int = 1           # the judge's
     learner_from: str = "models/seed-phase2.5.pt"   # whose reference network drives the DAgger runs ("none": train one)
+    # What unfamiliar surroundings add to u's e (navpolicy/reference.py's step). A one-world
+    # model must slow down where it was not taught; a driver taught on many buildings is
+    # judged by its judge's disagreement alone, and its familiarity is published beside u.
+    novelty_step: float = 0.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -81,7 +86,7 @@ class PretrainConfig:
                 continue
             least = 1 if f.name in ("ticks", "keep_every", "epochs", "batch_size", "worlds_per_style") else 0
             if f.type == "float":
-                if not value > 0:
+                if not (value > 0 or (f.name == "novelty_step" and value == 0)):
                     raise ValueError(f"--{f.name.replace('_', '-')} must be positive, not {value}")
             elif not (isinstance(value, int) and value >= least):
                 raise ValueError(f"--{f.name.replace('_', '-')} must be an integer of at least {least}, not {value!r}")
@@ -168,14 +173,41 @@ def as_dataset(runs: list, names: list[str]):
     return Dataset(x, y, np.full(n, np.nan, np.float32), np.arange(n), np.zeros(n), origin, sources, prep)
 
 
+# A network whose every output is the same constant has collapsed (its ReLUs died in
+# training: seen once, the first judge of the corpus, seed 1 at lr 2e-3, a constant command
+# for every scan); its spread of commands over the held-out scans is then 0.
+COLLAPSED_BELOW = 1e-3
+# Seeds tried past the first when a network collapses: seed + SEED_STRIDE k.
+RETRIES, SEED_STRIDE = 3, 100
+
+
+def collapsed(net, x) -> bool:
+    """Whether the network gives the same command for every scan of x (preprocessed)."""
+    import torch
+
+    from navpolicy.network import deterministic_forward
+
+    with torch.no_grad():
+        out = deterministic_forward(net, torch.from_numpy(x[:2000]))
+    return bool(out.std(dim=0).max() < COLLAPSED_BELOW)
+
+
 def fit(data, config: PretrainConfig, seed: int, what: str):
+    """(Result, TrainConfig) of a network trained on `data`; a collapsed one is trained again
+    with the next seed (the TrainConfig says which seed made the one returned)."""
     from navpolicy.training import ConsoleProgress, TrainConfig, train
 
-    train_config = TrainConfig(epochs=config.epochs, batch_size=config.batch_size, lr=config.lr, seed=seed,
-                               holdout="runs")
-    print(f"wary pretrain: training {what} on {len(data)} scans ({config.epochs} epochs) ...",
-          file=sys.stderr, flush=True)
-    return train(data, train_config, on_epoch=ConsoleProgress(config.epochs, label=what)), train_config
+    for attempt in range(RETRIES + 1):
+        train_config = TrainConfig(epochs=config.epochs, batch_size=config.batch_size, lr=config.lr,
+                                   seed=seed + SEED_STRIDE * attempt, holdout="runs")
+        print(f"wary pretrain: training {what} on {len(data)} scans ({config.epochs} epochs, seed "
+              f"{train_config.seed}) ...", file=sys.stderr, flush=True)
+        result = train(data, train_config, on_epoch=ConsoleProgress(config.epochs, label=what))
+        if not collapsed(result.net, data.x):
+            return result, train_config
+        print(f"wary pretrain: {what} collapsed (the same command for every scan): again with another seed",
+              file=sys.stderr, flush=True)
+    raise CommandError(f"{what} collapsed with seeds {seed}..{train_config.seed}: try another --seed or a lower --lr")
 
 
 def collect(config: PretrainConfig, worlds: list, learner=None) -> tuple[list, list]:
@@ -224,6 +256,7 @@ def pretrain(config: PretrainConfig, out: str, name: str, command: str) -> str:
 
     from navpolicy.carry import ReferenceSource, carry
     from navpolicy.modelfile import save_model
+    from navpolicy.reference import ReferenceConfig
     from navpolicy.training import model_card, summary_line
 
     threads = torch.get_num_threads()
@@ -239,21 +272,23 @@ def pretrain(config: PretrainConfig, out: str, name: str, command: str) -> str:
     torch.set_num_threads(threads)
     data = as_dataset(runs, names)
     driver, train_config = fit(data, config, config.seed, "the driver")
-    judge, _ = fit(data, config, config.judge_seed, "its judge")
+    judge, judge_config = fit(data, config, config.judge_seed, "its judge")
     corpus = {"worlds": [w for w, _ in worlds], "styles": list(_styles()), "first_world": FIRST_WORLD,
               "samples": len(data), "recipe": asdict(config)}
     card = {**model_card(driver, data, train_config, name, command), "pretraining": corpus}
     source = ReferenceSource(judge.net, {"corpus": corpus, "training": {
-        "epochs": config.epochs, "seed": config.judge_seed, "batch_size": config.batch_size, "lr": config.lr,
+        "epochs": config.epochs, "seed": judge_config.seed, "batch_size": config.batch_size, "lr": config.lr,
         "test_mse": judge.metrics["test_mse"], "weights_sha256": judge.weights_sha256}})
-    card, reference = carry(source, driver, data, train_config, card)
+    card, reference = carry(source, driver, data, train_config, card,
+                            ReferenceConfig(step_height=config.novelty_step))
     sha = save_model(out, driver.net, card, driver.novelty_reference, [], reference)
     print(f"wary pretrain: {summary_line(driver)}\nwary pretrain: wrote {out} ({name}, sha256 {sha})")
     return sha
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", required=True, metavar="FILE", help="the model file to write (refused if it exists)")
+    p.add_argument("--out", required=True, metavar="FILE", help="the model file to write")
+    add_overwrite_arg(p, "--out's model")
     p.add_argument("--name", help="the model's name, published as policy.model (default: the file's stem)")
     p.add_argument("--quick", action="store_true", help="a corpus of 5 small worlds and 2 epochs: the pipeline in "
                                                          "minutes, not a driver")
@@ -263,7 +298,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from wary.places import check_output_place
+    from wary.places import MODEL_BYTES, check_output_place, refuse_writing_over_inputs
     from wary.train import command_line
 
     given = {f.name: getattr(args, f.name) for f in fields(PretrainConfig) if getattr(args, f.name) is not None}
@@ -271,10 +306,9 @@ def run(args: argparse.Namespace) -> int:
         config = replace(PretrainConfig.quick() if args.quick else PretrainConfig(), **given)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    if Path(args.out).exists():
-        raise UsageError(f"--out {args.out} exists: pretraining writes a new model file, never over one "
-                         f"(remove it or name another)")
-    check_output_place(args.out, folder=False)
+    # The file holds the corpus's scan cells for the novelty (models/driver.pt: 9 MB).
+    check_output_place(args.out, folder=False, need_bytes=8 * MODEL_BYTES, overwrite=args.overwrite)
+    refuse_writing_over_inputs([config.learner_from], [args.out])
     try:
         pretrain(config, args.out, args.name or Path(args.out).stem, command_line())
     except KeyboardInterrupt as exc:

@@ -11,10 +11,12 @@ from seeds 300-303, each scan labelled with the expert's command:
   house      the shipped hand-made house (no style of the generator)
   judge_*    the held-out judge (worlds/judge/): styles the generator does not make
   near_*     turtlebot3_world with three obstacles added (reference_study.near_shift 10-12)
+The judge_* sets are the held-out judge, reported apart: new_*, house and near_* are where
+a choice may be made (a window, a threshold), judge_* only where it is reported.
 Error: |v - v_expert| + |w - w_expert| of the driver's MC mean. u: the model file's
 `reference` estimator as the policy publishes it, and that formula without its novelty step
 (max(gap, mc) on the card's scales). Familiarity: the heading-free novelty the step reads, per
-scan and as its mean over the last WINDOW scans of a run (a building is new for a while, not
+scan and as its mean over the last 25 or 50 scans of a run (a building is new for a while, not
 for one scan), with AUROC against the taught sets (near shifts: against taught_turtlebot3_world).
 """
 from __future__ import annotations
@@ -32,7 +34,7 @@ from wary.calibrate import aurc, auroc, estimate, spearman
 from wary.compose import ROOT
 
 RUNS, TICKS, FIRST_SEED = 4, 250, 300
-WINDOW = 25      # scans (5 s at 5 Hz) the windowed familiarity averages
+WINDOWS = (25, 50)   # scans (5 s and 10 s at 5 Hz) a windowed familiarity may average
 # A style's unseen world: this far past its first corpus world (the corpus takes fewer a style).
 UNSEEN_OFFSET = 50
 
@@ -66,13 +68,13 @@ def drive(world: str) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
 
-def windowed(values: np.ndarray) -> np.ndarray:
-    """Each scan's mean over the last WINDOW scans of its own run (fewer at a run's start)."""
+def windowed(values: np.ndarray, window: int) -> np.ndarray:
+    """Each scan's mean over the last `window` scans of its own run (fewer at a run's start)."""
     out = np.empty(len(values))
     for start in range(0, len(values), TICKS):
         run = values[start:start + TICKS]
         sums = np.cumsum(run)
-        lo = np.maximum(np.arange(len(run)) - WINDOW, -1)
+        lo = np.maximum(np.arange(len(run)) - window, -1)
         out[start:start + TICKS] = (sums - np.where(lo >= 0, sums[np.maximum(lo, 0)], 0.0)) / (np.arange(len(run)) - lo)
     return out
 
@@ -96,7 +98,7 @@ def score(predictor, scans: np.ndarray, labels: np.ndarray) -> dict:
     e = np.maximum(gap / scales.gap_at_quantile, est["u_mc"] / scales.mc_at_quantile)
     return {"error": np.abs(command - labels).sum(axis=1), "expert_speed": labels[:, 0],
             "u": {"reference (as published)": est["reference"], "max(gap, mc), no step": U_MEDIUM * e},
-            "novelty": novelty, "novelty, windowed": windowed(novelty)}
+            "novelty": novelty, **{f"novelty, mean of {w} scans": windowed(novelty, w) for w in WINDOWS}}
 
 
 def report(args, model, scored: dict, taught: list, unfamiliar: list, near: list) -> list[str]:
@@ -120,14 +122,16 @@ def report(args, model, scored: dict, taught: list, unfamiliar: list, near: list
                      f"{min(within[n] for n in unfamiliar):.3f} | "
                      + " | ".join(f"{within[n]:.3f}" for n in taught + unfamiliar) + " |")
     lines += ["", "## Familiarity: AUROC of each set against the taught ones", "",
-              "| signal | least unfamiliar | least near | " + " | ".join(unfamiliar + near) + " |",
-              "|" + "---|" * (3 + len(unfamiliar) + len(near))]
+              "| signal | least judge_* | least new_* and house | least near | " + " | ".join(unfamiliar + near) + " |",
+              "|" + "---|" * (4 + len(unfamiliar) + len(near))]
     familiar = np.concatenate([scored[n]["novelty"] for n in taught])
-    for signal in ("novelty", "novelty, windowed"):
+    for signal in ("novelty", *(f"novelty, mean of {w} scans" for w in WINDOWS)):
         base = np.concatenate([scored[n][signal] for n in taught])
         far = {n: auroc(scored[n][signal], base) for n in unfamiliar}
         close = {n: auroc(scored[n][signal], scored["taught_turtlebot3_world"][signal]) for n in near}
-        lines.append(f"| {signal} | {min(far.values()):.3f} | {min(close.values()):.3f} | "
+        judged = min(v for n, v in far.items() if n.startswith("judge_"))
+        others = min(v for n, v in far.items() if not n.startswith("judge_"))
+        lines.append(f"| {signal} | {judged:.3f} | {others:.3f} | {min(close.values()):.3f} | "
                      + " | ".join(f"{v:.3f}" for v in list(far.values()) + list(close.values())) + " |")
     lines += ["", "## Each set", "", "| set | mean error | expert's mean v | u >= U_HIGH (as published) | "
               "novelty over its quantile: median | share above 1 |", "|---|---|---|---|---|---|"]
