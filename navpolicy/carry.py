@@ -28,6 +28,7 @@ from navpolicy.uncertainty import NoveltyIndex, held_out_run_novelty, scan_cells
 SPLIT_SCALES_NOTE = ("the training run's held-out split ({n} scans): the 90th percentile of the MC-mean "
                      "command's gap to the reference; MC u: the uncertainty section's quantile (the same split); "
                      "novelty ({kind}): its 90th percentile {how}")
+DEFAULT_STEP = ReferenceConfig()
 RUN_LEFT_OUT = "with each scan's own run left out of the training cells"
 ONE_RUN = "against the training split's cells (the data holds one run: none could be left out)"
 
@@ -79,7 +80,7 @@ def held_out_step_novelty(data, train_idx: np.ndarray, test_idx: np.ndarray, cal
 
 
 def carry(source: ReferenceSource | None, result, data, config, card: dict,
-          reference_config: ReferenceConfig = ReferenceConfig()) -> tuple[dict, PolicyNet | None]:
+          reference_config: ReferenceConfig = DEFAULT_STEP) -> tuple[dict, PolicyNet | None]:
     """(card, reference network) for save_model of a model trained as `result` on `data` with
     `config` (navpolicy.training): the card with the reference section and `source`'s network,
     its scales fitted on the same held-out split as the calibration, the formula's step as

@@ -1,4 +1,6 @@
-"""`wary calibrate --quick`: the uncertainty benchmark end to end on the shipped model.
+"""`wary calibrate --quick`: the uncertainty benchmark end to end on the seed's one-world model
+(models/seed-phase2.5.pt, the model the README's uncertainty claims are about; the pretrained
+driver's are tests/test_pretrain.py's and docs/driver.md's).
 
 The expected figures are the README's claims at the margin the quick sets (200 states each)
 allow: the seed's MC u does not tell the house or the empty world from the training world
@@ -13,7 +15,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_quick_benchmark_writes_its_report_and_holds_the_readme_claims(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "wary.cli", "calibrate", "--quick", "--out", str(tmp_path)],
+    done = subprocess.run([sys.executable, "-m", "wary.cli", "calibrate", "--quick", "--out", str(tmp_path),
+                           "--model", str(ROOT / "models" / "seed-phase2.5.pt")],
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     report = json.loads((tmp_path / "calibrate.json").read_text())

@@ -64,7 +64,7 @@ def test_a_second_terminal_joins_the_running_stack_through_nav_connect(tmp_path)
     summary = seen.split("run summary")[-1]
     for row in ("world  +turtlebot3_world", r"mode  +full", r"seeds  +sim 0, policy 0", r"wall time.* \d+\.\d s",
                 r"real-time factor.* \d\.\d\dx", rf"recording  +{re.escape(str(run / 'run.mcap'))}",
-                r"model  +\S+default\.pt"):
+                r"model  +\S+driver\.pt"):
         assert re.search(row, summary), (row, summary)
     # The recorder said the run's file by its final name, and the echoed commands say each option once.
     assert f"into {run / 'run.mcap'}" in seen

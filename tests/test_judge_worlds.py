@@ -104,7 +104,9 @@ def test_the_expert_drives_twenty_seconds_from_the_spawn_untouched(name):
 
 # Where the judge may be named: the sim core's name resolver. A reporting command that drives
 # the judge adds itself here with its reason; nothing that collects, trains, tunes or calibrates may.
-MAY_NAME_THE_JUDGE = {"navsim/world.py": "resolves judge/NAME and judge_NAME to the file"}
+MAY_NAME_THE_JUDGE = {"navsim/world.py": "resolves judge/NAME and judge_NAME to the file",
+                      "wary/bench/uncertainty/driver_study.py": "reports the driver's u and familiarity there, "
+                                                                "apart from the sets choices were made on"}
 # A world by name, the folder, or the resolver's table; "judge" alone is a common word here.
 JUDGE_REFERENCE = re.compile(rf"""judge[/_]({'|'.join(JUDGE)})\b|worlds[./]judge\b|JUDGE_WORLDS|/ *["']judge["']""")
 MACHINE_READ = (".py", ".yaml", ".yml", ".json", ".toml")

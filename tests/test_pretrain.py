@@ -2,8 +2,8 @@
 
 Expected values from the module's docstring: the corpus is turtlebot3_world and each style's
 generated worlds, the scripted expert labelling every scan (a person or a learner may drive);
-a judge of the same recipe with another seed is the file's reference network; the held-out
-judge worlds (worlds/judge/) are never taught."""
+a second network of the same recipe with another seed is the file's reference network; the
+held-out judge worlds (worlds/judge/) are never taught."""
 from __future__ import annotations
 
 import subprocess
@@ -27,7 +27,7 @@ def wary(*argv, timeout=600):
                           timeout=timeout)
 
 
-def test_a_tiny_pretraining_writes_a_driver_with_its_own_judge_that_the_policy_serves(tmp_path):
+def test_a_tiny_pretraining_writes_a_driver_with_its_own_reference_network_that_the_policy_serves(tmp_path):
     out = tmp_path / "driver.pt"
     done = wary("pretrain", "--out", str(out), *TINY)
     assert done.returncode == 0, done.stderr[-2000:]
@@ -42,7 +42,7 @@ def test_a_tiny_pretraining_writes_a_driver_with_its_own_judge_that_the_policy_s
     assert 120 < corpus["samples"] <= 180 == 6 * 3 * 10
     assert model.card["reference"]["corpus"]["samples"] == corpus["samples"]
     x = torch.rand(4, 360)
-    # The judge is another network (seed 1), not the driver.
+    # The reference network is another network (seed 1), not the driver.
     assert not torch.equal(deterministic_forward(model.reference, x), deterministic_forward(model.net, x))
     p = Predictor(model, estimator="reference", seed=0).predict(np.full((2, 360), 1.0, np.float32), [0.12, 0.12])
     assert p.u is not None and np.all(np.isfinite(p.u))

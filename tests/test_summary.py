@@ -62,14 +62,14 @@ def test_the_speed_given_up_to_the_shield():
 
 
 def test_a_tick_is_unfamiliar_when_the_last_five_seconds_of_familiarity_average_below_one_half():
-    # docs/uncertainty.md: the window is 25 scans (5 s at 5 Hz), the line one half. 50 familiar
-    # scans, then 50 unfamiliar ones: the window's mean falls below 0.5 on the 13th unfamiliar
-    # scan (12 of 25 familiar left), so 38 of the 100 ticks are unfamiliar.
+    # docs/driver.md: the window is 50 scans (10 s at 5 Hz), the line one half. 50 familiar
+    # scans, then 50 unfamiliar ones: the window's mean falls below 0.5 on the 26th unfamiliar
+    # scan (24 of 50 familiar left), so 25 of the 100 ticks are unfamiliar.
     s = RunSummary(measure_latency=False)
     for seq in range(100):
         s.add("policy", {"v": 0.2, "u": 0.05, "familiarity": 1.0 if seq < 50 else 0.0}, seq * 0.2)
     f = s.figures()
-    assert f["unfamiliar_pct"] == pytest.approx(38.0)
+    assert f["unfamiliar_pct"] == pytest.approx(25.0)
     assert "ticks in unfamiliar surroundings" in s.table()
     # A policy that publishes no familiarity (u mc) claims nothing.
     plain = RunSummary()

@@ -18,12 +18,12 @@ command makes that network, the model `wary up` runs (models/driver.pt):
    training world and 35 generated apartments: a network of the driver's architecture that
    already drives), so no round of training is spent on making one; `--learner-from none`
    trains one on (1) first.
-3. **Its judge**: a second network of the same recipe on the same corpus with another seed, the
-   reference of u `reference` (navpolicy/reference.py): where the two disagree, the command is
-   likely wrong. The scales are measured on the corpus's held-out runs (navpolicy/carry.py).
+3. **Its reference network**: a second network of the same recipe on the same corpus with
+   another seed, the reference of u `reference` (navpolicy/reference.py): where the two
+   disagree, the command is likely wrong. The scales are measured on the corpus's held-out runs (navpolicy/carry.py).
 
-The generator seeds start at FIRST_WORLD, far from those any other command draws, and no world under worlds/judge/ is ever taught: the
-held-out judge stays unseen.
+The generator seeds start at FIRST_WORLD, far from those any other command draws; no world of
+the held-out judge (worlds/README.md) is ever taught.
 
   wary pretrain --out models/driver.pt               # the shipped driver (models/README.md)
   wary pretrain --out /tmp/d.pt --quick              # the pipeline in a couple of minutes
@@ -72,11 +72,11 @@ class PretrainConfig:
     batch_size: int = 256
     lr: float = 2e-3
     seed: int = 0                 # the driver's weights, masks, split; spawns and the person
-    judge_seed: int = 1           # the judge's
+    reference_seed: int = 1       # the reference network's
     learner_from: str = "models/seed-phase2.5.pt"   # whose reference network drives the DAgger runs ("none": train one)
     # What unfamiliar surroundings add to u's e (navpolicy/reference.py's step). A one-world
     # model must slow down where it was not taught; a driver taught on many buildings is
-    # judged by its judge's disagreement alone, and its familiarity is published beside u.
+    # judged by its reference network's disagreement alone, its familiarity published beside u.
     novelty_step: float = 0.0
 
     def __post_init__(self):
@@ -174,7 +174,7 @@ def as_dataset(runs: list, names: list[str]):
 
 
 # A network whose every output is the same constant has collapsed (its ReLUs died in
-# training: seen once, the first judge of the corpus, seed 1 at lr 2e-3, a constant command
+# training: seen once, the first reference network of the corpus, seed 1 at lr 2e-3, a constant command
 # for every scan); its spread of commands over the held-out scans is then 0.
 COLLAPSED_BELOW = 1e-3
 # Seeds tried past the first when a network collapses: seed + SEED_STRIDE k.
@@ -231,7 +231,7 @@ def collect(config: PretrainConfig, worlds: list, learner=None) -> tuple[list, l
 
 def learner_net(config: PretrainConfig):
     """The network that drives the DAgger runs, when another file gives it (else None)."""
-    from navpolicy.modelfile import ModelError, load_model
+    from navpolicy.inference import ModelError, load
 
     if config.learner_from == "none":
         return None
@@ -241,7 +241,7 @@ def learner_net(config: PretrainConfig):
     # The default names the shipped file: found from any folder a user runs in.
     path = path if path.exists() or path.is_absolute() else ROOT / path
     try:
-        model = load_model(path)
+        model = load(path)
     except ModelError as exc:
         raise UsageError(f"--learner-from: {exc}") from None
     if model.reference is None:
@@ -272,13 +272,13 @@ def pretrain(config: PretrainConfig, out: str, name: str, command: str) -> str:
     torch.set_num_threads(threads)
     data = as_dataset(runs, names)
     driver, train_config = fit(data, config, config.seed, "the driver")
-    judge, judge_config = fit(data, config, config.judge_seed, "its judge")
+    second, reference_config = fit(data, config, config.reference_seed, "its reference network")
     corpus = {"worlds": [w for w, _ in worlds], "styles": list(_styles()), "first_world": FIRST_WORLD,
               "samples": len(data), "recipe": asdict(config)}
     card = {**model_card(driver, data, train_config, name, command), "pretraining": corpus}
-    source = ReferenceSource(judge.net, {"corpus": corpus, "training": {
-        "epochs": config.epochs, "seed": judge_config.seed, "batch_size": config.batch_size, "lr": config.lr,
-        "test_mse": judge.metrics["test_mse"], "weights_sha256": judge.weights_sha256}})
+    source = ReferenceSource(second.net, {"corpus": corpus, "training": {
+        "epochs": config.epochs, "seed": reference_config.seed, "batch_size": config.batch_size, "lr": config.lr,
+        "test_mse": second.metrics["test_mse"], "weights_sha256": second.weights_sha256}})
     card, reference = carry(source, driver, data, train_config, card,
                             ReferenceConfig(step_height=config.novelty_step))
     sha = save_model(out, driver.net, card, driver.novelty_reference, [], reference)

@@ -171,7 +171,7 @@ class RunSummary:
 # A building is new for a while, not for one scan: a tick is unfamiliar when the policy's
 # familiarity (navpolicy/reference.py: 1 taught, 0 unlike anything taught) averaged over the
 # last FAMILIARITY_WINDOW scans is below one half.
-FAMILIARITY_WINDOW = 25      # scans: 5 s at 5 Hz
+FAMILIARITY_WINDOW = 50      # scans: 10 s at 5 Hz (chosen over 25 on docs/driver.md's validation sets)
 UNFAMILIAR_BELOW = 0.5
 
 
