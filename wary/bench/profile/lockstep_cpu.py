@@ -23,8 +23,24 @@ from wary.stack.processes import process_cpu_seconds
 RATE = 5.0   # control periods per simulated second (compose's default)
 
 
-def service_cpu() -> dict[str, float]:
-    """CPU seconds so far of every `python -m services.NAME` process on the machine, by NAME."""
+def _parent(pid: str) -> str | None:
+    try:   # /proc/PID/stat: "pid (comm) state ppid ...", comm may hold spaces
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1]
+    except (OSError, IndexError):
+        return None
+
+
+def _descends(pid: str, ancestor: int) -> bool:
+    while pid not in (None, "0", "1"):
+        if pid == str(ancestor):
+            return True
+        pid = _parent(pid)
+    return False
+
+
+def service_cpu(stack: int) -> dict[str, float]:
+    """CPU seconds so far of every `python -m services.NAME` process the stack (the wary up
+    process `stack`) started, by NAME: another stack's on the same machine is not this one's."""
     out = {}
     for pid in filter(str.isdigit, os.listdir("/proc")):
         try:
@@ -32,7 +48,7 @@ def service_cpu() -> dict[str, float]:
         except OSError:
             continue
         name = next((m.group(1) for c in cmd if (m := re.match(r"services\.(\w+)$", c))), None)
-        if name and (seconds := process_cpu_seconds(int(pid))) is not None:
+        if name and _descends(pid, stack) and (seconds := process_cpu_seconds(int(pid))) is not None:
             out[name] = seconds
     return out
 
@@ -44,7 +60,7 @@ def main(seconds: str, *up_args: str) -> None:
     threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True).start()
     start = last = None
     while proc.poll() is None:
-        now = service_cpu()
+        now = service_cpu(proc.pid)
         if start is None and any(line.startswith("sim ") and "ready" in line for line in lines):
             start = (time.monotonic(), now)
         if start is not None and "sim" in now:
