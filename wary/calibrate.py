@@ -369,7 +369,7 @@ def plots(report: dict, sets: dict, out: Path) -> None:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--model", help="the model file to judge (default: the shipped models/seed-phase2.5.pt)")
+    p.add_argument("--model", help="the model file to judge (default: the shipped models/driver.pt)")
     p.add_argument("--generated", type=int, default=3, metavar="N",
                    help="procedural indoor worlds among the unfamiliar sets (default 3)")
     p.add_argument("--seed", type=int, default=0, help="dropout masks' seed (default 0)")

@@ -95,7 +95,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the estimator the learner's policy runs and the gate reads: mc, novelty, combined, "
                         "ensemble or reference (default: compose.yaml's)")
     add_robot_arg(p)
-    add_reference_arguments(p, "--model's, else models/seed-phase2.5.pt's")
+    add_reference_arguments(p, "--model's, else models/driver.pt's")
     add_training_arguments(p)
 
 

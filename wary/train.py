@@ -15,7 +15,7 @@ examples:
   wary train data/phase1 --out models/mine.pt --reference-from models/other.pt
 
 The model carries a reference network for `--uncertainty reference` (navpolicy/reference.py):
-the shipped model's (models/seed-phase2.5.pt) unless --reference-from names another file or
+the shipped model's (models/driver.pt) unless --reference-from names another file or
 --no-reference asks for none. The reference is a judge trained on a broad expert corpus,
 independent of the policy, so it is taken as it is; its scales are fitted for the new policy
 on the training run's held-out split (docs/uncertainty.md, "Carried to every new model").
@@ -123,7 +123,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ensemble", type=int, default=1, metavar="N",
                    help="train N members with seeds SEED..SEED+N-1 into one file, for the policy's "
                         "--uncertainty ensemble (member 1 is the model N=1 gives; default 1)")
-    add_reference_arguments(p, "models/seed-phase2.5.pt, the shipped model's")
+    add_reference_arguments(p, "models/driver.pt, the shipped model's")
     add_training_arguments(p)
 
 

@@ -19,6 +19,6 @@ class TrainerConfig:
     cache: str | None = option(None, "extraction cache, inside --out (none: OUT/cache)", metavar="CACHE")
     reference_from: str | None = option(None, "the model file whose reference network (u `reference`) every model "
                                               "carries, its scales fitted on the job's held-out split (none: the "
-                                              "shipped models/seed-phase2.5.pt)", metavar="FILE")
+                                              "shipped models/driver.pt)", metavar="FILE")
     no_reference: bool = option(False, "write models without a reference network (the policy then refuses "
                                        "--uncertainty reference for them)")

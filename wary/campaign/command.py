@@ -63,7 +63,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("the matrix (each a comma list; or all in --config)")
     g.add_argument("--worlds", help="shipped world names or MJCF paths (default turtlebot3_world)")
     g.add_argument("--spawns", type=int, help="poses per world: the world's own, then seeded random ones (default 1)")
-    g.add_argument("--model", dest="models", help="policy model files (default the shipped models/seed-phase2.5.pt)")
+    g.add_argument("--model", dest="models", help="policy model files (default the shipped models/driver.pt)")
     g.add_argument("--policy", dest="policies",
                    help=f"adversaries driving in the policy's place: {', '.join(matrix.POLICIES)} (wary/adversary.py)")
     g.add_argument("--mode", dest="modes", help=f"arbiter modes: {', '.join(MODES)} (default full)")

@@ -11,7 +11,7 @@ names (lists or comma text; `--seeds` also as "0-3"):
 
     worlds: [turtlebot3_world, house]
     spawns: 2
-    models: [models/seed-phase2.5.pt]
+    models: [models/driver.pt]
     policies: [straight]
     modes: [full, passthrough]
     seeds: 0-3
