@@ -192,3 +192,16 @@ def test_run_from_another_folder_it_writes_to_that_folders_runs_and_reads_its_wo
     assert episode["world"] == str(tmp_path / "my_building.xml"), episode
     after = set((ROOT / "runs").iterdir()) if (ROOT / "runs").exists() else set()
     assert after == before, "nothing in the checkout's runs/"
+
+
+def test_a_mostly_unfamiliar_run_ends_with_the_commands_that_adapt_the_model_to_that_building():
+    # README: the summary says how much of a run was unfamiliar, and past half wary up prints
+    # how to teach the model this building (collect there, then DAgger from --model).
+    from wary.stack import StackConfig
+    from wary.up import MOSTLY_UNFAMILIAR_PCT, adapt_hint
+    assert MOSTLY_UNFAMILIAR_PCT == 50.0
+    hint = adapt_hint(StackConfig(world="sites/hall_2.xml", model="models/mine.pt"))
+    assert "wary collect --world sites/hall_2.xml --duration 105 --spawns 4 --out data/hall_2-demos" in hint
+    assert ("wary dagger --world sites/hall_2.xml --data data/hall_2-demos --model models/mine.pt --rounds 2"
+            in hint) and "--final models/hall_2.pt" in hint
+    assert "--model" not in adapt_hint(StackConfig(world="house")).split("wary dagger")[1]
