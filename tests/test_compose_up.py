@@ -240,7 +240,7 @@ services:
     # The model changes, once, from the shipped one to the swapped one.
     names = [p["model"] for _, p in policy]
     changes = [(a, b) for a, b in zip(names, names[1:]) if a != b]
-    assert changes == [("phase2.5-tb3world-r1", SWAP_MODEL)], changes
+    assert changes == [("driver", SWAP_MODEL)], changes     # models/driver.pt's card name
     swapped_at, first_new = next((t, p["seq"]) for t, p in policy if p["model"] == SWAP_MODEL)
     last_old_at, last_old = max((t, p["seq"]) for t, p in policy if p["model"] != SWAP_MODEL)
 

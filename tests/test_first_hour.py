@@ -1,6 +1,8 @@
 """A new user's first hour, in a fresh folder (setup aside): the README's commands, in its
-order, each with its documented exit status, and what each wrote where it says, while the
-checkout (its files, the shipped models, its runs/) stays as it was.
+order, each with its documented exit status, and what each wrote where it says (the user's
+folder, ./runs included), while the checkout (its files, the shipped models) stays as it was.
+The checkout's own runs/ is not compared: other tests of the suite run `wary up` there at the
+same time.
 
 The durations are cut to seconds (lockstep, a few simulated seconds, one epoch) so that the
 whole hour runs in about a minute; every command is the README's or docs/'s otherwise."""
@@ -22,13 +24,12 @@ SHIPPED = {line.split()[1]: line.split()[0]
 
 
 def checkout_state() -> dict:
-    """What a user's commands must leave alone: the tracked and untracked files git sees,
-    the shipped models' bytes, and the checkout's own runs/ folder."""
+    """What a user's commands must leave alone: the tracked and untracked files git sees and
+    the shipped models' bytes."""
     status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=all"], cwd=ROOT,
                             capture_output=True, text=True, check=True).stdout
     return {"git": status,
-            "models": {name: hashlib.sha256((ROOT / "models" / name).read_bytes()).hexdigest() for name in SHIPPED},
-            "runs": sorted(p.name for p in (ROOT / "runs").glob("*"))}
+            "models": {name: hashlib.sha256((ROOT / "models" / name).read_bytes()).hexdigest() for name in SHIPPED}}
 
 
 class User:
@@ -60,7 +61,7 @@ def test_the_readme_s_first_hour_in_a_fresh_folder(tmp_path):
     assert "usage: wary" in ok(wary("--help")).stdout
 
     # `wary up`: the stack on the shipped model, and its summary.
-    done = ok(wary("up", "--lockstep", "--duration", "3", "--out", "runs"))
+    done = ok(wary("up", "--lockstep", "--duration", "3"))       # into ./runs, as --help says
     run = one_run(tmp_path / "runs")
     assert (run / "run.mcap").is_file() and (run / "summary.json").is_file()
     assert "models/driver.pt (shipped)" in done.stdout
