@@ -45,6 +45,9 @@ def test_a_second_terminal_joins_the_running_stack_through_nav_connect(tmp_path)
         assert status.returncode == 0, status.stdout + status.stderr
         services = {line.split()[0]: line for line in status.stdout.splitlines()}
         assert set(services) == {f"tb3/{s}" for s in SERVICES}, status.stdout
+        # The policy says how familiar the robot's surroundings were at its last scan (1 taught, 0 not).
+        familiarity = re.search(r" familiarity=([0-9.]+)", services["tb3/policy"])
+        assert familiarity and 0.0 <= float(familiarity.group(1)) <= 1.0, services["tb3/policy"]
         assert all(" ready " in line and "received=" in line and "rejected=0" in line
                    for line in services.values()), status.stdout
 

@@ -114,6 +114,7 @@ class Policy:
         self.predictor = Predictor(model, config.uncertainty, config.samples, config.seed, config.deterministic,
                                    config.robot_seeds())
         self.collapsed = 0
+        self.familiarity = None    # the last answered scan's (u reference), for `wary status`
         self.swaps = self.model_rejected = 0
         self.batches = self.largest_batch = self.superseded = 0
         self.outs: RobotPublishers | None = None   # each robot's nav/<robot>/policy publisher (main's)
@@ -143,7 +144,7 @@ class Policy:
     def status_extra(self) -> dict:
         m = self.model
         return {"model": m.name, "sha256": m.sha256, "model_path": m.path, "samples": self.samples,
-                "uncertainty": self.estimator, "collapsed": self.collapsed,
+                "uncertainty": self.estimator, "collapsed": self.collapsed, "familiarity": self.familiarity,
                 "deterministic": self.config.deterministic, "swaps": self.swaps,
                 "model_rejected": self.model_rejected, "last_model_error": self.last_model_error,
                 "fleet": self.config.fleet, "robots": len(self.outs.by_robot) if self.outs else 0, "batches": self.batches,
@@ -226,6 +227,7 @@ class Policy:
                 continue
             more = {} if p.u is None else {"uncertainty": self.estimator, **p.fields(i)}
             self.collapsed += more.get("collapsed", False)
+            self.familiarity = more.get("familiarity", self.familiarity)
             answers.append((key, {"seq": scan["seq"], "stamp": scan["stamp"], "v": v, "w": w, "sigma_v": sv,
                                   "sigma_w": sw, "u": u, "samples": self.samples, "model": self.model.name,
                                   "infer_ms": infer_ms, "batch": len(checked), **more}))
