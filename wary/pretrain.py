@@ -44,7 +44,8 @@ from wary.places import add_overwrite_arg
 FIRST_WORLD = 5000
 
 
-def _styles() -> dict:
+def corpus_styles() -> dict:
+    """The generator's parameters of each style the corpus holds, by name."""
     from worlds.params import IndoorParams
 
     return {
@@ -124,7 +125,7 @@ def corpus_worlds(config: PretrainConfig, folder: Path) -> list[tuple[str, str]]
     from worlds.generate import write_world
 
     out = [("turtlebot3_world", "turtlebot3_world")]
-    for k, (style, params) in enumerate(_styles().items()):
+    for k, (style, params) in enumerate(corpus_styles().items()):
         for i in range(config.worlds_per_style):
             seed = FIRST_WORLD + 100 * k + i
             out.append((f"{style}_{seed}", str(write_world(seed, folder / f"{style}_{seed}.xml", params))))
@@ -273,7 +274,7 @@ def pretrain(config: PretrainConfig, out: str, name: str, command: str) -> str:
     data = as_dataset(runs, names)
     driver, train_config = fit(data, config, config.seed, "the driver")
     second, reference_config = fit(data, config, config.reference_seed, "its reference network")
-    corpus = {"worlds": [w for w, _ in worlds], "styles": list(_styles()), "first_world": FIRST_WORLD,
+    corpus = {"worlds": [w for w, _ in worlds], "styles": list(corpus_styles()), "first_world": FIRST_WORLD,
               "samples": len(data), "recipe": asdict(config)}
     card = {**model_card(driver, data, train_config, name, command), "pretraining": corpus}
     source = ReferenceSource(second.net, {"corpus": corpus, "training": {

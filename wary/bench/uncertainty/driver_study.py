@@ -45,12 +45,12 @@ def judge_worlds() -> dict[str, str]:
 
 def world_sets(folder: Path) -> tuple[dict, list[str], list[str], list[str]]:
     """name -> world, and the names of the taught, the unfamiliar and the near-shift sets."""
-    from wary.pretrain import FIRST_WORLD, _styles
+    from wary.pretrain import FIRST_WORLD, corpus_styles
     from worlds.generate import write_world
 
     taught = {"taught_turtlebot3_world": "turtlebot3_world"}
     unseen = {}
-    for k, (style, params) in enumerate(_styles().items()):
+    for k, (style, params) in enumerate(corpus_styles().items()):
         first = FIRST_WORLD + 100 * k
         taught[f"taught_{style}"] = str(write_world(first, folder / f"{style}_{first}.xml", params))
         seed = first + UNSEEN_OFFSET
